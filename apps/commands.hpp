@@ -1,0 +1,33 @@
+#pragma once
+// Subcommands of the supercav CLI. Each add_*_command registers its options on
+// `app` and, when chosen, stores the work to run in `action`; main runs it and
+// turns errors into exit codes (bad input 2, anything else 1).
+
+#include "supercav/scenario.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace supercav::cli {
+
+using Action = std::function<int()>;
+
+/// The scenario a subcommand reads: optional FILE and repeated --set.
+struct ScenarioArgs {
+  std::optional<std::string> file;
+  std::vector<std::string> sets;
+};
+
+/// Adds the FILE positional and the --set option to `command`.
+void add_scenario_options(CLI::App* command, ScenarioArgs& args);
+
+/// Loads and validates the scenario named by `args` (throws InputError).
+Scenario load_scenario(const ScenarioArgs& args);
+
+void add_simulate_command(CLI::App& app, Action& action);
+
+}  // namespace supercav::cli

@@ -1,0 +1,39 @@
+#include "commands.hpp"
+
+#include "supercav/output.hpp"
+
+#include <fmt/core.h>
+
+#include <cstdio>
+#include <memory>
+
+namespace supercav::cli {
+
+void add_simulate_command(CLI::App& app, Action& action) {
+  struct Args {
+    ScenarioArgs scenario;
+    std::optional<std::string> out;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* command = app.add_subcommand("simulate", "run one closed-loop simulation and write its outputs");
+  add_scenario_options(command, args->scenario);
+  command->add_option("--out", args->out, "output folder (default: out/<scenario name>)");
+  command->callback([&action, args] {
+    action = [args] {
+      const Scenario scenario = load_scenario(args->scenario);
+      const SimulationResult result = simulate(scenario);
+      const std::filesystem::path dir = args->out ? std::filesystem::path(*args->out)
+                                                  : std::filesystem::path("out") / scenario.name;
+      write_run(dir, scenario, result);
+      const Metrics& m = result.metrics;
+      if (m.diverged) {
+        fmt::print(stderr, "supercav: warning: run '{}' diverged at t = {:.4f} s\n", scenario.name, m.diverged_at);
+      }
+      fmt::print("{}: max |z - z_ref| = {:.3g} m, max immersion = {:.4f} m, planing {:.1f} % of the time -> {}\n",
+                 scenario.name, m.max_abs_z_error, m.max_immersion, 100.0 * m.planing_fraction, dir.string());
+      return 0;
+    };
+  });
+}
+
+}  // namespace supercav::cli

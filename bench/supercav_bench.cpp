@@ -1,0 +1,52 @@
+// Speed of the closed-loop paper run and of one integration step.
+// Run: build/bench/supercav_bench --benchmark_repetitions=5
+
+#include "supercav/scenario.hpp"
+
+#include <benchmark/benchmark.h>
+
+namespace {
+
+using namespace supercav;
+
+// One whole 4 s paper run at dt = 1e-4 (40 000 RK4 steps), no file output.
+void BM_PaperManeuver(benchmark::State& state) {
+  const Scenario scenario = paper_scenario();
+  const Vehicle vehicle = make_vehicle(scenario.vehicle, scenario.transom_radius);
+  const double sample_time = controller_sample_time(scenario);
+  FeedbackLinearizingController controller(vehicle, scenario.controller, scenario.maneuver, sample_time,
+                                           PlantState::Zero());
+  Simulator simulator(vehicle, scenario.actuator, scenario.noise, scenario.maneuver, scenario.simulation,
+                      sample_time, controller);
+  for (auto _ : state) {
+    simulator.reset();
+    while (simulator.step()) {
+    }
+    benchmark::DoNotOptimize(simulator.metrics().max_abs_z_error);
+  }
+  state.counters["steps/s"] = benchmark::Counter(40000.0, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_PaperManeuver)->Unit(benchmark::kMillisecond);
+
+// One RK4 step of the paper run, including controller and record.
+void BM_Step(benchmark::State& state) {
+  const Scenario scenario = paper_scenario();
+  const Vehicle vehicle = make_vehicle(scenario.vehicle, scenario.transom_radius);
+  const double sample_time = controller_sample_time(scenario);
+  FeedbackLinearizingController controller(vehicle, scenario.controller, scenario.maneuver, sample_time,
+                                           PlantState::Zero());
+  Simulator simulator(vehicle, scenario.actuator, scenario.noise, scenario.maneuver, scenario.simulation,
+                      sample_time, controller);
+  for (auto _ : state) {
+    if (!simulator.step()) {
+      state.PauseTiming();
+      simulator.reset();
+      state.ResumeTiming();
+    }
+  }
+}
+BENCHMARK(BM_Step)->Unit(benchmark::kNanosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

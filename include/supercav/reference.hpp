@@ -1,0 +1,32 @@
+#pragma once
+/// Obstacle-avoidance reference manoeuvre (docs/model.md section 7; paper section V).
+
+namespace supercav {
+
+/// Rise by `amplitude`, hold, return; times in s, amplitude in m (up is positive).
+struct ManeuverParams {
+  double amplitude = 17.5;      ///< A, m
+  double start = 0.2;           ///< t1, s: the rise begins
+  double rise = 1.6;            ///< Tr, s: duration of the rise and of the return
+  double hold = 0.4;            ///< s between the end of the rise and the return
+  double pitch_alignment = 1.0; ///< kappa: 1 points the body along the path
+};
+
+/// C^3 smooth step s(u) = 35u^4 - 84u^5 + 70u^6 - 20u^7 on [0, 1], clamped outside,
+/// and its first three derivatives with respect to u.
+struct SmoothStep {
+  double value, d1, d2, d3;
+};
+SmoothStep smooth_step(double u);
+
+/// Reference depth, pitch and their derivatives at one instant.
+struct ReferencePoint {
+  double z, z_dot, z_ddot, z_dddot;  ///< m, m/s, m/s^2, m/s^3
+  double theta, q, q_dot;            ///< rad, rad/s, rad/s^2
+};
+
+/// z_ref(t) = -A s((t - t1)/Tr) before the return start t3 = t1 + Tr + hold,
+/// -A (1 - s((t - t3)/Tr)) after; theta_ref = -kappa z_ref'/V and its derivatives.
+ReferencePoint reference_at(const ManeuverParams& maneuver, double speed, double t);
+
+}  // namespace supercav

@@ -1,0 +1,148 @@
+#pragma once
+/// Scenarios: every input of a run as one typed struct, parsed and validated
+/// once at the edge (TOML files, `--set key.path=value`, Python dicts, sweeps).
+
+#include "supercav/controller.hpp"
+#include "supercav/noise.hpp"
+#include "supercav/reference.hpp"
+#include "supercav/simulator.hpp"
+#include "supercav/vehicle.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+namespace supercav {
+
+/// Bad input: carries where it came from (a file, "--set", a sweep file), the
+/// dotted key and the reason. what() is the one-line message "source: key: reason".
+class InputError : public std::runtime_error {
+ public:
+  InputError(std::string source, std::string key, std::string reason);
+  const std::string& source() const { return source_; }
+  const std::string& key() const { return key_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string source_, key_, reason_;
+};
+
+/// A complete run description. Default member values are the model's defaults
+/// (no wall noise, pitch_alignment = 1); `paper_scenario()` is the paper's case.
+struct Scenario {
+  std::string name = "default";           ///< used for the output folder
+  VehicleParams vehicle;
+  std::optional<double> transom_radius;   ///< cavity.Rc override, m
+  NoiseParams noise;
+  ActuatorParams actuator;
+  ControllerParams controller;
+  ManeuverParams maneuver;
+  SimulationOptions simulation;
+  std::optional<double> discrete_sample_time;  ///< discrete.T for the analysis, s (unset: tau)
+};
+
+/// Calls f(key, field) for every scenario key in file order; `field` is a
+/// reference to a double, std::optional<double>, bool, int or std::uint64_t.
+template <class S, class F>
+void for_each_field(S& s, F&& f) {
+  f("vehicle.g", s.vehicle.g);
+  f("vehicle.m", s.vehicle.m);
+  f("vehicle.n", s.vehicle.n);
+  f("vehicle.Cx0", s.vehicle.Cx0);
+  f("vehicle.sigma", s.vehicle.sigma);
+  f("vehicle.Rn", s.vehicle.Rn);
+  f("vehicle.R", s.vehicle.R);
+  f("vehicle.L", s.vehicle.L);
+  f("vehicle.V", s.vehicle.V);
+  f("vehicle.rho", s.vehicle.rho);
+  f("cavity.Rc", s.transom_radius);
+  f("cavity.noise.amplitude", s.noise.amplitude);
+  f("cavity.noise.bandwidth", s.noise.bandwidth);
+  f("cavity.noise.seed", s.noise.seed);
+  f("actuator.bandwidth", s.actuator.bandwidth);
+  f("actuator.max_deflection", s.actuator.max_deflection);
+  f("controller.delay_error", s.controller.delay_error);
+  f("controller.sample_time", s.controller.sample_time);
+  f("controller.planing_compensation", s.controller.planing_compensation);
+  f("controller.gains.k110", s.controller.gains.k110);
+  f("controller.gains.k111", s.controller.gains.k111);
+  f("controller.gains.k220", s.controller.gains.k220);
+  f("controller.gains.k221", s.controller.gains.k221);
+  f("maneuver.amplitude", s.maneuver.amplitude);
+  f("maneuver.start", s.maneuver.start);
+  f("maneuver.rise", s.maneuver.rise);
+  f("maneuver.hold", s.maneuver.hold);
+  f("maneuver.pitch_alignment", s.maneuver.pitch_alignment);
+  f("simulation.duration", s.simulation.duration);
+  f("simulation.dt", s.simulation.dt);
+  f("output.decimate", s.simulation.decimate);
+  f("discrete.T", s.discrete_sample_time);
+}
+
+/// All scenario keys, in file order.
+std::vector<std::string> scenario_keys();
+
+/// A value for one key before it is checked against the key's type.
+using FieldValue = std::variant<bool, std::int64_t, double>;
+
+/// Sets `key` to `value`; throws InputError(source, key, ...) for an unknown key,
+/// a wrong type or a non-finite number. Does not check ranges (see validate).
+void set_field(Scenario& scenario, std::string_view key, const FieldValue& value,
+               std::string_view source);
+
+/// The current value of `key` as written to a file (unset optionals: nullopt).
+/// Throws InputError("scenario", key, ...) for an unknown key.
+std::optional<FieldValue> get_field(const Scenario& scenario, std::string_view key);
+
+/// Parses a TOML value literal ("0.2", "true", "15") as given to --set.
+FieldValue parse_value(std::string_view literal, std::string_view source, std::string_view key);
+
+/// A `key.path=value` override, split but not yet applied.
+struct Override {
+  std::string key;
+  std::string value;
+};
+
+/// Splits "key.path=value"; throws InputError("--set", text, ...) without '='.
+Override parse_override(std::string_view text);
+
+/// First failing range check as {key, reason}; nullopt when the scenario is valid.
+struct FieldProblem {
+  std::string key;
+  std::string reason;
+};
+std::optional<FieldProblem> find_problem(const Scenario& scenario);
+
+/// Throws InputError(source, key, reason) for the first failing check.
+void validate(const Scenario& scenario, std::string_view source);
+
+/// The paper scenario (the embedded copy of scenarios/paper.toml).
+Scenario paper_scenario();
+
+/// Reads a scenario: from `file` (or the embedded paper scenario without one),
+/// then the overrides in order, then validation. Errors name the file or
+/// "--set", the key and the reason. The name is the file's stem or "paper".
+Scenario load_scenario(const std::optional<std::filesystem::path>& file,
+                       std::span<const Override> overrides = {});
+
+/// Parses TOML text; `source` names it in errors.
+Scenario parse_scenario(std::string_view toml_text, std::string_view source,
+                        std::span<const Override> overrides = {});
+
+/// The scenario as TOML, every key written; derived values of unset optional
+/// keys appear as comments. Parsing the result gives back the same scenario.
+std::string to_toml(const Scenario& scenario);
+
+/// The controller's sample time, s: controller.sample_time or dt.
+double controller_sample_time(const Scenario& scenario);
+
+/// Builds vehicle, controller and simulator for `scenario` and runs it.
+SimulationResult simulate(const Scenario& scenario);
+
+}  // namespace supercav

@@ -1,0 +1,24 @@
+# The embedded paper scenario is scenarios/paper.toml itself, so the two cannot drift.
+file(READ ${PROJECT_SOURCE_DIR}/scenarios/paper.toml SUPERCAV_PAPER_TOML)
+configure_file(paper_scenario.inc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/paper_scenario.inc @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/paper.toml)
+
+add_library(supercav_core STATIC
+  vehicle.cpp
+  planing.cpp
+  dynamics.cpp
+  reference.cpp
+  noise.cpp
+  history.cpp
+  controller.cpp
+  simulator.cpp
+  scenario.cpp
+  output.cpp
+)
+target_include_directories(supercav_core
+  PUBLIC ${PROJECT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(supercav_core
+  PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
+  PRIVATE tomlplusplus::tomlplusplus)
+target_compile_options(supercav_core PRIVATE -Wall -Wextra -Wpedantic)

@@ -1,0 +1,52 @@
+#include "supercav/history.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+namespace supercav {
+
+StateHistory::StateHistory(double spacing, double horizon, const PlantState& initial)
+    : spacing_(spacing), initial_(initial) {
+  // Two extra slots: the bracket's upper end and the sample being written.
+  const auto capacity = static_cast<std::size_t>(std::ceil(horizon / spacing)) + 3;
+  states_.resize(capacity);
+  rates_.resize(capacity);
+}
+
+void StateHistory::push(const PlantState& x, const PlantState& x_dot) {
+  const std::size_t slot = count_ % states_.size();
+  states_[slot] = x;
+  rates_[slot] = x_dot;
+  ++count_;
+}
+
+StateHistory::Bracket StateHistory::bracket(double t) const {
+  assert(count_ >= 2);
+  const double position = t / spacing_;
+  const auto last = static_cast<double>(count_ - 1);
+  assert(position <= last + 1e-9);
+  const double lower = std::min(std::floor(position), last - 1.0);
+  const auto k = static_cast<std::size_t>(lower);
+  assert(count_ - k <= states_.size());
+  return {k % states_.size(), (k + 1) % states_.size(), std::min(position - lower, 1.0)};
+}
+
+PlantState StateHistory::hermite(double t) const {
+  if (t <= 0.0 || count_ < 2) return t <= 0.0 ? initial_ : states_[0];
+  const auto [lo, hi, s] = bracket(t);
+  const double s2 = s * s, s3 = s2 * s;
+  const double h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+  const double h10 = s3 - 2.0 * s2 + s;
+  const double h01 = -2.0 * s3 + 3.0 * s2;
+  const double h11 = s3 - s2;
+  return h00 * states_[lo] + h01 * states_[hi] + spacing_ * (h10 * rates_[lo] + h11 * rates_[hi]);
+}
+
+PlantState StateHistory::linear(double t) const {
+  if (t <= 0.0 || count_ < 2) return t <= 0.0 ? initial_ : states_[0];
+  const auto [lo, hi, s] = bracket(t);
+  return (1.0 - s) * states_[lo] + s * states_[hi];
+}
+
+}  // namespace supercav

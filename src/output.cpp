@@ -1,0 +1,77 @@
+#include "supercav/output.hpp"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <stdexcept>
+#include <unistd.h>
+
+namespace supercav {
+
+namespace fs = std::filesystem;
+
+nlohmann::ordered_json metrics_json(const Metrics& metrics) {
+  nlohmann::ordered_json j;
+  for_each_metric(metrics, [&](std::string_view name, auto value) { j[std::string(name)] = value; });
+  if (!metrics.diverged) j["diverged_at"] = nullptr;
+  return j;
+}
+
+std::string trajectory_csv(const Trajectory& trajectory) {
+  std::string out;
+  for (std::size_t c = 0; c < trajectory_columns.size(); ++c) {
+    out += c ? "," : "";
+    out += trajectory_columns[c];
+  }
+  out += '\n';
+  constexpr std::size_t mode_column = 11;
+  static_assert(trajectory_columns[mode_column] == "mode");
+  auto sink = std::back_inserter(out);
+  for (std::size_t r = 0; r < trajectory.rows(); ++r) {
+    for (std::size_t c = 0; c < trajectory_columns.size(); ++c) {
+      const double v = trajectory.columns[c][r];
+      if (c) out += ',';
+      if (c == mode_column) fmt::format_to(sink, "{}", static_cast<int>(v));
+      else fmt::format_to(sink, "{}", v);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+void write_folder_atomically(const fs::path& dir, const std::vector<std::pair<std::string, std::string>>& files) {
+  const fs::path target = dir.lexically_normal();
+  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const std::string tag = fmt::format(".{}.tmp-{}", target.filename().string(), ::getpid());
+  const fs::path staging = parent / tag;
+  const fs::path retired = parent / (tag + "-old");
+  try {
+    fs::create_directories(parent);
+    fs::remove_all(staging);
+    fs::create_directory(staging);
+    for (const auto& [name, contents] : files) {
+      std::ofstream out(staging / name, std::ios::binary);
+      out << contents;
+      out.close();
+      if (!out) throw std::runtime_error(fmt::format("{}: cannot write {}", target.string(), name));
+    }
+    if (fs::exists(target)) fs::rename(target, retired);
+    fs::rename(staging, target);
+    fs::remove_all(retired);
+  } catch (const std::exception& e) {
+    std::error_code ignored;
+    fs::remove_all(staging, ignored);
+    if (!fs::exists(target, ignored) && fs::exists(retired, ignored)) fs::rename(retired, target, ignored);
+    const auto* fs_error = dynamic_cast<const fs::filesystem_error*>(&e);
+    throw std::runtime_error(fs_error ? fmt::format("{}: {}", target.string(), fs_error->code().message())
+                                      : std::string(e.what()));
+  }
+}
+
+void write_run(const fs::path& dir, const Scenario& scenario, const SimulationResult& result) {
+  write_folder_atomically(dir, {{"trajectory.csv", trajectory_csv(result.trajectory)},
+                                {"metrics.json", metrics_json(result.metrics).dump(2) + "\n"},
+                                {"scenario.toml", to_toml(scenario)}});
+}
+
+}  // namespace supercav

@@ -1,0 +1,35 @@
+#include "supercav/reference.hpp"
+
+namespace supercav {
+
+SmoothStep smooth_step(double u) {
+  if (u <= 0.0) return {0.0, 0.0, 0.0, 0.0};
+  if (u >= 1.0) return {1.0, 0.0, 0.0, 0.0};
+  const double u2 = u * u, u3 = u2 * u, u4 = u3 * u;
+  return {u4 * (35.0 - 84.0 * u + 70.0 * u2 - 20.0 * u3),
+          u3 * (140.0 - 420.0 * u + 420.0 * u2 - 140.0 * u3),
+          u2 * (420.0 - 1680.0 * u + 2100.0 * u2 - 840.0 * u3),
+          u * (840.0 - 5040.0 * u + 8400.0 * u2 - 4200.0 * u3)};
+}
+
+ReferencePoint reference_at(const ManeuverParams& maneuver, double speed, double t) {
+  const double A = maneuver.amplitude, Tr = maneuver.rise;
+  const double return_start = maneuver.start + maneuver.rise + maneuver.hold;
+  const bool rising = t < return_start;
+  const SmoothStep s = smooth_step((t - (rising ? maneuver.start : return_start)) / Tr);
+  // Rising: z = -A s; returning: z = -A (1 - s), so the derivatives change sign.
+  const double sign = rising ? -1.0 : 1.0;
+  ReferencePoint r{};
+  // Adding +0.0 keeps -0 (from -A * 0) out of the output files.
+  r.z = (rising ? -A * s.value : -A * (1.0 - s.value)) + 0.0;
+  r.z_dot = sign * A * s.d1 / Tr;
+  r.z_ddot = sign * A * s.d2 / (Tr * Tr);
+  r.z_dddot = sign * A * s.d3 / (Tr * Tr * Tr);
+  const double k = -maneuver.pitch_alignment / speed;
+  r.theta = k * r.z_dot;
+  r.q = k * r.z_ddot;
+  r.q_dot = k * r.z_dddot;
+  return r;
+}
+
+}  // namespace supercav

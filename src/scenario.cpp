@@ -1,0 +1,333 @@
+#include "supercav/scenario.hpp"
+
+#include "supercav/dynamics.hpp"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <type_traits>
+
+namespace supercav {
+
+namespace {
+
+constexpr std::string_view embedded_paper_toml =
+#include "paper_scenario.inc"
+    ;
+
+template <class T>
+constexpr bool is_one_of_doubles = std::is_same_v<T, double> || std::is_same_v<T, std::optional<double>>;
+
+std::string describe(const FieldValue& value) {
+  return std::visit(
+      [](const auto& v) -> std::string {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, bool>) return v ? "true" : "false";
+        else return fmt::format("{}", v);
+      },
+      value);
+}
+
+// Shortest text that reads back as the same double and as a TOML float.
+std::string toml_number(double v) {
+  std::string text = fmt::format("{}", v);
+  if (text.find_first_of(".en") == std::string::npos) text += ".0";
+  return text;
+}
+
+template <class Field>
+void assign(Field& field, const FieldValue& value, std::string_view source, std::string_view key) {
+  const auto fail = [&](std::string reason) {
+    throw InputError(std::string(source), std::string(key), std::move(reason));
+  };
+  if constexpr (is_one_of_doubles<Field>) {
+    double number = 0.0;
+    if (const auto* d = std::get_if<double>(&value)) number = *d;
+    else if (const auto* i = std::get_if<std::int64_t>(&value)) number = static_cast<double>(*i);
+    else fail("expected a number, got " + describe(value));
+    if (!std::isfinite(number)) fail("must be finite, got " + describe(value));
+    field = number;
+  } else if constexpr (std::is_same_v<Field, bool>) {
+    if (const auto* b = std::get_if<bool>(&value)) field = *b;
+    else fail("expected true or false, got " + describe(value));
+  } else {
+    const auto* i = std::get_if<std::int64_t>(&value);
+    if (!i) fail("expected an integer, got " + describe(value));
+    if constexpr (std::is_same_v<Field, std::uint64_t>) {
+      if (*i < 0) fail("must be >= 0, got " + describe(value));
+      field = static_cast<std::uint64_t>(*i);
+    } else {
+      if (*i < std::numeric_limits<Field>::min() || *i > std::numeric_limits<Field>::max()) {
+        fail("out of range, got " + describe(value));
+      }
+      field = static_cast<Field>(*i);
+    }
+  }
+}
+
+FieldValue from_node(const toml::node& node, std::string_view source, std::string_view key) {
+  if (const auto* b = node.as_boolean()) return b->get();
+  if (const auto* i = node.as_integer()) return i->get();
+  if (const auto* d = node.as_floating_point()) return d->get();
+  const std::string_view kind = node.is_string() ? "string" : node.is_array() ? "array" : "date or time";
+  throw InputError(std::string(source), std::string(key), fmt::format("expected a number or boolean, got a {}", kind));
+}
+
+// Leaves of a TOML table as dotted keys, in document order.
+void collect_leaves(const toml::table& table, const std::string& prefix,
+                    std::vector<std::pair<std::string, const toml::node*>>& leaves) {
+  for (const auto& [name, node] : table) {
+    std::string key = prefix.empty() ? std::string(name.str()) : prefix + "." + std::string(name.str());
+    if (const auto* sub = node.as_table()) collect_leaves(*sub, key, leaves);
+    else leaves.emplace_back(std::move(key), &node);
+  }
+}
+
+toml::table parse_toml(std::string_view text, std::string_view source) {
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(std::string(source), fmt::format("line {}", e.source().begin.line),
+                     std::string(e.description()));
+  }
+}
+
+std::string section_of(std::string_view key) { return std::string(key.substr(0, key.rfind('.'))); }
+std::string leaf_of(std::string_view key) { return std::string(key.substr(key.rfind('.') + 1)); }
+
+bool is_multiple(double span, double step) {
+  const double ratio = span / step;
+  return ratio >= 1.0 - 1e-9 && std::abs(ratio - std::round(ratio)) <= 1e-9 * ratio;
+}
+
+}  // namespace
+
+InputError::InputError(std::string source, std::string key, std::string reason)
+    : std::runtime_error(source + ": " + key + ": " + reason),
+      source_(std::move(source)),
+      key_(std::move(key)),
+      reason_(std::move(reason)) {}
+
+std::vector<std::string> scenario_keys() {
+  std::vector<std::string> keys;
+  Scenario s;
+  for_each_field(s, [&](std::string_view key, auto&) { keys.emplace_back(key); });
+  return keys;
+}
+
+void set_field(Scenario& scenario, std::string_view key, const FieldValue& value, std::string_view source) {
+  bool found = false;
+  for_each_field(scenario, [&](std::string_view name, auto& field) {
+    if (name != key) return;
+    found = true;
+    assign(field, value, source, key);
+  });
+  if (!found) throw InputError(std::string(source), std::string(key), "unknown key");
+}
+
+std::optional<FieldValue> get_field(const Scenario& scenario, std::string_view key) {
+  std::optional<FieldValue> result;
+  bool found = false;
+  for_each_field(scenario, [&](std::string_view name, const auto& field) {
+    if (name != key) return;
+    found = true;
+    using Field = std::decay_t<decltype(field)>;
+    if constexpr (std::is_same_v<Field, std::optional<double>>) {
+      if (field) result = *field;
+    } else if constexpr (std::is_same_v<Field, double> || std::is_same_v<Field, bool>) {
+      result = field;
+    } else {
+      result = static_cast<std::int64_t>(field);
+    }
+  });
+  if (!found) throw InputError("scenario", std::string(key), "unknown key");
+  return result;
+}
+
+FieldValue parse_value(std::string_view literal, std::string_view source, std::string_view key) {
+  toml::table table;
+  try {
+    table = toml::parse("value = " + std::string(literal));
+  } catch (const toml::parse_error&) {
+    throw InputError(std::string(source), std::string(key), fmt::format("'{}' is not a number or boolean", literal));
+  }
+  return from_node(*table.get("value"), source, key);
+}
+
+Override parse_override(std::string_view text) {
+  const auto eq = text.find('=');
+  if (eq == std::string_view::npos || eq == 0) {
+    throw InputError("--set", std::string(text), "expected key.path=value");
+  }
+  return {std::string(text.substr(0, eq)), std::string(text.substr(eq + 1))};
+}
+
+std::optional<FieldProblem> find_problem(const Scenario& s) {
+  const auto positive = [](double v) { return v > 0.0; };
+  const std::pair<std::string_view, double> must_be_positive[] = {
+      {"vehicle.m", s.vehicle.m},         {"vehicle.n", s.vehicle.n},
+      {"vehicle.Cx0", s.vehicle.Cx0},     {"vehicle.sigma", s.vehicle.sigma},
+      {"vehicle.Rn", s.vehicle.Rn},       {"vehicle.R", s.vehicle.R},
+      {"vehicle.L", s.vehicle.L},         {"vehicle.V", s.vehicle.V},
+      {"vehicle.rho", s.vehicle.rho},     {"cavity.noise.bandwidth", s.noise.bandwidth},
+      {"actuator.bandwidth", s.actuator.bandwidth},
+      {"maneuver.rise", s.maneuver.rise}, {"simulation.duration", s.simulation.duration},
+      {"simulation.dt", s.simulation.dt},
+  };
+  for (const auto& [key, value] : must_be_positive) {
+    if (!positive(value)) return FieldProblem{std::string(key), fmt::format("must be > 0, got {}", value)};
+  }
+  const std::pair<std::string_view, double> must_be_non_negative[] = {
+      {"vehicle.g", s.vehicle.g},
+      {"cavity.noise.amplitude", s.noise.amplitude},
+      {"controller.gains.k110", s.controller.gains.k110},
+      {"controller.gains.k111", s.controller.gains.k111},
+      {"controller.gains.k220", s.controller.gains.k220},
+      {"controller.gains.k221", s.controller.gains.k221},
+      {"maneuver.start", s.maneuver.start},
+      {"maneuver.hold", s.maneuver.hold},
+  };
+  for (const auto& [key, value] : must_be_non_negative) {
+    if (value < 0.0) return FieldProblem{std::string(key), fmt::format("must be >= 0, got {}", value)};
+  }
+  if (s.noise.amplitude >= 1.0) {
+    return FieldProblem{"cavity.noise.amplitude",
+                        fmt::format("must be < 1 so that the gap stays open, got {}", s.noise.amplitude)};
+  }
+  const CavityGeometry cavity = cavity_geometry(s.vehicle, s.transom_radius);
+  if (!std::isfinite(cavity.transom_radius)) {
+    return FieldProblem{"cavity.Rc", "the cavity profile gives no radius at the transom for these vehicle parameters"};
+  }
+  if (cavity.transom_radius <= s.vehicle.R) {
+    return FieldProblem{"cavity.Rc", fmt::format("{}Rc = {} m must exceed the body radius R = {} m",
+                                                 s.transom_radius ? "" : "the derived ", cavity.transom_radius,
+                                                 s.vehicle.R)};
+  }
+  if (s.actuator.max_deflection && *s.actuator.max_deflection <= 0.0) {
+    return FieldProblem{"actuator.max_deflection", fmt::format("must be > 0, got {}", *s.actuator.max_deflection)};
+  }
+  if (s.controller.delay_error <= -1.0) {
+    return FieldProblem{"controller.delay_error",
+                        fmt::format("must be > -1 (the assumed delay must stay positive), got {}",
+                                    s.controller.delay_error)};
+  }
+  const double tau = cavity_delay(s.vehicle);
+  if (s.simulation.dt > tau) {
+    return FieldProblem{"simulation.dt",
+                        fmt::format("must not exceed the cavity delay tau = L/V = {} s, got {}", tau, s.simulation.dt)};
+  }
+  if (s.controller.sample_time && !is_multiple(*s.controller.sample_time, s.simulation.dt)) {
+    return FieldProblem{"controller.sample_time",
+                        fmt::format("must be a positive multiple of simulation.dt = {}, got {}", s.simulation.dt,
+                                    *s.controller.sample_time)};
+  }
+  if (s.simulation.decimate < 1) {
+    return FieldProblem{"output.decimate", fmt::format("must be >= 1, got {}", s.simulation.decimate)};
+  }
+  if (s.discrete_sample_time && *s.discrete_sample_time <= 0.0) {
+    return FieldProblem{"discrete.T", fmt::format("must be > 0, got {}", *s.discrete_sample_time)};
+  }
+  return std::nullopt;
+}
+
+void validate(const Scenario& scenario, std::string_view source) {
+  if (auto problem = find_problem(scenario)) {
+    throw InputError(std::string(source), problem->key, problem->reason);
+  }
+}
+
+Scenario parse_scenario(std::string_view toml_text, std::string_view source, std::span<const Override> overrides) {
+  const toml::table table = parse_toml(toml_text, source);
+  std::vector<std::pair<std::string, const toml::node*>> leaves;
+  collect_leaves(table, "", leaves);
+
+  Scenario scenario;
+  std::map<std::string, std::string, std::less<>> origin;
+  for (const auto& [key, node] : leaves) {
+    set_field(scenario, key, from_node(*node, source, key), source);
+    origin[key] = std::string(source);
+  }
+  for (const Override& o : overrides) {
+    set_field(scenario, o.key, parse_value(o.value, "--set", o.key), "--set");
+    origin[o.key] = "--set";
+  }
+  if (auto problem = find_problem(scenario)) {
+    const auto it = origin.find(problem->key);
+    throw InputError(it == origin.end() ? std::string(source) : it->second, problem->key, problem->reason);
+  }
+  return scenario;
+}
+
+Scenario paper_scenario() {
+  Scenario s = parse_scenario(embedded_paper_toml, "<paper scenario>");
+  s.name = "paper";
+  return s;
+}
+
+Scenario load_scenario(const std::optional<std::filesystem::path>& file, std::span<const Override> overrides) {
+  if (!file) {
+    Scenario s = parse_scenario(embedded_paper_toml, "<paper scenario>", overrides);
+    s.name = "paper";
+    return s;
+  }
+  const std::string source = file->string();
+  std::ifstream in(*file, std::ios::binary);
+  if (!in) throw InputError(source, "file", "cannot be opened for reading");
+  std::ostringstream text;
+  text << in.rdbuf();
+  Scenario s = parse_scenario(text.str(), source, overrides);
+  s.name = file->stem().string();
+  return s;
+}
+
+std::string to_toml(const Scenario& scenario) {
+  const CavityGeometry cavity = cavity_geometry(scenario.vehicle, scenario.transom_radius);
+  const auto derived = [&](std::string_view key) -> std::string {
+    if (key == "cavity.Rc") return fmt::format("{} (Logvinovich profile)", toml_number(cavity.transom_radius));
+    if (key == "controller.sample_time") return fmt::format("{} (= simulation.dt)", toml_number(scenario.simulation.dt));
+    if (key == "discrete.T") return fmt::format("{} (= tau = L/V)", toml_number(cavity_delay(scenario.vehicle)));
+    return "unset (no limit)";
+  };
+  std::string out = fmt::format("# supercav scenario '{}', fully resolved\n", scenario.name);
+  std::string section;
+  for_each_field(scenario, [&](std::string_view key, const auto& field) {
+    if (section_of(key) != section) {
+      section = section_of(key);
+      out += fmt::format("\n[{}]\n", section);
+    }
+    using Field = std::decay_t<decltype(field)>;
+    const std::string leaf = leaf_of(key);
+    if constexpr (std::is_same_v<Field, std::optional<double>>) {
+      if (field) out += fmt::format("{} = {}\n", leaf, toml_number(*field));
+      else out += fmt::format("# {} = {}\n", leaf, derived(key));
+    } else if constexpr (std::is_same_v<Field, double>) {
+      out += fmt::format("{} = {}\n", leaf, toml_number(field));
+    } else if constexpr (std::is_same_v<Field, bool>) {
+      out += fmt::format("{} = {}\n", leaf, field ? "true" : "false");
+    } else {
+      out += fmt::format("{} = {}\n", leaf, field);
+    }
+  });
+  return out;
+}
+
+double controller_sample_time(const Scenario& scenario) {
+  return scenario.controller.sample_time.value_or(scenario.simulation.dt);
+}
+
+SimulationResult simulate(const Scenario& scenario) {
+  const Vehicle vehicle = make_vehicle(scenario.vehicle, scenario.transom_radius);
+  const double sample_time = controller_sample_time(scenario);
+  FeedbackLinearizingController controller(vehicle, scenario.controller, scenario.maneuver, sample_time,
+                                           PlantState::Zero());
+  Simulator simulator(vehicle, scenario.actuator, scenario.noise, scenario.maneuver, scenario.simulation,
+                      sample_time, controller);
+  return simulator.run();
+}
+
+}  // namespace supercav
