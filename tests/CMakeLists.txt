@@ -4,6 +4,15 @@ include(GoogleTest)
 # One test file per public header.
 set(SUPERCAV_TESTS
   vehicle_test
+  planing_test
+  dynamics_test
+  reference_test
+  noise_test
+  history_test
+  controller_test
+  simulator_test
+  scenario_test
+  output_test
 )
 foreach(name IN LISTS SUPERCAV_TESTS)
   add_executable(${name} ${name}.cpp)
@@ -12,3 +21,7 @@ foreach(name IN LISTS SUPERCAV_TESTS)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 
+# The command line as a user calls it: exit codes, messages, files left behind.
+add_test(NAME cli_test
+  COMMAND ${CMAKE_COMMAND} -E env SUPERCAV=$<TARGET_FILE:supercav> SOURCE_DIR=${PROJECT_SOURCE_DIR}
+          BUILD_DIR=${PROJECT_BINARY_DIR} bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh)

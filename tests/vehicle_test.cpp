@@ -1,6 +1,7 @@
 #include "supercav/vehicle.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 
 #include <algorithm>

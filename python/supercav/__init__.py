@@ -1,0 +1,1 @@
+"""supercav: dynamics and control of a supercavitating vehicle with cavity memory."""

@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# The supercav command line as a user meets it: outputs, exit codes, one-line
+# errors that name file, key and reason, and nothing half-written on disk.
+set -uo pipefail
+: "${SUPERCAV:?path to the supercav binary}" "${SOURCE_DIR:?source tree}" "${BUILD_DIR:?build tree}"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+failures=0
+passes=0
+check() {  # check NAME CONDITION...
+  local name=$1; shift
+  if "$@"; then passes=$((passes + 1)); else echo "FAIL: $name"; failures=$((failures + 1)); fi
+}
+no_temporaries() { ! ls -A "$work" | grep -q 'tmp'; }
+# expect_bad_input NAME EXPECTED_STDERR ARGS...: exit 2, exactly that one line, no output folder.
+expect_bad_input() {
+  local name=$1 expected=$2; shift 2
+  "$SUPERCAV" simulate "$@" --out "$work/bad" >/dev/null 2>"$work/err"
+  local code=$?
+  check "$name: exit 2 (got $code)" test "$code" -eq 2
+  check "$name: one line on stderr" test "$(wc -l <"$work/err")" -eq 1
+  check "$name: message '$(cat "$work/err")'" grep -qF -- "$expected" "$work/err"
+  check "$name: nothing written" test ! -e "$work/bad"
+  check "$name: no temporary left" no_temporaries
+}
+
+"$SUPERCAV" simulate --set simulation.duration=0.5 --out run >out.txt 2>err.txt
+check "simulate exits 0" test $? -eq 0
+for f in trajectory.csv metrics.json scenario.toml; do check "writes $f" test -s "run/$f"; done
+check "no warning for a tracking run" test ! -s err.txt
+head -1 run/trajectory.csv | grep -qx 't,z,theta,w,q,delta_f,delta_c,delta_f_cmd,delta_c_cmd,z_ref,theta_ref,mode,immersion,offset,gap,planing_force'
+check "trajectory header" test $? -eq 0
+
+# The resolved scenario repeats the run exactly.
+"$SUPERCAV" simulate run/scenario.toml --out again >/dev/null 2>&1
+check "resolved scenario reruns" cmp -s run/trajectory.csv again/trajectory.csv
+check "resolved scenario gives the same metrics" cmp -s run/metrics.json again/metrics.json
+rm -rf again
+
+# Default output folder is out/<scenario name>.
+"$SUPERCAV" simulate "$SOURCE_DIR/scenarios/amplitude_15.toml" --set simulation.duration=0.1 >/dev/null 2>&1
+check "default folder out/amplitude_15" test -s out/amplitude_15/metrics.json
+rm -rf out
+
+# A diverged run is a result: exit 0, a warning, and metrics that say so.
+"$SUPERCAV" simulate --set actuator.bandwidth=20 --out diverged >/dev/null 2>err.txt
+check "diverged run exits 0" test $? -eq 0
+check "diverged run warns" grep -q "warning: run 'paper' diverged at t = " err.txt
+check "diverged metrics" grep -q '"diverged": true' diverged/metrics.json
+rm -rf diverged
+
+expect_bad_input "missing file" "no/such.toml: file: cannot be opened for reading" no/such.toml
+printf '[vehicle]\nV = = 3\n' > bad.toml
+expect_bad_input "malformed TOML" "bad.toml: line 2:" bad.toml
+printf '[vehicle]\nspeed = 3\n' > bad.toml
+expect_bad_input "unknown key in file" "bad.toml: vehicle.speed: unknown key" bad.toml
+expect_bad_input "unknown key in --set" "--set: maneuver.height: unknown key" --set maneuver.height=3
+expect_bad_input "--set without =" "--set: vehicle.V: expected key.path=value" --set vehicle.V
+expect_bad_input "wrong type" "--set: vehicle.V: expected a number, got true" --set vehicle.V=true
+expect_bad_input "nan" "--set: vehicle.L: must be finite, got nan" --set vehicle.L=nan
+expect_bad_input "negative speed" "--set: vehicle.V: must be > 0, got -75" --set vehicle.V=-75
+expect_bad_input "cavity too narrow" "--set: cavity.Rc: Rc = 0.05 m must exceed the body radius R = 0.0508 m" --set cavity.Rc=0.05
+expect_bad_input "dt beyond tau" "--set: simulation.dt: must not exceed the cavity delay" --set simulation.dt=0.05
+expect_bad_input "bandwidth" "--set: actuator.bandwidth: must be > 0, got 0" --set actuator.bandwidth=0
+expect_bad_input "sample time" "--set: controller.sample_time: must be a positive multiple of simulation.dt" --set controller.sample_time=1.5e-4
+
+# Bad input leaves an existing output folder as it was.
+before=$(cat run/metrics.json)
+"$SUPERCAV" simulate --set vehicle.V=0 --out run >/dev/null 2>&1
+check "bad input keeps the old folder" test "$(cat run/metrics.json)" = "$before"
+
+"$SUPERCAV" simulate --no-such-option >/dev/null 2>err.txt
+check "unknown option exits 2" test $? -eq 2
+
+# cmake --install puts the binary at PREFIX/bin/supercav.
+cmake --install "$BUILD_DIR" --prefix "$work/install" >/dev/null
+check "installed binary runs" "$work/install/bin/supercav" simulate --set simulation.duration=0.01 --out "$work/installed"
+rm -rf "$work/installed"
+
+echo "$passes passed, $failures failed"
+test "$failures" -eq 0

@@ -1,0 +1,86 @@
+#include "supercav/output.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <unistd.h>
+#include <sstream>
+
+namespace {
+
+using namespace supercav;
+namespace fs = std::filesystem;
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class OutputTest : public ::testing::Test {
+ protected:
+  fs::path dir = fs::temp_directory_path() / ("supercav_output_test_" + std::to_string(::getpid()));
+  void SetUp() override { fs::remove_all(dir); }
+  void TearDown() override { fs::remove_all(dir); }
+};
+
+TEST_F(OutputTest, RunFolderHoldsTheThreeFilesAndNothingElse) {
+  Scenario s = paper_scenario();
+  s.simulation.duration = 0.05;
+  const SimulationResult r = simulate(s);
+  write_run(dir / "run", s, r);
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"run"});
+  const std::string csv = read(dir / "run/trajectory.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "t,z,theta,w,q,delta_f,delta_c,delta_f_cmd,delta_c_cmd,z_ref,theta_ref,mode,immersion,offset,gap,"
+            "planing_force");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), static_cast<long>(r.trajectory.rows() + 1));
+  const auto metrics = nlohmann::json::parse(read(dir / "run/metrics.json"));
+  EXPECT_EQ(metrics["diverged"], false);
+  EXPECT_TRUE(metrics["diverged_at"].is_null());
+  EXPECT_DOUBLE_EQ(metrics["max_abs_z_error"].get<double>(), r.metrics.max_abs_z_error);
+  for (const char* key : {"rms_z_error", "max_abs_z_error", "max_immersion", "planing_fraction", "max_abs_delta_f",
+                          "max_abs_delta_c", "max_abs_q"}) {
+    EXPECT_TRUE(metrics.contains(key)) << key;
+  }
+  const Scenario again = parse_scenario(read(dir / "run/scenario.toml"), "scenario.toml");
+  EXPECT_EQ(simulate(again).trajectory.columns, r.trajectory.columns);
+}
+
+TEST_F(OutputTest, CsvNumbersReadBackExactlyAndModeIsAnInteger) {
+  Trajectory t;
+  for (auto& c : t.columns) c = {0.1 + 1e-17, 1.0 / 3.0};
+  t.columns[11] = {1.0, 2.0};
+  const std::string csv = trajectory_csv(t);
+  std::stringstream rows(csv.substr(csv.find('\n') + 1));
+  std::string cell;
+  std::getline(rows, cell, ',');
+  EXPECT_EQ(std::stod(cell), 0.1 + 1e-17);
+  for (int i = 0; i < 11; ++i) std::getline(rows, cell, ',');
+  EXPECT_EQ(cell, "1");
+}
+
+TEST_F(OutputTest, ReplacingAFolderKeepsNoTemporaryBehind) {
+  write_folder_atomically(dir / "x", {{"a.txt", "one"}});
+  write_folder_atomically(dir / "x", {{"b.txt", "two"}});
+  EXPECT_FALSE(fs::exists(dir / "x/a.txt"));
+  EXPECT_EQ(read(dir / "x/b.txt"), "two");
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 1);
+}
+
+TEST_F(OutputTest, FailedWriteLeavesThePreviousFolderUntouched) {
+  write_folder_atomically(dir / "x", {{"a.txt", "one"}});
+  EXPECT_THROW(write_folder_atomically(dir / "x", {{"sub/missing/b.txt", "two"}}), std::runtime_error);
+  EXPECT_EQ(read(dir / "x/a.txt"), "one");
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 1);
+}
+
+}  // namespace

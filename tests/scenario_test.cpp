@@ -1,0 +1,182 @@
+#include "supercav/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace supercav;
+
+const std::filesystem::path source_dir = SUPERCAV_SOURCE_DIR;
+
+void expect_same(const Scenario& a, const Scenario& b) {
+  for (const auto& key : scenario_keys()) EXPECT_EQ(get_field(a, key), get_field(b, key)) << key;
+}
+
+// The message of the InputError thrown by parsing `text` with `sets`.
+std::string error_of(const std::string& text, std::vector<std::string> sets = {}) {
+  std::vector<Override> overrides;
+  for (const auto& s : sets) overrides.push_back(parse_override(s));
+  try {
+    parse_scenario(text, "case.toml", overrides);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Scenario, EmbeddedPaperScenarioIsThePaperFile) {
+  const Scenario embedded = paper_scenario();
+  const Scenario file = load_scenario(source_dir / "scenarios/paper.toml");
+  expect_same(embedded, file);
+  EXPECT_EQ(embedded.name, "paper");
+  EXPECT_EQ(embedded.maneuver.pitch_alignment, 0.9);
+  EXPECT_EQ(embedded.noise.amplitude, 0.1);
+  EXPECT_EQ(embedded.noise.bandwidth, 600.0);
+  EXPECT_EQ(embedded.noise.seed, 1u);
+}
+
+TEST(Scenario, EmptyFileGivesTheModelDefaults) {
+  const Scenario s = parse_scenario("", "empty.toml");
+  expect_same(s, Scenario{});
+  EXPECT_EQ(s.maneuver.pitch_alignment, 1.0);
+  EXPECT_EQ(s.noise.amplitude, 0.0);
+  EXPECT_FALSE(s.transom_radius.has_value());
+}
+
+TEST(Scenario, PaperCaseFilesDifferFromThePaperOnlyWhereNamed) {
+  const Scenario paper = paper_scenario();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"no_noise", "cavity.noise.amplitude"},  {"high_noise", "cavity.noise.amplitude"},
+      {"slow_noise", "cavity.noise.bandwidth"}, {"amplitude_15", "maneuver.amplitude"},
+      {"amplitude_18", "maneuver.amplitude"},   {"amplitude_20", "maneuver.amplitude"}};
+  for (const auto& [name, changed] : cases) {
+    const Scenario s = load_scenario(source_dir / "scenarios" / (name + ".toml"));
+    EXPECT_EQ(s.name, name);
+    for (const auto& key : scenario_keys()) {
+      if (key == changed) EXPECT_NE(get_field(s, key), get_field(paper, key)) << name;
+      else EXPECT_EQ(get_field(s, key), get_field(paper, key)) << name << " " << key;
+    }
+  }
+}
+
+TEST(Scenario, ResolvedTomlReadsBackAsTheSameScenario) {
+  Scenario s = paper_scenario();
+  s.transom_radius = 0.085;
+  s.actuator.max_deflection = 0.4;
+  s.controller.sample_time = 2e-4;
+  s.controller.planing_compensation = false;
+  s.noise.seed = 123456789012345ull;
+  s.maneuver.amplitude = 1.0 / 3.0;
+  expect_same(parse_scenario(to_toml(s), "resolved.toml"), s);
+  expect_same(parse_scenario(to_toml(paper_scenario()), "resolved.toml"), paper_scenario());
+}
+
+TEST(Scenario, OverridesApplyInOrderAndAcceptIntegersForNumbers) {
+  const std::vector<Override> sets = {parse_override("maneuver.amplitude=15"),
+                                      parse_override("controller.planing_compensation=false"),
+                                      parse_override("cavity.Rc=0.08"), parse_override("maneuver.amplitude=18.5")};
+  const Scenario s = load_scenario(std::nullopt, sets);
+  EXPECT_EQ(s.maneuver.amplitude, 18.5);
+  EXPECT_FALSE(s.controller.planing_compensation);
+  EXPECT_EQ(s.transom_radius, 0.08);
+  EXPECT_EQ(s.name, "paper");
+}
+
+TEST(Scenario, ControllerSampleTimeDefaultsToTheStep) {
+  Scenario s = paper_scenario();
+  EXPECT_EQ(controller_sample_time(s), 1e-4);
+  s.controller.sample_time = 5e-4;
+  EXPECT_EQ(controller_sample_time(s), 5e-4);
+}
+
+TEST(BadInput, MalformedTomlNamesTheLine) {
+  EXPECT_EQ(error_of("[vehicle]\nV = 75\nL = = 2\n").substr(0, 18), "case.toml: line 3:");
+}
+
+TEST(BadInput, UnknownKeysInTheFileAndInSet) {
+  EXPECT_EQ(error_of("[vehicle]\nspeed = 75\n"), "case.toml: vehicle.speed: unknown key");
+  EXPECT_EQ(error_of("[vehicles]\nV = 75\n"), "case.toml: vehicles.V: unknown key");
+  EXPECT_EQ(error_of("", {"vehicle.speed=75"}), "--set: vehicle.speed: unknown key");
+}
+
+TEST(BadInput, WrongTypes) {
+  EXPECT_EQ(error_of("[vehicle]\nV = \"fast\"\n"), "case.toml: vehicle.V: expected a number or boolean, got a string");
+  EXPECT_EQ(error_of("[vehicle]\nV = true\n"), "case.toml: vehicle.V: expected a number, got true");
+  EXPECT_EQ(error_of("[controller]\nplaning_compensation = 1\n"),
+            "case.toml: controller.planing_compensation: expected true or false, got 1");
+  EXPECT_EQ(error_of("[output]\ndecimate = 2.5\n"), "case.toml: output.decimate: expected an integer, got 2.5");
+  EXPECT_EQ(error_of("[cavity.noise]\nseed = -1\n"), "case.toml: cavity.noise.seed: must be >= 0, got -1");
+  EXPECT_EQ(error_of("", {"vehicle.V=fast"}), "--set: vehicle.V: 'fast' is not a number or boolean");
+}
+
+TEST(BadInput, NonFiniteNumbersAnywhere) {
+  EXPECT_EQ(error_of("[vehicle]\ng = nan\n"), "case.toml: vehicle.g: must be finite, got nan");
+  EXPECT_EQ(error_of("[maneuver]\namplitude = inf\n"), "case.toml: maneuver.amplitude: must be finite, got inf");
+  EXPECT_EQ(error_of("", {"controller.gains.k110=-inf"}), "--set: controller.gains.k110: must be finite, got -inf");
+}
+
+TEST(BadInput, NonPositiveQuantities) {
+  for (const std::string key : {"vehicle.V", "vehicle.L", "vehicle.R", "vehicle.Rn", "vehicle.m", "vehicle.sigma",
+                                "simulation.duration", "simulation.dt", "actuator.bandwidth",
+                                "cavity.noise.bandwidth"}) {
+    for (const std::string value : {"0", "-1.5"}) {
+      const std::string msg = error_of("", {key + "=" + value});
+      EXPECT_EQ(msg.rfind("--set: " + key + ": must be > 0, got ", 0), 0u) << msg;
+    }
+  }
+}
+
+TEST(BadInput, ValidationNamesTheFileWhenTheValueCameFromIt) {
+  EXPECT_EQ(error_of("[vehicle]\nV = -75\n"), "case.toml: vehicle.V: must be > 0, got -75");
+}
+
+TEST(BadInput, CavityMustBeWiderThanTheBody) {
+  EXPECT_EQ(error_of("[cavity]\nRc = 0.05\n"),
+            "case.toml: cavity.Rc: Rc = 0.05 m must exceed the body radius R = 0.0508 m");
+  EXPECT_EQ(error_of("", {"vehicle.R=0.1"}).rfind("case.toml: cavity.Rc: the derived Rc = ", 0), 0u);
+}
+
+TEST(BadInput, StepLongerThanTheCavityDelay) {
+  EXPECT_EQ(error_of("[simulation]\ndt = 0.03\n"),
+            "case.toml: simulation.dt: must not exceed the cavity delay tau = L/V = 0.024 s, got 0.03");
+}
+
+TEST(BadInput, SampleTimeMustBeAMultipleOfTheStep) {
+  EXPECT_EQ(error_of("", {"controller.sample_time=1.5e-4"}),
+            "--set: controller.sample_time: must be a positive multiple of simulation.dt = 0.0001, got 0.00015");
+  EXPECT_EQ(error_of("", {"controller.sample_time=5e-5"}).substr(0, 30), "--set: controller.sample_time:");
+  EXPECT_EQ(error_of("", {"controller.sample_time=3e-4"}), "no error");
+}
+
+TEST(BadInput, OverrideWithoutEquals) {
+  try {
+    parse_override("vehicle.V");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "--set: vehicle.V: expected key.path=value");
+  }
+}
+
+TEST(BadInput, MissingFile) {
+  try {
+    load_scenario(std::filesystem::path("no/such/file.toml"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "no/such/file.toml: file: cannot be opened for reading");
+  }
+}
+
+TEST(BadInput, OtherRanges) {
+  EXPECT_EQ(error_of("", {"controller.delay_error=-1"}),
+            "--set: controller.delay_error: must be > -1 (the assumed delay must stay positive), got -1");
+  EXPECT_EQ(error_of("", {"cavity.noise.amplitude=1"}),
+            "--set: cavity.noise.amplitude: must be < 1 so that the gap stays open, got 1");
+  EXPECT_EQ(error_of("", {"output.decimate=0"}), "--set: output.decimate: must be >= 1, got 0");
+  EXPECT_EQ(error_of("", {"actuator.max_deflection=0"}), "--set: actuator.max_deflection: must be > 0, got 0");
+  EXPECT_EQ(error_of("", {"discrete.T=0"}), "--set: discrete.T: must be > 0, got 0");
+}
+
+}  // namespace

@@ -1,0 +1,173 @@
+#include "supercav/simulator.hpp"
+
+#include "supercav/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+// Counts heap allocations while `counting` is set, to check the step loop.
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (counting) ++allocations;
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+using namespace supercav;
+
+Scenario noise_free_paper() {
+  Scenario s = paper_scenario();
+  s.noise.amplitude = 0.0;
+  return s;
+}
+
+TEST(PaperRun, NoiseFreeRunTracksWithinAMillimetre) {
+  const Metrics m = simulate(noise_free_paper()).metrics;
+  EXPECT_FALSE(m.diverged);
+  EXPECT_DOUBLE_EQ(m.simulated_time, 4.0);
+  EXPECT_LT(m.max_abs_z_error, 1e-3);
+}
+
+TEST(PaperRun, PlanesOnBothWallsAsTheReferenceValuesSay) {
+  // Expected from an independent account of the same model: immersion ~0.021 m,
+  // planing ~28 % of the time, peak fin deflection ~0.63 rad.
+  const Metrics m = simulate(noise_free_paper()).metrics;
+  EXPECT_NEAR(m.max_immersion, 0.021, 0.002);
+  EXPECT_NEAR(m.planing_fraction, 0.28, 0.02);
+  EXPECT_NEAR(m.max_abs_delta_f, 0.63, 0.02);
+  EXPECT_GT(m.top_planing_fraction, 0.05);  // the top mode is exercised
+  EXPECT_LT(m.top_planing_fraction, m.planing_fraction);
+  EXPECT_GE(m.planing_episodes, 2);
+}
+
+TEST(PaperRun, PlaningCompensationMattersWithExactKnowledge) {
+  Scenario without = noise_free_paper();
+  without.controller.planing_compensation = false;
+  const Metrics with_comp = simulate(noise_free_paper()).metrics;
+  const Metrics without_comp = simulate(without).metrics;
+  EXPECT_GT(without_comp.max_abs_z_error, 3.0 * with_comp.max_abs_z_error);
+  EXPECT_GT(without_comp.rms_z_error, 3.0 * with_comp.rms_z_error);
+}
+
+TEST(PaperRun, SeedReproducesANoisyRunBitForBit) {
+  const Scenario s = paper_scenario();
+  ASSERT_GT(s.noise.amplitude, 0.0);
+  const SimulationResult a = simulate(s), b = simulate(s);
+  EXPECT_EQ(a.trajectory.columns, b.trajectory.columns);
+  EXPECT_EQ(a.metrics.max_abs_z_error, b.metrics.max_abs_z_error);
+  Scenario other = s;
+  other.noise.seed = 2;
+  EXPECT_NE(simulate(other).trajectory.columns, a.trajectory.columns);
+}
+
+TEST(PaperRun, WallNoiseShowsInTheGapColumn) {
+  const SimulationResult r = simulate(paper_scenario());
+  const auto& gap = r.trajectory.columns[14];
+  const double nominal = cavity_geometry(VehicleParams{}).nominal_gap;
+  double lo = gap[0], hi = gap[0];
+  for (double g : gap) lo = std::min(lo, g), hi = std::max(hi, g);
+  EXPECT_LT(lo, 0.97 * nominal);
+  EXPECT_GT(hi, 1.03 * nominal);
+  EXPECT_GE(lo, 0.9 * nominal - 1e-15);
+  EXPECT_LE(hi, 1.1 * nominal + 1e-15);
+}
+
+TEST(Simulator, SlowActuatorsDivergeAsAResult) {
+  Scenario s = noise_free_paper();
+  s.actuator.bandwidth = 20.0;
+  const Metrics m = simulate(s).metrics;
+  EXPECT_TRUE(m.diverged);
+  EXPECT_GT(m.diverged_at, 0.0);
+  EXPECT_LT(m.diverged_at, 4.0);
+  EXPECT_DOUBLE_EQ(m.simulated_time, m.diverged_at);
+}
+
+TEST(Simulator, RecordIsDecimatedAndEndsAtTheFinalTime) {
+  Scenario s = noise_free_paper();
+  s.simulation.duration = 0.1;
+  s.simulation.decimate = 7;  // 1000 steps: rows 0, 7, ..., 994 and the last
+  const Trajectory tr = simulate(s).trajectory;
+  EXPECT_EQ(tr.rows(), 1000u / 7u + 2u);
+  EXPECT_DOUBLE_EQ(tr.columns[0][1], 7e-4);
+  EXPECT_NEAR(tr.columns[0].back(), 0.1, 1e-12);
+}
+
+TEST(Simulator, ControllerHoldsItsCommandBetweenSamples) {
+  Scenario s = noise_free_paper();
+  s.simulation.duration = 0.5;
+  s.simulation.decimate = 1;
+  s.controller.sample_time = 1e-3;  // 10 steps
+  const Trajectory tr = simulate(s).trajectory;
+  const auto& cmd = tr.columns[7];
+  for (std::size_t i = 3000; i < 3010; ++i) {
+    if (i % 10) EXPECT_EQ(cmd[i], cmd[i - 1]) << i;
+  }
+  EXPECT_NE(cmd[3010], cmd[3009]);
+}
+
+// Final depth of a smooth run: no planing (a wide cavity), no noise, and a
+// controller sample time that every dt divides, so each hold interval is smooth.
+double smooth_final_depth(double dt) {
+  Scenario s = noise_free_paper();
+  s.transom_radius = 1.0;
+  s.controller.sample_time = 1e-3;
+  s.simulation.dt = dt;
+  s.simulation.duration = 1.0;
+  s.simulation.decimate = 1000000;
+  const SimulationResult r = simulate(s);
+  EXPECT_EQ(r.metrics.planing_fraction, 0.0);
+  return r.trajectory.columns[1].back();
+}
+
+TEST(Simulator, RungeKuttaErrorFallsSixteenfoldWhenTheStepHalves) {
+  const double z1 = smooth_final_depth(5e-4), z2 = smooth_final_depth(2.5e-4), z3 = smooth_final_depth(1.25e-4);
+  const double ratio = (z1 - z2) / (z2 - z3);
+  EXPECT_NEAR(ratio, 16.0, 2.0) << z1 << " " << z2 << " " << z3;
+}
+
+TEST(Simulator, DelayNeedNotBeAMultipleOfTheStep) {
+  // tau = 1.8 / 73 s is not a multiple of dt; halving dt changes little.
+  Scenario a = noise_free_paper();
+  a.vehicle.V = 73.0;
+  Scenario b = a;
+  b.simulation.dt = 5e-5;
+  b.simulation.decimate = 20;
+  const SimulationResult ra = simulate(a), rb = simulate(b);
+  ASSERT_FALSE(ra.metrics.diverged);
+  EXPECT_GT(ra.metrics.planing_fraction, 0.1);
+  EXPECT_NEAR(ra.metrics.max_immersion, rb.metrics.max_immersion, 1e-4);
+  EXPECT_NEAR(ra.trajectory.columns[1].back(), rb.trajectory.columns[1].back(), 1e-5);
+}
+
+TEST(Simulator, StepLoopDoesNotAllocate) {
+  const Scenario s = paper_scenario();
+  const Vehicle v = make_vehicle(s.vehicle);
+  FeedbackLinearizingController c(v, s.controller, s.maneuver, s.simulation.dt, PlantState::Zero());
+  Simulator sim(v, s.actuator, s.noise, s.maneuver, s.simulation, s.simulation.dt, c);
+  sim.reset();
+  counting = true;
+  ::operator delete(::operator new(8));  // the counter itself works
+  counting = false;
+  ASSERT_EQ(allocations.load(), 1);
+  allocations = 0;
+  counting = true;
+  int steps = 0;
+  while (sim.step()) ++steps;
+  counting = false;
+  EXPECT_EQ(steps, 40000);
+  EXPECT_EQ(allocations.load(), 0);
+}
+
+}  // namespace
