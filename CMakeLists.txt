@@ -9,6 +9,14 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# The physics is many small functions across files; link-time optimisation
+# inlines them into the step loop (measured: see README, Speed).
+include(CheckIPOSupported)
+check_ipo_supported(RESULT SUPERCAV_IPO OUTPUT SUPERCAV_IPO_MESSAGE)
+if(SUPERCAV_IPO AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+endif()
+
 option(SUPERCAV_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SUPERCAV_BUILD_BENCH "Build the Google Benchmark executable" ON)
 option(SUPERCAV_BUILD_PYTHON "Build the pybind11 extension" ON)

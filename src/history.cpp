@@ -1,21 +1,25 @@
 #include "supercav/history.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <cmath>
 
 namespace supercav {
 
 StateHistory::StateHistory(double spacing, double horizon, const PlantState& initial)
-    : spacing_(spacing), initial_(initial) {
-  // Two extra slots: the bracket's upper end and the sample being written.
-  const auto capacity = static_cast<std::size_t>(std::ceil(horizon / spacing)) + 3;
+    : spacing_(spacing), inverse_spacing_(1.0 / spacing), initial_(initial) {
+  // Two extra slots: the bracket's upper end and the sample being written. A
+  // power of two turns the ring index into a mask.
+  const auto needed = static_cast<std::size_t>(std::ceil(horizon / spacing)) + 3;
+  const std::size_t capacity = std::bit_ceil(needed);
+  mask_ = capacity - 1;
   states_.resize(capacity);
   rates_.resize(capacity);
 }
 
 void StateHistory::push(const PlantState& x, const PlantState& x_dot) {
-  const std::size_t slot = count_ % states_.size();
+  const std::size_t slot = count_ & mask_;
   states_[slot] = x;
   rates_[slot] = x_dot;
   ++count_;
@@ -23,13 +27,13 @@ void StateHistory::push(const PlantState& x, const PlantState& x_dot) {
 
 StateHistory::Bracket StateHistory::bracket(double t) const {
   assert(count_ >= 2);
-  const double position = t / spacing_;
+  const double position = t * inverse_spacing_;
   const auto last = static_cast<double>(count_ - 1);
   assert(position <= last + 1e-9);
   const double lower = std::min(std::floor(position), last - 1.0);
   const auto k = static_cast<std::size_t>(lower);
   assert(count_ - k <= states_.size());
-  return {k % states_.size(), (k + 1) % states_.size(), std::min(position - lower, 1.0)};
+  return {k & mask_, (k + 1) & mask_, std::min(position - lower, 1.0)};
 }
 
 PlantState StateHistory::hermite(double t) const {

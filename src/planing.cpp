@@ -24,10 +24,11 @@ PlaningContact planing_contact(const VehicleParams& p, const PlantState& x,
   const double s = c.mode == PlaningMode::bottom_planing ? 1.0 : -1.0;
   c.immersion = s * c.offset - gap;
   c.angle = s * cavity_axis_angle(p.V, x, x_delayed);
-  const double h = c.immersion / p.R;
-  const double r = gap / p.R;
-  const double ratio = r / (h + r);
-  c.force = -s * (p.V * p.V / p.L) * (1.0 - ratio * ratio) * (1.0 + h) / (1.0 + 2.0 * h) * c.angle;
+  // With h' = h/R and R' = gap/R: R'/(h'+R') = gap/(s e) and
+  // (1+h')/(1+2h') = (R+h)/(R+2h), which saves two divisions in the hot path.
+  const double ratio = gap / (s * c.offset);
+  const double depth_factor = (p.R + c.immersion) / (p.R + 2.0 * c.immersion);
+  c.force = -s * (p.V * p.V / p.L) * (1.0 - ratio * ratio) * depth_factor * c.angle;
   return c;
 }
 

@@ -48,6 +48,7 @@ void Simulator::reset() {
   y_.setZero();
   y_.tail<2>() = limit_deflection(actuator_.max_deflection, trim_deflection(vehicle_.linear));
   command_ = y_.tail<2>();
+  reference_ = reference_at(maneuver_, vehicle_.linear.V, 0.0);
   step_index_ = 0;
   done_ = false;
   was_planing_ = false;
@@ -61,11 +62,11 @@ void Simulator::reset() {
   }
 }
 
-Simulator::State Simulator::derivative(double t, const State& y, double gap) const {
+Simulator::State Simulator::derivative(const State& y, const PlantState& x_delayed, double gap) const {
   const PlantState x = y.head<4>();
   const Deflection delta = y.tail<2>();
   State dy;
-  dy.head<4>() = plant_derivative(vehicle_, x, memory_.hermite(t - vehicle_.delay), delta, gap);
+  dy.head<4>() = plant_derivative(vehicle_, x, x_delayed, delta, gap);
   dy.tail<2>() = actuator_rate(actuator_.bandwidth, actuator_.max_deflection, delta, command_);
   return dy;
 }
@@ -91,15 +92,18 @@ bool Simulator::step() {
     finish_metrics();
     return false;
   }
-  const State k2 = derivative(t + 0.5 * dt, y_ + 0.5 * dt * k1, gap);
-  const State k3 = derivative(t + 0.5 * dt, y_ + 0.5 * dt * k2, gap);
-  const State k4 = derivative(t + dt, y_ + dt * k3, gap);
+  // Stages 2 and 3 share their time, so they share the delayed state.
+  const PlantState delayed_mid = memory_.hermite(t + 0.5 * dt - vehicle_.delay);
+  const PlantState delayed_end = memory_.hermite(t + dt - vehicle_.delay);
+  const State k2 = derivative(y_ + 0.5 * dt * k1, delayed_mid, gap);
+  const State k3 = derivative(y_ + 0.5 * dt * k2, delayed_mid, gap);
+  const State k4 = derivative(y_ + dt * k3, delayed_end, gap);
   y_ += (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   ++step_index_;
 
-  const double z_ref = reference_at(maneuver_, vehicle_.linear.V, time()).z;
+  reference_ = reference_at(maneuver_, vehicle_.linear.V, time());
   const bool finite = y_.allFinite();
-  if (!finite || std::abs(y_[0] - z_ref) > divergence_depth_error || std::abs(y_[1]) > divergence_pitch) {
+  if (!finite || std::abs(y_[0] - reference_.z) > divergence_depth_error || std::abs(y_[1]) > divergence_pitch) {
     done_ = true;
     metrics_.diverged = true;
     metrics_.diverged_at = time();
@@ -111,7 +115,7 @@ bool Simulator::step() {
 
 void Simulator::record(const State& y, const PlaningContact& contact, double gap) {
   const double t = time();
-  const ReferencePoint ref = reference_at(maneuver_, vehicle_.linear.V, t);
+  const ReferencePoint& ref = reference_;
   const double force_newtons = contact.force * force_scale(vehicle_.params);
   const double z_error = y[0] - ref.z;
   const bool planing = contact.mode != PlaningMode::free_flight;

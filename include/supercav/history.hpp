@@ -41,7 +41,9 @@ class StateHistory {
   Bracket bracket(double t) const;
 
   double spacing_;
+  double inverse_spacing_;
   PlantState initial_;
+  std::size_t mask_;
   std::vector<PlantState> states_;
   std::vector<PlantState> rates_;
   std::size_t count_ = 0;

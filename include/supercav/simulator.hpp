@@ -111,7 +111,7 @@ class Simulator {
 
  private:
   using State = Eigen::Matrix<double, 6, 1>;  // [z, theta, w, q, delta_f, delta_c]
-  State derivative(double t, const State& y, double gap) const;
+  State derivative(const State& y, const PlantState& x_delayed, double gap) const;
   void record(const State& y, const PlaningContact& contact, double gap);
   void finish_metrics();
 
@@ -129,6 +129,7 @@ class Simulator {
   StateHistory memory_;
   State y_;
   Deflection command_;
+  ReferencePoint reference_;  // at the current step start
   std::size_t step_index_ = 0;
   bool done_ = false;
   bool was_planing_ = false;
