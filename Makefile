@@ -2,8 +2,9 @@
 BUILD ?= build
 # Debian's interpreter: its numpy, pandas, matplotlib and dask are the ones installed.
 PYTHON ?= /usr/bin/python3
-CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=$(PYTHON)
-export PYTHONPATH := $(CURDIR)/python:$(CURDIR)/$(BUILD)/python$(if $(PYTHONPATH),:$(PYTHONPATH))
+CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=$(PYTHON)
+# The build assembles the whole Python package (sources and extension) here.
+export PYTHONPATH := $(CURDIR)/$(BUILD)/python$(if $(PYTHONPATH),:$(PYTHONPATH))
 
 .PHONY: all deps configure build run test bench clean
 

@@ -1,7 +1,7 @@
 """Figures of single runs, in the manner of the paper's Figs. 5 and 6.
 
-Every function takes a trajectory, any mapping from the trajectory.csv column
-names to arrays (a dict, a pandas DataFrame, or ``Result.trajectory``), and
+Every function takes a run: a ``supercav.Result`` or any mapping from the
+trajectory.csv column names to arrays (a dict or a pandas DataFrame), and
 returns a matplotlib Figure. ``python3 -m supercav.plot FOLDER`` draws the run
 written by ``supercav simulate`` into that folder.
 """
@@ -23,6 +23,11 @@ def read_trajectory(path: str | Path) -> dict[str, np.ndarray]:
     return {name: np.asarray(table[name], dtype=float) for name in table.dtype.names}
 
 
+def _columns(run):
+    """The trajectory mapping of a Result, or the mapping itself."""
+    return getattr(run, "trajectory", run)
+
+
 def _shade_planing(ax, t: np.ndarray, mode: np.ndarray) -> None:
     """Marks the time spans spent in each planing mode."""
     for value, (colour, label) in PLANING_COLOURS.items():
@@ -32,8 +37,9 @@ def _shade_planing(ax, t: np.ndarray, mode: np.ndarray) -> None:
             ax.axvspan(t[start], t[stop - 1], color=colour, alpha=0.15, lw=0, label=label if n == 0 else None)
 
 
-def trajectory_figure(trajectory) -> plt.Figure:
+def trajectory_figure(run) -> plt.Figure:
     """Depth against its reference with planing marked, and the immersion depth."""
+    trajectory = _columns(run)
     t = np.asarray(trajectory["t"])
     mode = np.asarray(trajectory["mode"])
     fig, (depth, immersion) = plt.subplots(2, 1, sharex=True, figsize=(8, 6), height_ratios=(2, 1))
@@ -53,8 +59,9 @@ def trajectory_figure(trajectory) -> plt.Figure:
     return fig
 
 
-def controls_figure(trajectory) -> plt.Figure:
+def controls_figure(run) -> plt.Figure:
     """Fin and cavitator deflections (actual and commanded) and the pitch rate."""
+    trajectory = _columns(run)
     t = np.asarray(trajectory["t"])
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
     for ax, name, label in zip(axes[:2], ("delta_f", "delta_c"), ("fin δf", "cavitator δc")):
@@ -74,12 +81,12 @@ def controls_figure(trajectory) -> plt.Figure:
     return fig
 
 
-def save_run_figures(trajectory, folder: str | Path) -> list[Path]:
+def save_run_figures(run, folder: str | Path) -> list[Path]:
     """Writes trajectory.png and controls.png into `folder`; returns their paths."""
     folder = Path(folder)
     paths = []
     for name, make in (("trajectory.png", trajectory_figure), ("controls.png", controls_figure)):
-        fig = make(trajectory)
+        fig = make(run)
         paths.append(folder / name)
         fig.savefig(paths[-1], dpi=120)
         plt.close(fig)

@@ -1,0 +1,116 @@
+// supercav._supercav: thin pybind11 bindings over the C++ library. The Python
+// package (supercav/__init__.py) shapes these into the public API. Bad input
+// arrives as ValueError with the CLI's message; the GIL is released while C++ runs.
+
+#include "supercav/output.hpp"
+#include "supercav/scenario.hpp"
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace py = pybind11;
+using namespace supercav;
+
+namespace {
+
+std::vector<Override> to_overrides(const std::vector<std::pair<std::string, std::string>>& pairs) {
+  std::vector<Override> overrides;
+  overrides.reserve(pairs.size());
+  for (const auto& [key, value] : pairs) overrides.push_back({key, value});
+  return overrides;
+}
+
+// A numpy array that owns `values` without copying them.
+py::array_t<double> adopt(std::vector<double>&& values) {
+  auto* owned = new std::vector<double>(std::move(values));
+  py::capsule release(owned, [](void* p) { delete static_cast<std::vector<double>*>(p); });
+  return py::array_t<double>(static_cast<py::ssize_t>(owned->size()), owned->data(), release);
+}
+
+py::object field_value(const std::optional<FieldValue>& value) {
+  if (!value) return py::none();
+  return std::visit([](auto v) -> py::object { return py::cast(v); }, *value);
+}
+
+// The resolved scenario as a nested dict of its keys (unset optionals: None).
+py::dict scenario_dict(const Scenario& scenario) {
+  py::dict root;
+  for (const auto& key : scenario_keys()) {
+    py::dict table = root;
+    std::string_view rest = key;
+    for (auto dot = rest.find('.'); dot != std::string_view::npos; dot = rest.find('.')) {
+      const py::str part(std::string(rest.substr(0, dot)));
+      if (!table.contains(part)) table[part] = py::dict();
+      table = table[part].cast<py::dict>();
+      rest.remove_prefix(dot + 1);
+    }
+    table[py::str(std::string(rest))] = field_value(get_field(scenario, key));
+  }
+  return root;
+}
+
+py::dict metrics_dict(const Metrics& metrics) {
+  py::dict d;
+  for_each_metric(metrics, [&](std::string_view name, auto value) { d[py::str(std::string(name))] = value; });
+  if (!metrics.diverged) d["diverged_at"] = py::none();
+  return d;
+}
+
+Scenario read_scenario(const std::optional<std::string>& toml_text, const std::optional<std::filesystem::path>& file,
+                       const std::string& source, const std::vector<std::pair<std::string, std::string>>& sets) {
+  const auto overrides = to_overrides(sets);
+  if (toml_text) return parse_scenario(*toml_text, source, overrides);
+  return load_scenario(file, overrides);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_supercav, m) {
+  m.doc() = "C++ engine of supercav (use the supercav package, not this module)";
+  py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+
+  m.def("trajectory_columns", [] {
+    std::vector<std::string> names(trajectory_columns.begin(), trajectory_columns.end());
+    return names;
+  });
+
+  m.def("scenario_keys", &scenario_keys, "All scenario keys, in file order.");
+
+  m.def(
+      "resolve_scenario",
+      [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
+         const std::vector<std::pair<std::string, std::string>>& sets) {
+        const Scenario s = read_scenario(toml_text, file, source, sets);
+        return py::make_tuple(s.name, scenario_dict(s), to_toml(s));
+      },
+      py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
+      "Parses and validates a scenario; returns (name, nested dict, resolved TOML).");
+
+  m.def(
+      "simulate",
+      [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
+         const std::vector<std::pair<std::string, std::string>>& sets) {
+        const Scenario scenario = read_scenario(toml_text, file, source, sets);
+        SimulationResult result;
+        {
+          py::gil_scoped_release release;
+          result = simulate(scenario);
+        }
+        py::dict trajectory;
+        for (std::size_t c = 0; c < trajectory_columns.size(); ++c) {
+          trajectory[py::str(std::string(trajectory_columns[c]))] = adopt(std::move(result.trajectory.columns[c]));
+        }
+        return py::make_tuple(trajectory, metrics_dict(result.metrics), scenario.name, scenario_dict(scenario),
+                              to_toml(scenario));
+      },
+      py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
+      "Runs one scenario; returns (trajectory columns, metrics, name, scenario dict, resolved TOML).");
+}

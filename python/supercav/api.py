@@ -1,0 +1,121 @@
+"""Scenarios and single runs: the Python face of ``supercav simulate``."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from numbers import Integral, Real
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import _supercav
+
+
+
+
+def scenario_keys() -> list[str]:
+    """Every scenario key, dotted as in ``--set`` and in file order."""
+    return _supercav.scenario_keys()
+
+
+def flatten(mapping: Mapping, prefix: str = "") -> Iterator[tuple[str, Any]]:
+    """Dotted keys of a nested mapping: {"a": {"b": 1}, "c.d": 2} -> a.b, c.d."""
+    for key, value in mapping.items():
+        dotted = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            yield from flatten(value, dotted + ".")
+        else:
+            yield dotted, value
+
+
+def toml_literal(value: Any) -> str:
+    """A Python scalar as a TOML value, for the engine's own type checks."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, Integral):
+        return str(int(value))
+    if isinstance(value, Real):
+        number = float(value)
+        if math.isnan(number):
+            return "nan"
+        if math.isinf(number):
+            return "inf" if number > 0 else "-inf"
+        return repr(number)
+    if isinstance(value, str):
+        return json.dumps(value)  # a TOML basic string
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(toml_literal(v) for v in value) + "]"
+    if isinstance(value, Mapping):
+        return "{ " + ", ".join(f"{json.dumps(str(k))} = {toml_literal(v)}" for k, v in value.items()) + " }"
+    return json.dumps(str(value))
+
+
+def toml_document(mapping: Mapping) -> str:
+    """A nested mapping of scalars as a TOML document (sections from the dots)."""
+    top, sections = [], {}
+    for key, value in flatten(mapping):
+        section, _, leaf = key.rpartition(".")
+        line = f"{json.dumps(leaf)} = {toml_literal(value)}"
+        (sections.setdefault(section, []) if section else top).append(line)
+    parts = top + [f"\n[{section}]\n" + "\n".join(lines) for section, lines in sections.items()]
+    return "\n".join(parts) + "\n"
+
+
+def _overrides(overrides: Mapping) -> list[tuple[str, str]]:
+    return [(key, toml_literal(value)) for key, value in flatten(overrides)]
+
+
+def _source(scenario) -> tuple[str | None, str | None, str]:
+    """(toml_text, file, source name) for a path, a mapping or None."""
+    if scenario is None:
+        return None, None, "<paper scenario>"
+    if isinstance(scenario, Mapping):
+        return toml_document(scenario), None, "<dict>"
+    return None, str(Path(scenario)), str(scenario)
+
+
+def resolve_scenario(scenario=None, **overrides) -> dict:
+    """The validated scenario as a nested dict of every key (None: unset).
+
+    `scenario` is a TOML path, a nested dict like a scenario file (absent keys
+    take the model's defaults) or None for the paper scenario; `overrides` use
+    the ``--set`` keys, dotted (``**{"vehicle.V": 70}``) or nested
+    (``vehicle={"V": 70}``). Raises ValueError for bad input.
+    """
+    text, file, source = _source(scenario)
+    return _supercav.resolve_scenario(text, file, source, _overrides(overrides))[1]
+
+
+@dataclass(frozen=True)
+class Result:
+    """One run: trajectory columns (numpy arrays, as in trajectory.csv), the
+    metrics of metrics.json, and the resolved scenario (dict and TOML text)."""
+
+    trajectory: dict[str, np.ndarray]
+    metrics: dict[str, Any]
+    name: str
+    scenario: dict[str, Any]
+    scenario_toml: str
+
+    def to_dataframe(self):
+        """The trajectory as a pandas DataFrame (one copy)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.trajectory)
+
+
+def simulate(scenario=None, **overrides) -> Result:
+    """Runs one closed-loop simulation, like ``supercav simulate``.
+
+    Arguments as in `resolve_scenario`. The C++ run releases the GIL, so
+    threads can simulate in parallel. A diverged run is a result
+    (``metrics["diverged"]``), not an exception.
+    """
+    text, file, source = _source(scenario)
+    trajectory, metrics, name, resolved, resolved_toml = _supercav.simulate(text, file, source, _overrides(overrides))
+    return Result(trajectory, metrics, name, resolved, resolved_toml)

@@ -1,0 +1,132 @@
+"""supercav.simulate against the command line, overrides, errors and threads."""
+
+import json
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+
+import supercav
+
+SHORT = {"simulation.duration": 0.6}
+
+
+def run_cli(cli, tmp_path, *args):
+    out = tmp_path / "run"
+    subprocess.run([cli, "simulate", *args, "--out", str(out)], check=True, capture_output=True)
+    table = np.genfromtxt(out / "trajectory.csv", delimiter=",", names=True)
+    metrics = json.loads((out / "metrics.json").read_text())
+    return table, metrics, (out / "scenario.toml").read_text()
+
+
+def test_python_and_cli_agree_on_trajectory_and_metrics(cli, tmp_path):
+    table, metrics, resolved = run_cli(cli, tmp_path, "--set", "simulation.duration=0.6",
+                                       "--set", "controller.delay_error=0.1")
+    run = supercav.simulate(**SHORT, **{"controller.delay_error": 0.1})
+    assert list(run.trajectory) == list(table.dtype.names)
+    for name in table.dtype.names:
+        # The CSV holds the shortest round-trip text of each double: exact.
+        np.testing.assert_array_equal(run.trajectory[name], table[name], err_msg=name)
+    assert run.metrics == metrics
+    assert run.scenario_toml == resolved
+
+
+def test_a_scenario_file_runs_like_on_the_command_line(cli, tmp_path, source_dir):
+    path = source_dir / "scenarios" / "high_noise.toml"
+    table, metrics, _ = run_cli(cli, tmp_path, str(path), "--set", "simulation.duration=0.6")
+    run = supercav.simulate(path, **SHORT)
+    assert run.name == "high_noise"
+    np.testing.assert_array_equal(run.trajectory["gap"], table["gap"])
+    assert run.metrics == metrics
+
+
+def test_dotted_and_nested_overrides_are_the_same(source_dir):
+    dotted = supercav.simulate(**SHORT, **{"maneuver.amplitude": 15, "cavity.noise.seed": 4})
+    nested = supercav.simulate(simulation={"duration": 0.6}, maneuver={"amplitude": 15.0}, cavity={"noise": {"seed": 4}})
+    assert dotted.scenario == nested.scenario
+    assert dotted.scenario["maneuver"]["amplitude"] == 15.0
+    np.testing.assert_array_equal(dotted.trajectory["z"], nested.trajectory["z"])
+    assert dotted.scenario != supercav.simulate(**SHORT).scenario
+
+
+def test_a_dict_scenario_starts_from_the_model_defaults():
+    run = supercav.simulate({"simulation": {"duration": 0.2}, "cavity": {"noise": {"amplitude": 0.0}}})
+    assert run.scenario["maneuver"]["pitch_alignment"] == 1.0
+    assert run.scenario["cavity"]["Rc"] is None
+    assert supercav.resolve_scenario()["maneuver"]["pitch_alignment"] == 0.9
+
+
+def test_trajectory_arrays_are_numpy_columns_without_extra_copies():
+    run = supercav.simulate(**SHORT)
+    z = run.trajectory["z"]
+    assert isinstance(z, np.ndarray) and z.dtype == np.float64
+    assert z.base is not None  # a view of the engine's buffer
+    assert len(z) == len(run.trajectory["t"]) == 6000 // 10 + 1  # 0.6 s in 1e-4 s steps, every 10th
+    assert run.to_dataframe().shape == (len(z), len(supercav.api._supercav.trajectory_columns()))
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        ({"vehicle.V": -75}, "--set: vehicle.V: must be > 0, got -75"),
+        ({"vehicle.speed": 3}, "--set: vehicle.speed: unknown key"),
+        ({"controller.planing_compensation": 1}, "--set: controller.planing_compensation: expected true or false, got 1"),
+        ({"vehicle.L": float("nan")}, "--set: vehicle.L: must be finite, got nan"),
+        ({"vehicle.L": "long"}, "--set: vehicle.L: expected a number or boolean, got a string"),
+        ({"cavity": {"Rc": 0.05}}, "--set: cavity.Rc: Rc = 0.05 m must exceed the body radius R = 0.0508 m"),
+    ],
+)
+def test_bad_input_raises_value_error_with_the_cli_message(overrides, message):
+    with pytest.raises(ValueError) as error:
+        supercav.simulate(**overrides)
+    assert str(error.value) == message
+
+
+def test_bad_files_and_dicts_name_their_source(tmp_path):
+    with pytest.raises(ValueError, match=r"^no/such\.toml: file: cannot be opened for reading$"):
+        supercav.simulate("no/such.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[vehicle]\nV = = 1\n")
+    with pytest.raises(ValueError, match=r"bad\.toml: line 2: "):
+        supercav.simulate(bad)
+    with pytest.raises(ValueError, match=r"^<dict>: vehicle\.speed: unknown key$"):
+        supercav.simulate({"vehicle": {"speed": 1}})
+
+
+def test_a_diverged_run_is_a_result():
+    run = supercav.simulate(**{"actuator.bandwidth": 20})
+    assert run.metrics["diverged"] is True
+    assert 0 < run.metrics["diverged_at"] < 4
+
+
+def test_threads_run_simulations_in_parallel_with_the_gil_released():
+    long_run = {"simulation.duration": 60.0, "output.decimate": 1000}
+    results = {}
+    worker = threading.Thread(target=lambda: results.setdefault("run", supercav.simulate(**long_run)))
+    worker.start()
+    # While the engine runs (about 0.1 s), this thread keeps executing Python;
+    # with the GIL held it could not run at all until the engine returned.
+    progress = 0
+    while worker.is_alive():
+        progress += 1
+    worker.join()
+    assert progress > 1000
+    sequential = supercav.simulate(**long_run)
+    np.testing.assert_array_equal(results["run"].trajectory["z"], sequential.trajectory["z"])
+
+
+def test_concurrent_runs_match_sequential_ones():
+    seeds = [1, 2, 3, 4]
+    sequential = [supercav.simulate(**SHORT, **{"cavity.noise.seed": s}).metrics for s in seeds]
+    parallel = [None] * len(seeds)
+
+    def work(i):
+        parallel[i] = supercav.simulate(**SHORT, **{"cavity.noise.seed": seeds[i]}).metrics
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(len(seeds))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert parallel == sequential
