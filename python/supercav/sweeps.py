@@ -1,0 +1,79 @@
+"""Sweeps and Monte Carlo studies from Python, locally or on a Dask cluster.
+
+Both paths call the same C++ batch function on slices of the run indices; a
+run's result depends only on the sweep file and its index, so the rows are the
+same however the runs are split.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping
+from pathlib import Path
+
+import pandas as pd
+
+from . import _supercav
+from .api import toml_literal
+
+
+def sweep_document(spec: Mapping) -> str:
+    """A sweep given as a dict, as the TOML text of a sweep file.
+
+    Top-level scalars (``base``) come first; each nested mapping (``set``,
+    ``grid``, ``monte_carlo``) becomes a table whose keys are written quoted,
+    so dotted scenario keys stay whole.
+    """
+    top = [f"{key} = {toml_literal(value)}" for key, value in spec.items() if not isinstance(value, Mapping)]
+    tables = [
+        f"\n[{name}]\n" + "\n".join(f"{json.dumps(str(k))} = {toml_literal(v)}" for k, v in table.items())
+        for name, table in spec.items()
+        if isinstance(table, Mapping)
+    ]
+    return "\n".join(top + tables) + "\n"
+
+
+def _read_spec(spec) -> tuple[str, str, str]:
+    """(TOML text, source name, folder that resolves a relative base)."""
+    if isinstance(spec, Mapping):
+        return sweep_document(spec), "<dict>", os.getcwd()
+    path = Path(spec)
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise ValueError(f"{spec}: file: cannot be opened for reading ({error.strerror})") from None
+    return text, str(spec), str(path.parent)
+
+
+def run_chunk(text: str, source: str, base_dir: str, sets: list, first: int, count: int, threads: int = 1) -> list:
+    """Rows of runs [first, first + count); what each Dask worker executes."""
+    return _supercav.run_batch(text, source, base_dir, sets, first, count, threads)[1]
+
+
+def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, **overrides) -> pd.DataFrame:
+    """Runs a sweep and returns its results, one row per run.
+
+    `spec` is a sweep file's path or the same content as a dict. `overrides`
+    (dotted ``--set`` keys) take precedence over the file's ``[set]``. Without
+    `client` the runs share `jobs` threads here (0: all cores); with a
+    ``dask.distributed.Client`` they go to its workers in chunks of
+    `chunk_size` runs. The columns are those of ``supercav sweep``'s
+    results.csv: run, seed, the swept and sampled keys, then every metric.
+    """
+    from .api import _overrides
+
+    text, source, base_dir = _read_spec(spec)
+    sets = _overrides(overrides)
+    columns, total = _supercav.sweep_plan(text, source, base_dir, sets)
+    if client is None:
+        rows = _supercav.run_batch(text, source, base_dir, sets, 0, total, jobs)[1]
+    else:
+        workers = max(1, len(client.scheduler_info()["workers"]))
+        size = chunk_size or max(1, -(-total // (4 * workers)))
+        firsts = list(range(0, total, size))
+        counts = [min(size, total - first) for first in firsts]
+        futures = client.map(run_chunk, [text] * len(firsts), [source] * len(firsts), [base_dir] * len(firsts),
+                             [sets] * len(firsts), firsts, counts, pure=False)
+        rows = [row for chunk in client.gather(futures) for row in chunk]
+    return pd.DataFrame(rows, columns=columns)
