@@ -11,13 +11,8 @@ using namespace supercav;
 
 // One whole 4 s paper run at dt = 1e-4 (40 000 RK4 steps), no file output.
 void BM_PaperManeuver(benchmark::State& state) {
-  const Scenario scenario = paper_scenario();
-  const Vehicle vehicle = make_vehicle(scenario.vehicle, scenario.transom_radius);
-  const double sample_time = controller_sample_time(scenario);
-  FeedbackLinearizingController controller(vehicle, scenario.controller, scenario.maneuver, sample_time,
-                                           PlantState::Zero());
-  Simulator simulator(vehicle, scenario.actuator, scenario.noise, scenario.maneuver, scenario.simulation,
-                      sample_time, controller);
+  ClosedLoop loop(paper_scenario());
+  Simulator& simulator = loop.simulator();
   for (auto _ : state) {
     simulator.reset();
     while (simulator.step()) {
@@ -30,13 +25,8 @@ BENCHMARK(BM_PaperManeuver)->Unit(benchmark::kMillisecond);
 
 // One RK4 step of the paper run, including controller and record.
 void BM_Step(benchmark::State& state) {
-  const Scenario scenario = paper_scenario();
-  const Vehicle vehicle = make_vehicle(scenario.vehicle, scenario.transom_radius);
-  const double sample_time = controller_sample_time(scenario);
-  FeedbackLinearizingController controller(vehicle, scenario.controller, scenario.maneuver, sample_time,
-                                           PlantState::Zero());
-  Simulator simulator(vehicle, scenario.actuator, scenario.noise, scenario.maneuver, scenario.simulation,
-                      sample_time, controller);
+  ClosedLoop loop(paper_scenario());
+  Simulator& simulator = loop.simulator();
   for (auto _ : state) {
     if (!simulator.step()) {
       state.PauseTiming();

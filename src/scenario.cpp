@@ -320,14 +320,13 @@ double controller_sample_time(const Scenario& scenario) {
   return scenario.controller.sample_time.value_or(scenario.simulation.dt);
 }
 
-SimulationResult simulate(const Scenario& scenario) {
-  const Vehicle vehicle = make_vehicle(scenario.vehicle, scenario.transom_radius);
-  const double sample_time = controller_sample_time(scenario);
-  FeedbackLinearizingController controller(vehicle, scenario.controller, scenario.maneuver, sample_time,
-                                           PlantState::Zero());
-  Simulator simulator(vehicle, scenario.actuator, scenario.noise, scenario.maneuver, scenario.simulation,
-                      sample_time, controller);
-  return simulator.run();
-}
+ClosedLoop::ClosedLoop(const Scenario& scenario)
+    : vehicle_(make_vehicle(scenario.vehicle, scenario.transom_radius)),
+      controller_(vehicle_, scenario.controller, scenario.maneuver, controller_sample_time(scenario),
+                  PlantState::Zero()),
+      simulator_(vehicle_, scenario.actuator, scenario.noise, scenario.maneuver, scenario.simulation,
+                 controller_sample_time(scenario), controller_) {}
+
+SimulationResult simulate(const Scenario& scenario) { return ClosedLoop(scenario).simulator().run(); }
 
 }  // namespace supercav

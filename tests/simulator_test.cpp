@@ -152,10 +152,8 @@ TEST(Simulator, DelayNeedNotBeAMultipleOfTheStep) {
 }
 
 TEST(Simulator, StepLoopDoesNotAllocate) {
-  const Scenario s = paper_scenario();
-  const Vehicle v = make_vehicle(s.vehicle);
-  FeedbackLinearizingController c(v, s.controller, s.maneuver, s.simulation.dt, PlantState::Zero());
-  Simulator sim(v, s.actuator, s.noise, s.maneuver, s.simulation, s.simulation.dt, c);
+  ClosedLoop loop(paper_scenario());
+  Simulator& sim = loop.simulator();
   sim.reset();
   counting = true;
   ::operator delete(::operator new(8));  // the counter itself works

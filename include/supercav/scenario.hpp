@@ -142,7 +142,22 @@ std::string to_toml(const Scenario& scenario);
 /// The controller's sample time, s: controller.sample_time or dt.
 double controller_sample_time(const Scenario& scenario);
 
-/// Builds vehicle, controller and simulator for `scenario` and runs it.
+/// Vehicle, paper controller and simulator for one scenario, built once and
+/// reusable: `simulator().run()` or `reset()` and `step()` by hand.
+class ClosedLoop {
+ public:
+  explicit ClosedLoop(const Scenario& scenario);
+  ClosedLoop(const ClosedLoop&) = delete;  // the simulator refers to the controller
+  ClosedLoop& operator=(const ClosedLoop&) = delete;
+  Simulator& simulator() { return simulator_; }
+
+ private:
+  Vehicle vehicle_;
+  FeedbackLinearizingController controller_;
+  Simulator simulator_;
+};
+
+/// Builds the closed loop for `scenario` and runs it.
 SimulationResult simulate(const Scenario& scenario);
 
 }  // namespace supercav
