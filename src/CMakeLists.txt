@@ -14,6 +14,7 @@ add_library(supercav_core STATIC
   simulator.cpp
   scenario.cpp
   output.cpp
+  linear_systems.cpp
 )
 target_include_directories(supercav_core
   PUBLIC ${PROJECT_SOURCE_DIR}/include

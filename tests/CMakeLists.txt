@@ -4,6 +4,7 @@ include(GoogleTest)
 # One test file per public header.
 set(SUPERCAV_TESTS
   vehicle_test
+  linear_systems_test
 )
 foreach(name IN LISTS SUPERCAV_TESTS)
   add_executable(${name} ${name}.cpp)
