@@ -29,5 +29,6 @@ void add_scenario_options(CLI::App* command, ScenarioArgs& args);
 Scenario load_scenario(const ScenarioArgs& args);
 
 void add_simulate_command(CLI::App& app, Action& action);
+void add_analyze_command(CLI::App& app, Action& action);
 
 }  // namespace supercav::cli

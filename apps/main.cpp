@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   supercav::cli::Action action;
   supercav::cli::add_simulate_command(app, action);
+  supercav::cli::add_analyze_command(app, action);
 
   try {
     app.parse(argc, argv);

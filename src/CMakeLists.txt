@@ -15,6 +15,7 @@ add_library(supercav_core STATIC
   scenario.cpp
   output.cpp
   linear_systems.cpp
+  analysis.cpp
 )
 target_include_directories(supercav_core
   PUBLIC ${PROJECT_SOURCE_DIR}/include

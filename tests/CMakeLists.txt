@@ -5,6 +5,7 @@ include(GoogleTest)
 set(SUPERCAV_TESTS
   vehicle_test
   linear_systems_test
+  analysis_test
 )
 foreach(name IN LISTS SUPERCAV_TESTS)
   add_executable(${name} ${name}.cpp)
@@ -13,3 +14,5 @@ foreach(name IN LISTS SUPERCAV_TESTS)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 
+# supercav analyze end to end: --json keys, undefined steps, exit code 2 for bad input.
+add_test(NAME analyze_cli COMMAND ${CMAKE_COMMAND} -DSUPERCAV=$<TARGET_FILE:supercav> -P ${CMAKE_CURRENT_SOURCE_DIR}/analyze_cli_test.cmake)

@@ -1,0 +1,155 @@
+#pragma once
+/// The paper's section IV for a configured vehicle: relative degree in every
+/// flight mode, canonical coordinates and invariants, the feedback-linearised
+/// closed loop, the extended discrete system with the delayed state, its zero
+/// dynamics with respect to the switching output and the Proposition 1 verdict,
+/// each checked against the paper's claims (docs/analysis.md).
+///
+/// Built from the general algorithms of linear_systems.hpp; only the choice of
+/// outputs, switching function and coordinates here is specific to the vehicle.
+
+#include "supercav/linear_systems.hpp"
+#include "supercav/planing.hpp"
+#include "supercav/scenario.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <complex>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace supercav {
+
+/// Tolerances of the analysis (both relative; see each use).
+struct AnalysisOptions {
+  double rank_tolerance = default_rank_tolerance;  ///< every SVD rank and zero decision on matrices
+  double lie_tolerance = 1e-6;  ///< zero decisions on finite-difference Lie derivatives
+};
+
+/// A drift vector field x' = f(x).
+using VectorField = std::function<VectorXd(const VectorXd&)>;
+
+/// Vector relative degree at x0 of x' = f(x) + G u with constant input vectors
+/// g_j (the columns of G) and outputs y = C x (Definition 1, eq. 7): r_i is the
+/// smallest r with L_g L_f^(r-1) h_i(x0) != 0. L_f^k h_i is evaluated by nested
+/// central differences along f(x), L_g by central differences along g_j, each
+/// step moving the state by 1e-5 (1 + ||x||). A value counts as zero when it is at
+/// most tol ||c_i|| ||J||^k ||G||, J the central-difference Jacobian of f at x0.
+/// Nested differences lose digits per level, so this suits small relative degrees.
+RelativeDegree relative_degree_at(const VectorField& f, const MatrixXd& G, const MatrixXd& C, const VectorXd& x0,
+                                  double tol);
+
+/// The controller-side planing vector field with u = 0 and the delayed state held
+/// as a parameter (paper eqs. 1-4, docs/model.md 3-4):
+///   f(x) = A x + [0, 0, gv] + [0, 0, pv] F_p(x; x_delayed, Delta0),
+/// F_p at the nominal gap Delta0 (zero in free flight). Its input vectors are the
+/// columns of the linear model's B.
+VectorField planing_vector_field(const Vehicle& vehicle, const PlantState& x_delayed);
+
+/// A state of the controller-side model together with the delayed state it sees.
+struct ModeSample {
+  PlantState x;
+  PlantState x_delayed;
+};
+
+/// Deterministic sample states in one flight mode: 48 combinations of pitch, w, q
+/// and two delayed states, with z placed so that the transom offset
+/// e = z + L theta - z(t - tau) is 1, 5 or 20 mm beyond the nominal gap (planing)
+/// or at -Delta0/2, 0, Delta0/2 (free flight).
+std::vector<ModeSample> mode_sample_states(const Vehicle& vehicle, PlaningMode mode);
+
+/// Relative degree of y = [z, theta] in one flight mode, from relative_degree_at
+/// on the planing vector field at every sample state of the mode.
+struct ModeRelativeDegree {
+  PlaningMode mode = PlaningMode::free_flight;
+  int samples = 0;
+  std::vector<std::optional<int>> orders;  ///< largest r_i over the samples (nullopt: undefined at some sample)
+  bool constant = false;                   ///< the same r_i at every sample
+  bool defined_everywhere = false;         ///< vector relative degree exists at every sample
+  double decoupling_deviation = 0.0;       ///< max over samples of ||D(x) - CAB|| / ||CAB||
+  std::string reason;                      ///< first sample where it is undefined, if any
+};
+
+/// Samples `mode`; `tol` is the Lie-derivative tolerance of relative_degree_at.
+ModeRelativeDegree mode_relative_degree(const Vehicle& vehicle, PlaningMode mode, double tol);
+
+/// Switching function row in x = [z, theta, w, q]: e = [1, L, 0, 0] x - z(t - tau).
+RowVectorXd switching_row(const VehicleParams& params);
+
+/// Outer-loop gain on the canonical state x̄ = [z, z', theta, q] (eq. 34):
+/// K = [[-k110, -k111, 0, 0], [0, 0, -k220, -k221]], v = K (x̄ - x̄_ref).
+MatrixXd tracking_gain_matrix(const TrackingGains& gains);
+
+/// Eq. 40: roots of s^2 + k111 s + k110 and s^2 + k221 s + k220 (the printed
+/// lambda_3,4 with alpha121, alpha120 read as alpha111, alpha110), sorted.
+std::vector<std::complex<double>> tracking_poles(const TrackingGains& gains);
+
+/// The eta rows of T_cd as printed in eq. 26 for input column p of the extended
+/// discrete system: e_1^T, e_3^T and [0, b_4, 0, -b_2, 0], where b = B_d e_p
+/// (for p = 1 that row is [0, beta41 T, 0, -beta21 T, 0]).
+MatrixXd paper_eta_rows(const DiscreteSystem& discrete, int input);
+
+/// How the analysis judged one of the paper's claims.
+enum class ClaimStatus { holds, fails, undefined };
+
+/// "holds", "does not hold" or "undefined".
+const char* to_string(ClaimStatus status);
+
+/// One claim of the paper and the computed evidence.
+struct Claim {
+  std::string id;         ///< stable key, e.g. "relative_degree_free"
+  std::string statement;  ///< the claim with its equation number
+  ClaimStatus status = ClaimStatus::undefined;
+  std::string detail;     ///< computed evidence, or why it could not be decided
+};
+
+/// Zero dynamics of the extended discrete system for one input column.
+struct InputZeroDynamics {
+  ZeroDynamics decomposition;                 ///< in the paper's coordinates (eq. 26)
+  std::optional<Proposition1Verdict> verdict; ///< when the decomposition is defined
+};
+
+/// Everything `supercav analyze` reports for one scenario.
+struct VehicleAnalysis {
+  std::string name;
+  Vehicle vehicle;
+  TrackingGains gains;
+  AnalysisOptions options;
+  MatrixXd A, B, C;  ///< linear part, x = [z, theta, w, q], y = [z, theta]
+  std::vector<std::complex<double>> open_loop_eigenvalues;
+  int kalman_rank = 0;
+  RelativeDegree relative_degree;            ///< linear algorithm (free flight)
+  std::vector<ModeRelativeDegree> modes;     ///< nonlinear field: free, bottom, top planing
+  CanonicalForm canonical;
+  std::vector<ControllabilityInvariant> invariants;
+  FeedbackLinearisation linearisation;
+  MatrixXd gain_matrix;                                     ///< K of eq. 34
+  std::optional<MatrixXd> closed_loop;                      ///< eq. 36, when linearisation is defined
+  std::vector<std::complex<double>> closed_loop_eigenvalues;
+  std::optional<DiscreteSystem> discrete;                   ///< eqs. 24-25, when linearisation is defined
+  std::string discrete_reason;                              ///< why discrete is undefined
+  std::vector<InputZeroDynamics> zero_dynamics;             ///< one per input column
+  std::vector<Claim> claims;
+};
+
+/// Runs the whole analysis for `scenario` (sample time discrete.T, default tau).
+/// Undefined steps are recorded with their reason; nothing here throws for a
+/// valid scenario.
+VehicleAnalysis analyze(const Scenario& scenario, const AnalysisOptions& options = {});
+
+/// The analysis as one JSON object: A, B, open_loop_eigenvalues, kalman_rank,
+/// relative_degree, decoupling_matrix, Tc, Ac, Bc, alpha, closed_loop_matrix,
+/// closed_loop_eigenvalues, discrete {T, Ad, Bd, Cd, zero_dynamics}, claims and
+/// undefined (key -> reason). Matrices are lists of rows, eigenvalues [re, im];
+/// an undefined quantity is null and its reason is under "undefined".
+nlohmann::ordered_json to_json(const VehicleAnalysis& analysis);
+
+/// to_json(analyze(scenario, options)): what `supercav analyze --json` prints.
+nlohmann::ordered_json analysis_json(const Scenario& scenario, const AnalysisOptions& options = {});
+
+/// The readable report printed by `supercav analyze`.
+std::string format_report(const VehicleAnalysis& analysis);
+
+}  // namespace supercav
