@@ -38,11 +38,10 @@ void add_analyze_command(CLI::App& app, Action& action) {
   command->callback([&action, args] {
     action = [args] {
       const Scenario scenario = load_scenario(args->scenario);
-      const VehicleAnalysis analysis = analyze(scenario, args->options);
       if (args->json) {
-        fmt::print("{}\n", to_json(analysis).dump(2));
+        fmt::print("{}\n", analysis_json(scenario, args->options).dump(2));
       } else {
-        fmt::print("{}", format_report(analysis));
+        fmt::print("{}", format_report(analyze(scenario, args->options)));
       }
       return 0;
     };

@@ -223,13 +223,15 @@ struct ZeroDynamics {
 /// column (coordinates no input drives), then unit rows that annihilate b_p,
 /// then an orthonormal basis of what is still missing in (Im b_p)^⊥, each taken
 /// only when it is independent of Ξ and the rows already taken. Returns
-/// (n - r) rows, or fewer when the relative degree of (A, b_p, c) does not exist.
+/// (n - r) rows, or none when the relative degree of (A, b_p, c) does not exist.
+/// `input` must be a column of B (0 <= input < m).
 MatrixXd zero_dynamics_rows(const MatrixXd& A, const MatrixXd& B, const RowVectorXd& c, int input, double tol);
 
 /// Zero dynamics of (A, B, c) for input column `input` in the coordinates
 /// T = [Ξ; eta_rows]. Undefined, with the reason, when the relative degree of
 /// (A, b_p, c) does not exist, when Ξ does not span the complement of the
 /// recursively computed V*, when eta_rows b_p != 0, or when T is singular.
+/// Throws std::invalid_argument when `input` is not a column of B.
 ZeroDynamics zero_dynamics(const MatrixXd& A, const MatrixXd& B, const RowVectorXd& c, int input,
                            const MatrixXd& eta_rows, double tol);
 
