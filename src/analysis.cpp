@@ -3,7 +3,6 @@
 #include "supercav/dynamics.hpp"
 
 #include <Eigen/LU>
-#include <Eigen/SVD>
 #include <fmt/core.h>
 #include <fmt/format.h>
 
@@ -20,11 +19,6 @@ namespace {
 // enough to stay inside one flight mode (the samples sit at least 1 mm from the
 // switching surface), large enough for the nested differences to keep ~8 digits.
 constexpr double finite_difference_step = 1e-5;
-
-double spectral_norm(const MatrixXd& M) {
-  if (M.size() == 0) return 0.0;
-  return Eigen::JacobiSVD<MatrixXd>(M).singularValues()(0);
-}
 
 double step_along(const VectorXd& x, const VectorXd& direction) {
   const double norm = direction.norm();
@@ -298,16 +292,16 @@ std::vector<Claim> discrete_claims(const VehicleAnalysis& a) {
     const MatrixXd& P = zd.P;
     const MatrixXd& R = zd.R;
     const MatrixXd& Q = zd.Q;
-    const bool upper = P.rows() == 3 && std::abs(P(1, 0)) <= a_scale && std::abs(P(2, 0)) <= a_scale &&
-                       std::abs(P(2, 1)) <= a_scale;
+    // paper_eta_rows gives three rows, so a defined decomposition has r = 2.
+    assert(P.rows() == 3 && R.rows() == 3 && R.cols() == 2 && Q.rows() == 3 && Q.cols() == 1);
+    const bool upper = std::abs(P(1, 0)) <= a_scale && std::abs(P(2, 0)) <= a_scale && std::abs(P(2, 1)) <= a_scale;
     claims.push_back(make_claim(id("p_upper_triangular"), p_statement, upper,
                                 fmt::format("below-diagonal entries {:.2g}, {:.2g}, {:.2g}", P(1, 0), P(2, 0), P(2, 1))));
-    const bool r_shape = R.rows() == 3 && R.col(0).norm() <= a_scale && R.row(2).norm() <= a_scale;
+    const bool r_shape = R.col(0).norm() <= a_scale && R.row(2).norm() <= a_scale;
     claims.push_back(make_claim(id("r_structure"), r_statement, r_shape,
                                 fmt::format("|first column| {:.2g}, |third row| {:.2g}", R.col(0).norm(),
                                             R.row(2).norm())));
-    const bool q_shape = Q.rows() == 3 && Q.cols() == 1 && std::abs(Q(0, 0)) <= b_scale &&
-                         std::abs(Q(1, 0)) <= b_scale && std::abs(Q(2, 0)) > b_scale;
+    const bool q_shape = std::abs(Q(0, 0)) <= b_scale && std::abs(Q(1, 0)) <= b_scale && std::abs(Q(2, 0)) > b_scale;
     claims.push_back(make_claim(id("q_structure"), q_statement, q_shape,
                                 fmt::format("Q = [{:.3g}, {:.3g}, {:.3g}]", Q(0, 0), Q(1, 0), Q(2, 0))));
     claims.push_back(make_claim(id("pq_controllable"), pq_statement, z.verdict->pq_controllable,

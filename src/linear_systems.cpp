@@ -14,11 +14,6 @@ namespace supercav {
 
 namespace {
 
-double spectral_norm(const MatrixXd& M) {
-  if (M.size() == 0) return 0.0;
-  return Eigen::JacobiSVD<MatrixXd>(M).singularValues()(0);
-}
-
 // Rank decisions on rows of very different scale (c z against c A z, say) would
 // otherwise be dominated by the largest row.
 MatrixXd row_normalised(const MatrixXd& M) {
@@ -46,6 +41,11 @@ MatrixXd without_column(const MatrixXd& M, Eigen::Index column) {
 
 // ---------------------------------------------------------------------------
 // Subspaces
+
+double spectral_norm(const MatrixXd& M) {
+  if (M.size() == 0) return 0.0;
+  return Eigen::JacobiSVD<MatrixXd>(M).singularValues()(0);
+}
 
 int numerical_rank(const MatrixXd& M, double tol) {
   if (M.size() == 0) return 0;

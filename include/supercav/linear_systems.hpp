@@ -31,6 +31,9 @@ inline constexpr double default_rank_tolerance = 1e-9;
 // ---------------------------------------------------------------------------
 // Subspaces
 
+/// Largest singular value ||M||_2 (0 for an empty matrix).
+double spectral_norm(const MatrixXd& M);
+
 /// Number of singular values of `M` above tol * sigma_max(M) (0 for a zero or
 /// empty matrix).
 int numerical_rank(const MatrixXd& M, double tol);
