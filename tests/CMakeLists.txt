@@ -13,6 +13,8 @@ set(SUPERCAV_TESTS
   simulator_test
   scenario_test
   output_test
+  linear_systems_test
+  analysis_test
 )
 foreach(name IN LISTS SUPERCAV_TESTS)
   add_executable(${name} ${name}.cpp)
@@ -25,3 +27,6 @@ endforeach()
 add_test(NAME cli_test
   COMMAND ${CMAKE_COMMAND} -E env SUPERCAV=$<TARGET_FILE:supercav> SOURCE_DIR=${PROJECT_SOURCE_DIR}
           BUILD_DIR=${PROJECT_BINARY_DIR} bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh)
+
+# supercav analyze end to end: --json keys, undefined steps, exit code 2 for bad input.
+add_test(NAME analyze_cli COMMAND ${CMAKE_COMMAND} -DSUPERCAV=$<TARGET_FILE:supercav> -P ${CMAKE_CURRENT_SOURCE_DIR}/analyze_cli_test.cmake)
