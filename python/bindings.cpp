@@ -2,6 +2,7 @@
 // package (supercav/__init__.py) shapes these into the public API. Bad input
 // arrives as ValueError with the CLI's message; the GIL is released while C++ runs.
 
+#include "supercav/analysis.hpp"
 #include "supercav/output.hpp"
 #include "supercav/scenario.hpp"
 
@@ -113,4 +114,15 @@ PYBIND11_MODULE(_supercav, m) {
       },
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
       "Runs one scenario; returns (trajectory columns, metrics, name, scenario dict, resolved TOML).");
+
+  m.def(
+      "analyze_json",
+      [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
+         const std::vector<std::pair<std::string, std::string>>& sets) {
+        const Scenario scenario = read_scenario(toml_text, file, source, sets);
+        py::gil_scoped_release release;
+        return analysis_json(scenario).dump();
+      },
+      py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
+      "What `supercav analyze --json` prints for the scenario, as JSON text.");
 }

@@ -11,6 +11,6 @@ The C++ engine at full speed from Python::
 draws the figures. Bad input raises ValueError with the command line's message.
 """
 
-from .api import Result, resolve_scenario, scenario_keys, simulate
+from .api import Result, analyze, resolve_scenario, scenario_keys, simulate
 
-__all__ = ["Result", "resolve_scenario", "scenario_keys", "simulate"]
+__all__ = ["Result", "analyze", "resolve_scenario", "scenario_keys", "simulate"]

@@ -119,3 +119,31 @@ def simulate(scenario=None, **overrides) -> Result:
     text, file, source = _source(scenario)
     trajectory, metrics, name, resolved, resolved_toml = _supercav.simulate(text, file, source, _overrides(overrides))
     return Result(trajectory, metrics, name, resolved, resolved_toml)
+
+
+def _arrays(value):
+    """Lists of rows become 2-D arrays and eigenvalue lists complex arrays, recursively."""
+    if isinstance(value, dict):
+        return {key: _eigenvalues(item) if key.endswith("eigenvalues") else _arrays(item) for key, item in value.items()}
+    if isinstance(value, list):
+        if value and all(isinstance(row, list) and row and all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                                                               for x in row) for row in value):
+            return np.array(value, dtype=float)
+        return [_arrays(item) for item in value]
+    return value
+
+
+def _eigenvalues(pairs):
+    return None if pairs is None else np.array([complex(re, im) for re, im in pairs])
+
+
+def analyze(scenario=None, **overrides) -> dict:
+    """The controllability analysis of ``supercav analyze --json`` as a dict.
+
+    Arguments as in `resolve_scenario` (``**{"discrete.T": 0.01}`` changes the
+    sample time of the discrete system). Matrices are 2-D numpy arrays (lists
+    of rows in the JSON) and eigenvalues complex arrays; a step that is
+    undefined for this vehicle is None.
+    """
+    text, file, source = _source(scenario)
+    return _arrays(json.loads(_supercav.analyze_json(text, file, source, _overrides(overrides))))

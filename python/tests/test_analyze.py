@@ -1,0 +1,46 @@
+"""supercav.analyze is the command line's --json, with numpy arrays."""
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+import supercav
+
+
+def cli_json(cli, *args):
+    return json.loads(subprocess.run([cli, "analyze", "--json", *args], check=True, capture_output=True).stdout)
+
+
+def same(python_value, json_value):
+    if isinstance(python_value, np.ndarray):
+        if python_value.dtype.kind == "c":
+            return np.array_equal(python_value, [complex(re, im) for re, im in json_value])
+        return np.array_equal(python_value, np.array(json_value, dtype=float))
+    if isinstance(python_value, dict):
+        return python_value.keys() == json_value.keys() and all(same(python_value[k], json_value[k]) for k in json_value)
+    if isinstance(python_value, list):
+        return len(python_value) == len(json_value) and all(map(same, python_value, json_value))
+    return python_value == json_value
+
+
+def test_analyze_equals_the_cli_json(cli):
+    report = supercav.analyze(**{"discrete.T": 0.01})
+    assert same(report, cli_json(cli, "--set", "discrete.T=0.01"))
+    assert report["discrete"]["T"] == 0.01
+
+
+def test_matrices_are_arrays_and_the_paper_claims_come_out():
+    report = supercav.analyze()
+    assert report["A"].shape == (4, 4) and report["B"].shape == (4, 2)
+    np.testing.assert_allclose(np.sort(report["closed_loop_eigenvalues"].real), [-300, -300, -200, -200], atol=1e-3)
+    assert report["relative_degree"] == {"free": [2, 2], "bottom_planing": [2, 2], "top_planing": [2, 2]}
+    for zero_dynamics in report["discrete"]["zero_dynamics"]:
+        assert zero_dynamics["Q"].shape == (3, 1)
+        assert zero_dynamics["pq_controllable"] is True
+
+
+def test_bad_input_raises_value_error():
+    with pytest.raises(ValueError, match=r"^--set: discrete\.T: must be > 0, got 0$"):
+        supercav.analyze(**{"discrete.T": 0})
