@@ -20,9 +20,8 @@ foreach(source IN LISTS SUPERCAV_PY_SOURCES)
 endforeach()
 add_custom_target(supercav_python ALL DEPENDS ${copied} _supercav)
 
-# cmake --install puts the package next to Debian's other Python packages.
-execute_process(COMMAND ${Python_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('purelib', vars={'base': ''}).lstrip('/'))"
-  OUTPUT_VARIABLE SUPERCAV_PY_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+# Debian's layout: with --prefix /usr the package lands where /usr/bin/python3 looks.
+set(SUPERCAV_PY_INSTALL_DIR lib/python3/dist-packages)
 install(TARGETS _supercav LIBRARY DESTINATION ${SUPERCAV_PY_INSTALL_DIR}/supercav)
 install(FILES ${SUPERCAV_PY_SOURCES} DESTINATION ${SUPERCAV_PY_INSTALL_DIR}/supercav)
 

@@ -77,6 +77,10 @@ check "unknown option exits 2" test $? -eq 2
 cmake --install "$BUILD_DIR" --prefix "$work/install" >/dev/null
 check "installed binary runs" "$work/install/bin/supercav" simulate --set simulation.duration=0.01 --out "$work/installed"
 rm -rf "$work/installed"
+if [ -d "$work/install/lib/python3/dist-packages/supercav" ]; then
+  (cd / && PYTHONPATH="$work/install/lib/python3/dist-packages" /usr/bin/python3 -c 'import supercav; supercav.simulate(**{"simulation.duration": 0.01})')
+  check "installed Python package imports and runs" test $? -eq 0
+fi
 
 echo "$passes passed, $failures failed"
 test "$failures" -eq 0
