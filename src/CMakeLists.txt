@@ -16,6 +16,8 @@ add_library(supercav_core STATIC
   output.cpp
   linear_systems.cpp
   analysis.cpp
+  sweep.cpp
+  boundary.cpp
 )
 target_include_directories(supercav_core
   PUBLIC ${PROJECT_SOURCE_DIR}/include

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -14,16 +15,54 @@
 
 namespace supercav {
 
+/// One [grid] axis: a scenario key and the values it takes, in file order.
+/// A range `{ from = a, to = b, count = n }` is expanded to
+/// v_i = (a (n-1-i) + b i) / (n-1), i = 0..n-1 (n = 1 gives a), which hits both
+/// ends exactly and gives round numbers where the step is round.
+struct GridAxis {
+  std::string key;
+  std::vector<FieldValue> values;
+};
+
+/// How a [monte_carlo] key is drawn for each run.
+struct Distribution {
+  enum class Kind {
+    per_run_seed,  ///< "per-run": the run's own seed (seed keys only)
+    uniform,       ///< { uniform = [low, high] }
+    normal,        ///< { normal = [mean, standard_deviation] }
+  };
+  Kind kind = Kind::per_run_seed;
+  double first = 0.0;   ///< low or mean
+  double second = 0.0;  ///< high or standard deviation
+};
+
+/// A [monte_carlo] key and its distribution.
+struct SampledKey {
+  std::string key;
+  Distribution distribution;
+};
+
 /// A parsed, validated sweep file.
+///
+/// Runs are numbered grid point by grid point (the first axis varies slowest, the
+/// last fastest), each grid point repeated `repetitions` times in a row:
+/// index = grid_point * repetitions + repetition.
 struct SweepPlan {
   std::string source;                         ///< file name for messages
   Scenario base;                              ///< base scenario with [set] and --set applied
   std::vector<std::string> parameter_keys;    ///< swept and sampled keys, in file order
-  // Further members are the implementation's (grid axes, Monte Carlo settings, ...).
+  std::string name = "sweep";                 ///< the file's stem: default output folder
+  std::vector<GridAxis> grid;                 ///< [grid] axes, in file order
+  std::size_t repetitions = 1;                ///< [monte_carlo] runs per grid point
+  std::uint64_t seed = 0;                     ///< [monte_carlo] seed, from which every run seed derives
+  std::vector<SampledKey> sampled;            ///< [monte_carlo] keys, in file order
 };
 
 /// Reads a sweep file; `base` is resolved relative to the file; `overrides`
-/// (from --set) take precedence over the file's [set]. Throws InputError.
+/// (from --set) take precedence over the file's [set]. Every run's scenario is
+/// validated, so a plan that loads has only valid runs. Throws InputError
+/// ("file: key: reason") for unknown keys, empty axes, count < 1, keys that are
+/// not scenario keys, a --set on a swept key and runs that fail validation.
 SweepPlan load_sweep(const std::filesystem::path& file, std::span<const Override> overrides = {});
 
 /// Same from TOML text; `base_dir` resolves a relative `base`.
@@ -32,6 +71,12 @@ SweepPlan parse_sweep(std::string_view toml_text, std::string_view source,
 
 /// Number of runs: grid points times Monte Carlo repetitions.
 std::size_t run_count(const SweepPlan& plan);
+
+/// Seed of run `index`: the (index+1)-th output of splitmix64 started at
+/// `sweep_seed` (Steele, Lea, Flood 2014), shifted right by one bit so that it fits
+/// a non-negative int64 (noise seeds, CSV readers). Neighbouring indices give
+/// unrelated seeds, and a run's seed does not depend on which thread runs it.
+std::uint64_t run_seed(std::uint64_t sweep_seed, std::size_t index);
 
 /// One run of the sweep: its index, seed, the values of `parameter_keys` and the scenario.
 struct SweepRun {
@@ -42,6 +87,8 @@ struct SweepRun {
 };
 
 /// Run `index` (0-based) of the plan; depends only on the plan and the index.
+/// Sampled keys draw from a splitmix64 stream started at the run seed, one draw
+/// per uniform key and two per normal key (Box-Muller), in file order.
 SweepRun sweep_run(const SweepPlan& plan, std::size_t index);
 
 /// One result row: run, seed, parameter values and the run's metrics.
@@ -59,5 +106,57 @@ std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::s
 
 /// Column names of results.csv: run, seed, parameter keys, then every metric.
 std::vector<std::string> result_columns(const SweepPlan& plan);
+
+/// The results.csv line of `row` (with its newline): booleans as true/false,
+/// numbers in their shortest exact form, diverged_at empty for a run that did
+/// not diverge.
+std::string csv_line(const SweepRow& row);
+
+/// The plan as a self-contained sweep file: every scenario key of the base in
+/// [set], grid axes as explicit lists, [monte_carlo] as given. Sweeping it gives
+/// the same rows; `resume` uses it to recognise its own output folder.
+std::string resolved_sweep_toml(const SweepPlan& plan);
+
+/// summary.json from the text of a complete results.csv: counts and mean / min /
+/// max of every numeric metric over all runs, and the same per value of every
+/// grid axis. Statistics include diverged runs (their metrics cover the time
+/// before divergence); diverged_at is summarised over diverged runs only.
+std::string summary_json(const SweepPlan& plan, std::string_view results_csv);
+
+/// Progress of a running sweep, reported after each chunk.
+struct SweepProgress {
+  std::size_t done;             ///< runs in results.csv, including resumed ones
+  std::size_t total;            ///< run_count(plan)
+  std::size_t done_this_time;   ///< runs simulated by this call
+  double elapsed;               ///< s since this call started
+};
+
+/// How `run_sweep` runs.
+struct SweepOptions {
+  unsigned threads = 0;          ///< 0: all cores
+  bool resume = false;           ///< finish the sweep already in the folder
+  std::size_t chunk_runs = 0;    ///< runs per committed chunk; 0: 64 per thread
+  std::function<void(const SweepProgress&)> on_progress;  ///< called after each chunk
+};
+
+/// What `run_sweep` did.
+struct SweepOutcome {
+  std::size_t total = 0;       ///< runs in the sweep
+  std::size_t resumed = 0;     ///< rows found in the folder and kept
+  std::size_t diverged = 0;    ///< diverged runs among all rows
+  unsigned threads = 0;        ///< threads used
+  double elapsed = 0.0;        ///< s
+};
+
+/// Runs the sweep into `dir`: sweep.toml (the resolved plan) first, then
+/// results.csv grown chunk by chunk (each chunk written and fsync'ed before the
+/// next starts), finally results.csv rewritten sorted by run and summary.json.
+///
+/// Without `resume`, a folder that already holds a results.csv is refused. With
+/// `resume`, the folder's sweep.toml must match the plan; complete rows are kept,
+/// a partial last line (a killed process) is dropped, and only the missing run
+/// indices are simulated, so the result equals an uninterrupted sweep. Throws
+/// InputError for a refused folder or unreadable results, before writing anything.
+SweepOutcome run_sweep(const SweepPlan& plan, const std::filesystem::path& dir, const SweepOptions& options);
 
 }  // namespace supercav
