@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   supercav::cli::Action action;
   supercav::cli::add_simulate_command(app, action);
   supercav::cli::add_analyze_command(app, action);
+  supercav::cli::add_sweep_command(app, action);
+  supercav::cli::add_boundary_command(app, action);
 
   try {
     app.parse(argc, argv);

@@ -15,6 +15,8 @@ set(SUPERCAV_TESTS
   output_test
   linear_systems_test
   analysis_test
+  sweep_test
+  boundary_test
 )
 foreach(name IN LISTS SUPERCAV_TESTS)
   add_executable(${name} ${name}.cpp)

@@ -1,0 +1,57 @@
+#include "commands.hpp"
+
+#include "supercav/boundary.hpp"
+
+#include <fmt/core.h>
+
+#include <memory>
+
+namespace supercav::cli {
+
+void add_boundary_command(CLI::App& app, Action& action) {
+  struct Args {
+    ScenarioArgs scenario;
+    BoundarySearch search;
+    std::optional<double> tolerance;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* command = app.add_subcommand(
+      "boundary", "bisect one scenario key for the value where runs stop tracking the manoeuvre");
+  add_scenario_options(command, args->scenario);
+  command->add_option("--key", args->search.key, "real-valued scenario key to search, e.g. actuator.bandwidth")
+      ->required();
+  command->add_option("--from", args->search.from, "one end of the bracket")->required();
+  command->add_option("--to", args->search.to, "the other end; exactly one end must track")->required();
+  command->add_option("--tol", args->tolerance, "stop when the bracket is this narrow (default: |to - from| / 1000)");
+  command->add_option("--seeds", args->search.seeds, "evaluate every value on N noise seeds (default: one run)");
+  command->add_option("--stable-fraction", args->search.stable_fraction,
+                      "with --seeds: share of runs that must track (default 1)");
+  command->add_option("--max-z-error", args->search.criterion.max_z_error,
+                      "a run tracks when it does not diverge and max |z - z_ref| stays below this, m (default 0.05)");
+  command->add_option("--jobs,-j", args->search.threads, "parallel runs per value with --seeds (default: all cores)")
+      ->check(CLI::PositiveNumber);
+  command->add_flag("--json", args->json, "print one JSON object instead of the summary");
+  command->callback([&action, args] {
+    action = [args] {
+      const Scenario scenario = load_scenario(args->scenario);
+      const std::string source = args->scenario.file.value_or("<paper scenario>");
+      args->search.tolerance = args->tolerance;
+      const BoundarySearch& search = args->search;
+      const BoundaryResult result = find_tracking_boundary(scenario, source, search);
+      if (args->json) {
+        fmt::print("{}\n", boundary_json(search, result).dump(2));
+        return 0;
+      }
+      const std::string seeds =
+          search.seeds ? fmt::format(" in at least {:g} % of {} noise seeds", 100.0 * search.stable_fraction, search.seeds)
+                       : std::string();
+      fmt::print("{}: boundary at {:.6g} (tracks at {:.6g}, does not at {:.6g}; {} evaluations)\n", search.key,
+                 result.boundary, result.stable, result.unstable, result.evaluations.size());
+      fmt::print("tracking: no divergence and max |z - z_ref| < {:g} m{}\n", search.criterion.max_z_error, seeds);
+      return 0;
+    };
+  });
+}
+
+}  // namespace supercav::cli

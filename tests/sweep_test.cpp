@@ -1,0 +1,501 @@
+#include "supercav/sweep.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace supercav;
+namespace fs = std::filesystem;
+
+// Short runs keep the suite fast; every behaviour under test is independent of the duration.
+constexpr std::string_view short_runs = "[set]\n\"simulation.duration\" = 0.2\n";
+
+SweepPlan plan_of(std::string_view text, std::span<const Override> overrides = {}) {
+  return parse_sweep(text, "study.toml", ".", overrides);
+}
+
+std::string message_of(std::string_view text, std::span<const Override> overrides = {}) {
+  try {
+    plan_of(text, overrides);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+std::string read(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void write(const fs::path& path, std::string_view text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+// A fresh empty folder per test.
+fs::path scratch(std::string_view name) {
+  const fs::path dir = fs::temp_directory_path() / fmt::format("supercav_sweep_test_{}_{}", name, ::getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string csv_of(const std::vector<SweepRow>& rows) {
+  std::string text;
+  for (const SweepRow& row : rows) text += csv_line(row);
+  return text;
+}
+
+TEST(RunSeed, IsTheSplitMix64Sequence) {
+  // Published first outputs of splitmix64 started at 0 (Vigna's reference code),
+  // shifted right by one bit.
+  EXPECT_EQ(run_seed(0, 0), 0xe220a8397b1dcdafULL >> 1);
+  EXPECT_EQ(run_seed(0, 1), 0x6e789e6aa1b965f4ULL >> 1);
+  EXPECT_EQ(run_seed(0, 2), 0x06c45d188009454fULL >> 1);
+  EXPECT_NE(run_seed(7, 0), run_seed(8, 0));
+}
+
+TEST(ParseSweep, RangesHitBothEndsAndRoundSteps) {
+  const SweepPlan plan = plan_of(R"(
+[grid]
+"controller.delay_error" = { from = -0.5, to = 0.5, count = 11 }
+)");
+  ASSERT_EQ(plan.grid.size(), 1u);
+  const auto& values = plan.grid[0].values;
+  ASSERT_EQ(values.size(), 11u);
+  for (int i = 0; i < 11; ++i) {
+    // Each value is the double nearest to (i - 5) / 10.
+    EXPECT_EQ(std::get<double>(values[static_cast<std::size_t>(i)]), (i - 5) / 10.0) << i;
+  }
+}
+
+TEST(ParseSweep, CountOneGivesFrom) {
+  const SweepPlan plan = plan_of("[grid]\n\"maneuver.amplitude\" = { from = 12, to = 30, count = 1 }\n");
+  ASSERT_EQ(plan.grid[0].values.size(), 1u);
+  EXPECT_EQ(std::get<double>(plan.grid[0].values[0]), 12.0);
+}
+
+TEST(ParseSweep, KeysKeepFileOrderAndRunsFollowTheGrid) {
+  // Alphabetical order would put actuator first: the file order must win.
+  const SweepPlan plan = plan_of(R"(
+[grid]
+"maneuver.amplitude" = [15, 18, 20]
+actuator.bandwidth = [100, 200]
+[monte_carlo]
+runs = 2
+"cavity.noise.seed" = "per-run"
+)");
+  EXPECT_EQ(plan.parameter_keys,
+            (std::vector<std::string>{"maneuver.amplitude", "actuator.bandwidth", "cavity.noise.seed"}));
+  ASSERT_EQ(run_count(plan), 12u);
+  // index = grid point * runs + repetition, last axis fastest.
+  const SweepRun run = sweep_run(plan, 7);  // grid point 3 = (amplitude 18, bandwidth 200), repetition 1
+  EXPECT_EQ(std::get<double>(run.parameters[0]), 18.0);
+  EXPECT_EQ(std::get<double>(run.parameters[1]), 200.0);
+  EXPECT_EQ(run.scenario.maneuver.amplitude, 18.0);
+  EXPECT_EQ(run.scenario.actuator.bandwidth, 200.0);
+  EXPECT_EQ(run.seed, run_seed(0, 7));
+  EXPECT_EQ(run.scenario.noise.seed, run.seed);
+  EXPECT_EQ(std::get<std::int64_t>(run.parameters[2]), static_cast<std::int64_t>(run.seed));
+}
+
+TEST(ParseSweep, SetAndCommandLineOverridesLayerOnTheBase) {
+  const std::vector<Override> overrides{{"cavity.noise.amplitude", "0.3"}};
+  const SweepPlan plan = plan_of(R"(
+[set]
+"cavity.noise.amplitude" = 0.2
+"actuator.bandwidth" = 300
+)",
+                                 overrides);
+  EXPECT_EQ(plan.base.noise.amplitude, 0.3);
+  EXPECT_EQ(plan.base.actuator.bandwidth, 300.0);
+  EXPECT_EQ(plan.base.maneuver.amplitude, paper_scenario().maneuver.amplitude);
+  EXPECT_EQ(run_count(plan), 1u);
+}
+
+TEST(LoadSweep, ResolvesBaseRelativeToTheSweepFile) {
+  const fs::path dir = scratch("base");
+  fs::create_directories(dir / "studies");
+  write(dir / "slow.toml", "[actuator]\nbandwidth = 123.0\n");
+  write(dir / "studies" / "s.toml", "base = \"../slow.toml\"\n[grid]\n\"maneuver.amplitude\" = [10]\n");
+  const SweepPlan plan = load_sweep(dir / "studies" / "s.toml");
+  EXPECT_EQ(plan.base.actuator.bandwidth, 123.0);
+  // Keys the base file does not set keep the model defaults, not the paper's.
+  EXPECT_EQ(plan.base.noise.amplitude, Scenario{}.noise.amplitude);
+  EXPECT_EQ(plan.name, "s");
+  fs::remove_all(dir);
+}
+
+TEST(SweepRun, DrawsFollowTheirDistributions) {
+  const SweepPlan plan = plan_of(R"(
+[monte_carlo]
+runs = 20000
+seed = 3
+"controller.delay_error" = { uniform = [-0.2, 0.4] }
+"cavity.noise.amplitude" = { normal = [0.3, 0.05] }
+)");
+  const std::size_t n = run_count(plan);
+  double low = 1.0, high = -1.0, sum_u = 0.0, sum = 0.0, sum_sq = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const SweepRun run = sweep_run(plan, i);
+    const double u = run.scenario.controller.delay_error;
+    const double g = run.scenario.noise.amplitude;
+    low = std::min(low, u);
+    high = std::max(high, u);
+    sum_u += u;
+    sum += g;
+    sum_sq += g * g;
+  }
+  const double count = static_cast<double>(n);
+  EXPECT_GE(low, -0.2);
+  EXPECT_LT(high, 0.4);
+  EXPECT_LT(low, -0.19);
+  EXPECT_GT(high, 0.39);
+  // Means within 5 standard errors; the sd of a normal sample within 5 % of 0.05.
+  EXPECT_NEAR(sum_u / count, 0.1, 5.0 * 0.6 / std::sqrt(12.0 * count));
+  const double mean = sum / count;
+  EXPECT_NEAR(mean, 0.3, 5.0 * 0.05 / std::sqrt(count));
+  EXPECT_NEAR(std::sqrt(sum_sq / count - mean * mean), 0.05, 0.0025);
+}
+
+TEST(SweepRun, DependsOnlyOnTheIndex) {
+  const SweepPlan plan = plan_of(R"(
+[monte_carlo]
+runs = 50
+seed = 11
+"controller.delay_error" = { normal = [0.0, 0.1] }
+)");
+  const SweepRun later = sweep_run(plan, 37);
+  for (std::size_t i = 0; i < 37; ++i) sweep_run(plan, i);
+  const SweepRun again = sweep_run(plan, 37);
+  EXPECT_EQ(to_toml(later.scenario), to_toml(again.scenario));
+  EXPECT_EQ(later.seed, again.seed);
+}
+
+TEST(RunBatch, RowsAreTheSameWhateverTheThreadsAndChunks) {
+  const SweepPlan plan = plan_of(std::string(short_runs) + R"(
+[grid]
+"actuator.bandwidth" = [60, 200]
+[monte_carlo]
+runs = 6
+seed = 5
+"cavity.noise.seed" = "per-run"
+"controller.delay_error" = { uniform = [-0.5, 0.5] }
+)");
+  const std::size_t n = run_count(plan);
+  const std::string one = csv_of(run_batch(plan, 0, n, 1));
+  EXPECT_EQ(csv_of(run_batch(plan, 0, n, 2)), one);
+  EXPECT_EQ(csv_of(run_batch(plan, 0, n, 5)), one);
+  EXPECT_EQ(csv_of(run_batch(plan, 0, 5, 2)) + csv_of(run_batch(plan, 5, n - 5, 3)), one);
+}
+
+TEST(RunBatch, RowsMatchAnIndependentSimulation) {
+  const SweepPlan plan = plan_of(std::string(short_runs) + "[grid]\n\"maneuver.amplitude\" = [15, 20]\n");
+  const std::vector<SweepRow> rows = run_batch(plan, 0, 2, 2);
+  ASSERT_EQ(rows.size(), 2u);
+  Scenario scenario = plan.base;
+  scenario.maneuver.amplitude = 20.0;
+  const Metrics direct = simulate(scenario).metrics;
+  EXPECT_EQ(rows[1].run, 1u);
+  EXPECT_EQ(rows[1].metrics.max_abs_z_error, direct.max_abs_z_error);
+  EXPECT_EQ(rows[1].metrics.max_immersion, direct.max_immersion);
+  EXPECT_EQ(rows[1].metrics.planing_episodes, direct.planing_episodes);
+}
+
+TEST(RunBatch, ADivergedRunIsARow) {
+  // A slow actuator with an underestimated delay loses the vehicle within a second.
+  const SweepPlan plan = plan_of(R"(
+[set]
+"simulation.duration" = 1.5
+"controller.delay_error" = -0.5
+[grid]
+"actuator.bandwidth" = [60, 200]
+)");
+  const std::vector<SweepRow> rows = run_batch(plan, 0, 2, 2);
+  ASSERT_TRUE(rows[0].metrics.diverged);
+  EXPECT_LT(rows[0].metrics.diverged_at, 1.5);
+  EXPECT_FALSE(rows[1].metrics.diverged);
+  const std::string line = csv_line(rows[0]);
+  EXPECT_NE(line.find(",true," + fmt::format("{}", rows[0].metrics.diverged_at) + ","), std::string::npos) << line;
+  EXPECT_NE(csv_line(rows[1]).find(",false,,"), std::string::npos);
+}
+
+TEST(ResultColumns, RunSeedParametersThenMetrics) {
+  const SweepPlan plan = plan_of("[grid]\n\"maneuver.amplitude\" = [15]\n");
+  const std::vector<std::string> columns = result_columns(plan);
+  ASSERT_GT(columns.size(), 4u);
+  EXPECT_EQ(columns[0], "run");
+  EXPECT_EQ(columns[1], "seed");
+  EXPECT_EQ(columns[2], "maneuver.amplitude");
+  EXPECT_EQ(columns[3], "diverged");
+  EXPECT_EQ(columns.back(), "max_abs_q");
+}
+
+TEST(ResolvedSweep, GivesBackTheSameRuns) {
+  const SweepPlan plan = parse_sweep(R"(
+base = "scenarios/no_noise.toml"
+[set]
+"cavity.noise.amplitude" = 0.2
+[grid]
+"actuator.bandwidth" = { from = 100, to = 300, count = 3 }
+"controller.planing_compensation" = [true, false]
+[monte_carlo]
+runs = 3
+seed = 9
+"cavity.noise.seed" = "per-run"
+"controller.delay_error" = { normal = [0.0, 0.1] }
+)",
+                                     "study.toml", SUPERCAV_SOURCE_DIR);
+  const std::string resolved = resolved_sweep_toml(plan);
+  const SweepPlan again = parse_sweep(resolved, "resolved.toml", ".");
+  ASSERT_EQ(run_count(again), run_count(plan));
+  EXPECT_EQ(again.parameter_keys, plan.parameter_keys);
+  for (std::size_t i = 0; i < run_count(plan); ++i) {
+    const SweepRun a = sweep_run(plan, i);
+    SweepRun b = sweep_run(again, i);
+    b.scenario.name = a.scenario.name;  // the name is the file's, not a key
+    EXPECT_EQ(a.seed, b.seed);
+    EXPECT_EQ(a.parameters, b.parameters);
+    EXPECT_EQ(to_toml(a.scenario), to_toml(b.scenario));
+  }
+  // Apart from the header comment naming the file, resolving is idempotent.
+  const auto body = [](const std::string& text) { return text.substr(text.find("[set]")); };
+  EXPECT_EQ(body(resolved_sweep_toml(again)), body(resolved));
+}
+
+TEST(Summary, HandWorkedGroups) {
+  const SweepPlan plan = plan_of("[grid]\n\"maneuver.amplitude\" = [15, 20]\n[monte_carlo]\nruns = 2\n");
+  // Four hand-made rows: two per amplitude, one diverged at 20 m.
+  const auto row = [&](std::size_t run, bool diverged, double at, double z_error) {
+    SweepRow r{run, run_seed(0, run), sweep_run(plan, run).parameters, Metrics{}};
+    r.metrics.diverged = diverged;
+    r.metrics.diverged_at = at;
+    r.metrics.max_abs_z_error = z_error;
+    return csv_line(r);
+  };
+  const std::string csv = fmt::format("{}\n", fmt::join(result_columns(plan), ",")) + row(0, false, 0.0, 1.0) +
+                          row(1, false, 0.0, 3.0) + row(2, false, 0.0, 2.0) + row(3, true, 0.5, 6.0);
+  const auto summary = nlohmann::json::parse(summary_json(plan, csv));
+  EXPECT_EQ(summary["runs"], 4);
+  EXPECT_EQ(summary["diverged"], 1);
+  EXPECT_DOUBLE_EQ(summary["all"]["metrics"]["max_abs_z_error"]["mean"].get<double>(), 3.0);
+  EXPECT_EQ(summary["all"]["metrics"]["max_abs_z_error"]["min"], 1.0);
+  EXPECT_EQ(summary["all"]["metrics"]["max_abs_z_error"]["max"], 6.0);
+  EXPECT_EQ(summary["all"]["metrics"]["diverged_at"]["mean"], 0.5);
+  const auto& by_amplitude = summary["by_value"]["maneuver.amplitude"];
+  ASSERT_EQ(by_amplitude.size(), 2u);
+  EXPECT_EQ(by_amplitude[0]["value"], 15.0);
+  EXPECT_EQ(by_amplitude[0]["count"], 2);
+  EXPECT_EQ(by_amplitude[0]["diverged"], 0);
+  EXPECT_EQ(by_amplitude[0]["metrics"]["max_abs_z_error"]["mean"], 2.0);
+  EXPECT_TRUE(by_amplitude[0]["metrics"]["diverged_at"].is_null());
+  EXPECT_EQ(by_amplitude[1]["diverged"], 1);
+  EXPECT_EQ(by_amplitude[1]["metrics"]["max_abs_z_error"]["mean"], 4.0);
+  EXPECT_FALSE(summary["all"]["metrics"].contains("diverged"));
+}
+
+// ---- the sweep driver: chunks, refusal and resume --------------------------------------
+
+const std::string driver_sweep = std::string(short_runs) + R"(
+[grid]
+"actuator.bandwidth" = [80, 150, 200]
+[monte_carlo]
+runs = 7
+seed = 2
+"cavity.noise.seed" = "per-run"
+)";
+
+struct Reference {
+  std::string results, summary, resolved;
+};
+
+Reference uninterrupted(const SweepPlan& plan, const fs::path& dir) {
+  SweepOptions options;
+  options.chunk_runs = 4;
+  run_sweep(plan, dir, options);
+  return {read(dir / "results.csv"), read(dir / "summary.json"), read(dir / "sweep.toml")};
+}
+
+TEST(RunSweep, WritesResultsSummaryAndResolvedFile) {
+  const fs::path dir = scratch("write");
+  const SweepPlan plan = plan_of(driver_sweep);
+  std::vector<SweepProgress> progress;
+  SweepOptions options;
+  options.chunk_runs = 5;
+  options.threads = 2;
+  options.on_progress = [&](const SweepProgress& p) { progress.push_back(p); };
+  const SweepOutcome outcome = run_sweep(plan, dir / "out", options);
+  EXPECT_EQ(outcome.total, 21u);
+  EXPECT_EQ(outcome.resumed, 0u);
+  ASSERT_EQ(progress.size(), 5u);  // 21 runs in chunks of 5
+  EXPECT_EQ(progress.back().done, 21u);
+  const std::string results = read(dir / "out" / "results.csv");
+  EXPECT_EQ(results, fmt::format("{}\n", fmt::join(result_columns(plan), ",")) +
+                         csv_of(run_batch(plan, 0, run_count(plan), 1)));
+  EXPECT_EQ(read(dir / "out" / "summary.json"), summary_json(plan, results));
+  EXPECT_EQ(read(dir / "out" / "sweep.toml"), resolved_sweep_toml(plan));
+  fs::remove_all(dir);
+}
+
+TEST(RunSweep, RefusesAnEarlierSweepWithoutResume) {
+  const fs::path dir = scratch("refuse");
+  const SweepPlan plan = plan_of(driver_sweep);
+  const Reference before = uninterrupted(plan, dir);
+  try {
+    run_sweep(plan, dir, {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "results.csv").string() +
+                                         ": results.csv: holds an earlier sweep; pass --resume to finish it, or "
+                                         "choose another --out");
+  }
+  EXPECT_EQ(read(dir / "results.csv"), before.results);
+  fs::remove_all(dir);
+}
+
+TEST(RunSweep, ResumeRefusesAnotherSweepsFolder) {
+  const fs::path dir = scratch("other");
+  uninterrupted(plan_of(driver_sweep), dir);
+  const std::string before = read(dir / "results.csv");
+  const std::vector<Override> other{{"cavity.noise.amplitude", "0.2"}};
+  SweepOptions options;
+  options.resume = true;
+  EXPECT_THROW(run_sweep(plan_of(driver_sweep, other), dir, options), InputError);
+  EXPECT_EQ(read(dir / "results.csv"), before);
+  fs::remove_all(dir);
+}
+
+TEST(RunSweep, ResumeAfterAnInterruptionAtAnyByteGivesTheSameFiles) {
+  const fs::path dir = scratch("resume");
+  const SweepPlan plan = plan_of(driver_sweep);
+  const Reference reference = uninterrupted(plan, dir / "reference");
+  // A killed process leaves a prefix of what it wrote: cut the file inside the
+  // header, on a line boundary, inside a row and just before a newline.
+  const std::size_t header = reference.results.find('\n') + 1;
+  const std::size_t third_row = reference.results.find('\n', reference.results.find('\n', header) + 1) + 1;
+  for (const std::size_t cut : {std::size_t{0}, header / 2, header, third_row, third_row + 17,
+                                reference.results.size() - 1, reference.results.size()}) {
+    const fs::path out = dir / fmt::format("cut_{}", cut);
+    fs::create_directories(out);
+    write(out / "sweep.toml", reference.resolved);
+    write(out / "results.csv", reference.results.substr(0, cut));
+    SweepOptions options;
+    options.resume = true;
+    options.threads = 2;
+    options.chunk_runs = 3;
+    run_sweep(plan, out, options);
+    EXPECT_EQ(read(out / "results.csv"), reference.results) << "cut at byte " << cut;
+    EXPECT_EQ(read(out / "summary.json"), reference.summary) << "cut at byte " << cut;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(RunSweep, ResumeFillsHolesAndRestoresRunOrder) {
+  const fs::path dir = scratch("holes");
+  const SweepPlan plan = plan_of(driver_sweep);
+  const Reference reference = uninterrupted(plan, dir / "reference");
+  // Keep the header and rows 5, 2 and 9, out of order.
+  std::vector<std::string> lines;
+  std::istringstream in(reference.results);
+  for (std::string line; std::getline(in, line);) lines.push_back(line + "\n");
+  const fs::path out = dir / "partial";
+  fs::create_directories(out);
+  write(out / "sweep.toml", reference.resolved);
+  write(out / "results.csv", lines[0] + lines[6] + lines[3] + lines[10]);
+  SweepOptions options;
+  options.resume = true;
+  const SweepOutcome outcome = run_sweep(plan, out, options);
+  EXPECT_EQ(outcome.resumed, 3u);
+  EXPECT_EQ(read(out / "results.csv"), reference.results);
+  fs::remove_all(dir);
+}
+
+TEST(RunSweep, ResumeRejectsForeignRows) {
+  const fs::path dir = scratch("foreign");
+  const SweepPlan plan = plan_of(driver_sweep);
+  const Reference reference = uninterrupted(plan, dir / "reference");
+  const fs::path out = dir / "edited";
+  fs::create_directories(out);
+  write(out / "sweep.toml", reference.resolved);
+  const std::size_t header = reference.results.find('\n') + 1;
+  // Row 0 with a wrong seed.
+  write(out / "results.csv", reference.results.substr(0, header) + "0,12345" +
+                                 reference.results.substr(reference.results.find(',', header + 2)));
+  SweepOptions options;
+  options.resume = true;
+  try {
+    run_sweep(plan, out, options);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "line 2");
+    EXPECT_EQ(e.reason(), "is not a row of this sweep; cannot resume");
+  }
+  fs::remove_all(dir);
+}
+
+// ---- bad input ------------------------------------------------------------------------
+
+TEST(BadInput, UnknownTopLevelKey) {
+  EXPECT_EQ(message_of("[gird]\n\"actuator.bandwidth\" = [1]\n"),
+            "study.toml: gird: unknown key (expected base, set, grid, monte_carlo)");
+}
+
+TEST(BadInput, UnknownScenarioKeys) {
+  EXPECT_EQ(message_of("[grid]\n\"actuator.bandwith\" = [100, 200]\n"),
+            "study.toml: actuator.bandwith: unknown key in [grid]: not a scenario key");
+  EXPECT_EQ(message_of("[set]\nactuator.speed = 3\n"),
+            "study.toml: actuator.speed: unknown key in [set]: not a scenario key");
+  EXPECT_EQ(message_of("[monte_carlo]\nruns = 2\n\"vehicle.mass\" = { uniform = [1, 2] }\n"),
+            "study.toml: vehicle.mass: unknown key in [monte_carlo]: not a scenario key");
+}
+
+TEST(BadInput, EmptyAxis) {
+  EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = []\n"), "study.toml: actuator.bandwidth: empty axis in [grid]");
+}
+
+TEST(BadInput, CountBelowOne) {
+  EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = { from = 1, to = 2, count = 0 }\n"),
+            "study.toml: actuator.bandwidth: count must be >= 1, got 0");
+}
+
+TEST(BadInput, MalformedRangesAndDistributions) {
+  EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = { from = 1, to = 2, step = 0.5 }\n"),
+            "study.toml: actuator.bandwidth: unknown range field 'step' (expected from, to, count)");
+  EXPECT_EQ(message_of("[grid]\n\"output.decimate\" = { from = 1, to = 2, count = 3 }\n"),
+            "study.toml: output.decimate: expected an integer, got 1.5");
+  EXPECT_EQ(message_of("[monte_carlo]\n\"cavity.noise.seed\" = \"per-run\"\n"),
+            "study.toml: monte_carlo.runs: missing (how many runs per grid point)");
+  EXPECT_EQ(message_of("[monte_carlo]\nruns = 2\n\"actuator.bandwidth\" = \"per-run\"\n"),
+            "study.toml: actuator.bandwidth: \"per-run\" applies to seed keys only");
+  EXPECT_EQ(message_of("[monte_carlo]\nruns = 2\n\"actuator.bandwidth\" = { uniform = [300, 100] }\n"),
+            "study.toml: actuator.bandwidth: uniform needs low <= high, got [300, 100]");
+}
+
+TEST(BadInput, KeySweptTwiceOrAlsoSet) {
+  EXPECT_EQ(message_of("[grid]\n\"controller.delay_error\" = [0.1]\n[monte_carlo]\nruns = 2\n"
+                       "\"controller.delay_error\" = { uniform = [0, 1] }\n"),
+            "study.toml: controller.delay_error: is both in [grid] and in [monte_carlo]");
+  const std::vector<Override> set{{"controller.delay_error", "0.2"}};
+  EXPECT_EQ(message_of("[grid]\n\"controller.delay_error\" = [0.1]\n", set),
+            "--set: controller.delay_error: is swept by study.toml; it cannot also be set");
+}
+
+TEST(BadInput, ARunThatFailsValidationNamesTheRun) {
+  EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = [100, -5]\n"),
+            "study.toml: actuator.bandwidth: must be > 0, got -5 (run 1: actuator.bandwidth = -5)");
+}
+
+}  // namespace
