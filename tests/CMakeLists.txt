@@ -32,3 +32,4 @@ add_test(NAME cli_test
 
 # supercav analyze end to end: --json keys, undefined steps, exit code 2 for bad input.
 add_test(NAME analyze_cli COMMAND ${CMAKE_COMMAND} -DSUPERCAV=$<TARGET_FILE:supercav> -P ${CMAKE_CURRENT_SOURCE_DIR}/analyze_cli_test.cmake)
+add_test(NAME studies_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies_cli_test.sh $<TARGET_FILE:supercav>)

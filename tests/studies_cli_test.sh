@@ -1,0 +1,139 @@
+#!/usr/bin/env bash
+# End-to-end checks of `supercav sweep` and `supercav boundary`: determinism
+# across --jobs, resume after killing a running sweep, and bad input.
+# Usage: studies_cli_test.sh path/to/supercav
+set -u
+supercav=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+
+fail() {
+  echo "FAIL: $*" >&2
+  failures=$((failures + 1))
+}
+
+# Short runs: every property checked here is independent of the run length.
+cat >"$work/small.toml" <<'EOF'
+[set]
+"simulation.duration" = 0.2
+[grid]
+"actuator.bandwidth" = [80, 200]
+"controller.delay_error" = { from = -0.2, to = 0.2, count = 3 }
+[monte_carlo]
+runs = 4
+seed = 3
+"cavity.noise.seed" = "per-run"
+"cavity.noise.amplitude" = { uniform = [0.05, 0.3] }
+EOF
+
+# --- determinism across --jobs --------------------------------------------------
+"$supercav" sweep "$work/small.toml" --jobs 1 --out "$work/j1" 2>/dev/null || fail "sweep --jobs 1 failed"
+"$supercav" sweep "$work/small.toml" --jobs 2 --out "$work/j2" 2>/dev/null || fail "sweep --jobs 2 failed"
+cmp -s "$work/j1/results.csv" "$work/j2/results.csv" || fail "results.csv differs between --jobs 1 and 2"
+cmp -s "$work/j1/summary.json" "$work/j2/summary.json" || fail "summary.json differs between --jobs 1 and 2"
+rows=$(($(wc -l <"$work/j1/results.csv") - 1))
+[ "$rows" -eq 24 ] || fail "expected 24 rows, got $rows"
+
+# Not a terminal: one summary line on stderr.
+lines=$("$supercav" sweep "$work/small.toml" --out "$work/summary_line" 2>&1 >/dev/null | wc -l)
+[ "$lines" -eq 1 ] || fail "expected a one-line summary on stderr, got $lines lines"
+
+# A finished sweep is not overwritten without --resume, and --resume leaves it as it is.
+before=$(cat "$work/j1/results.csv")
+"$supercav" sweep "$work/small.toml" --out "$work/j1" 2>/dev/null
+[ $? -eq 2 ] || fail "rerunning into a finished sweep without --resume should exit 2"
+"$supercav" sweep "$work/small.toml" --out "$work/j1" --resume 2>/dev/null || fail "--resume of a finished sweep failed"
+[ "$(cat "$work/j1/results.csv")" = "$before" ] || fail "--resume changed a finished sweep"
+
+# --- resume after killing a running sweep ----------------------------------------
+cat >"$work/long.toml" <<'EOF'
+[set]
+"simulation.duration" = 0.05
+[monte_carlo]
+runs = 20000
+seed = 11
+"cavity.noise.seed" = "per-run"
+"controller.delay_error" = { normal = [0.0, 0.1] }
+EOF
+total=20001  # header and rows
+"$supercav" sweep "$work/long.toml" --out "$work/reference" 2>/dev/null || fail "uninterrupted long sweep failed"
+
+for signal in KILL INT; do
+  out="$work/killed_$signal"
+  # Job control, because a non-interactive shell starts background jobs with
+  # SIGINT ignored; a Ctrl-C in a terminal reaches the process.
+  set -m
+  "$supercav" sweep "$work/long.toml" --jobs 2 --out "$out" 2>/dev/null &
+  pid=$!
+  set +m
+  # Wait until a few chunks are on disk, then kill the process mid-sweep.
+  for _ in $(seq 1 1000); do
+    [ -f "$out/results.csv" ] && [ "$(wc -l <"$out/results.csv")" -gt 300 ] && break
+    sleep 0.01
+  done
+  if ! kill -s "$signal" "$pid" 2>/dev/null; then
+    fail "the sweep finished before it could be killed with SIG$signal"
+    continue
+  fi
+  wait "$pid" 2>/dev/null
+  kept=$(wc -l <"$out/results.csv")
+  echo "SIG$signal stopped the sweep with $((kept - 1)) of $((total - 1)) rows on disk"
+  [ "$kept" -lt "$total" ] || fail "SIG$signal: the killed sweep had already written every row"
+  [ -f "$out/summary.json" ] && fail "SIG$signal: a killed sweep should not have a summary"
+  "$supercav" sweep "$work/long.toml" --jobs 2 --out "$out" --resume 2>/dev/null || fail "SIG$signal: --resume failed"
+  cmp -s "$work/reference/results.csv" "$out/results.csv" ||
+    fail "SIG$signal: resumed results.csv differs from an uninterrupted sweep (kept $kept lines)"
+  cmp -s "$work/reference/summary.json" "$out/summary.json" || fail "SIG$signal: resumed summary.json differs"
+done
+
+# --- boundary --------------------------------------------------------------------
+json=$("$supercav" boundary --set simulation.duration=1 --key actuator.bandwidth --from 40 --to 200 --tol 5 \
+  --max-z-error 0.01 --json) || fail "boundary --json failed"
+/usr/bin/python3 -c '
+import json, sys
+d = json.loads(sys.argv[1])
+assert d["key"] == "actuator.bandwidth", d["key"]
+stable, unstable = d["bracket"]
+assert abs(stable - unstable) <= 5 and min(stable, unstable) <= d["boundary"] <= max(stable, unstable)
+values = {e["value"]: e["stable"] for e in d["evaluations"]}
+assert values[stable] and not values[unstable], values
+assert all("max_abs_z_error" in m for e in d["evaluations"] for m in e["metrics"])
+' "$json" || fail "boundary --json output is not as documented"
+
+# --- bad input: exit 2, one line, nothing written ----------------------------------
+expect_bad_input() {
+  local name=$1
+  shift
+  local err="$work/$name.err"
+  "$@" >/dev/null 2>"$err"
+  local rc=$?
+  [ "$rc" -eq 2 ] || fail "$name: expected exit 2, got $rc"
+  [ "$(wc -l <"$err")" -eq 1 ] || fail "$name: expected one line on stderr, got: $(cat "$err")"
+  grep -q "^supercav: error: " "$err" || fail "$name: message does not start with 'supercav: error: '"
+  [ -e "$work/out_$name" ] && fail "$name: an output folder was written"
+  return 0
+}
+bad_sweep() {
+  local name=$1 text=$2
+  printf '%s\n' "$text" >"$work/$name.toml"
+  expect_bad_input "$name" "$supercav" sweep "$work/$name.toml" --out "$work/out_$name"
+  grep -q "$name.toml: " "$work/$name.err" || fail "$name: message does not name the file: $(cat "$work/$name.err")"
+}
+bad_sweep unknown_key $'[grid]\n"actuator.bandwidth" = [100]\n[plot]\nx = 1'
+bad_sweep empty_axis $'[grid]\n"actuator.bandwidth" = []'
+bad_sweep count_zero $'[grid]\n"actuator.bandwidth" = { from = 100, to = 200, count = 0 }'
+bad_sweep no_such_key $'[grid]\n"actuator.bandwith" = [100, 200]'
+bad_sweep bad_toml $'[grid\n"actuator.bandwidth" = [100]'
+expect_bad_input missing_file "$supercav" sweep "$work/does_not_exist.toml" --out "$work/out_missing_file"
+expect_bad_input bad_set "$supercav" sweep "$work/small.toml" --set actuator.bandwidth=300 --out "$work/out_bad_set"
+expect_bad_input no_bracket "$supercav" boundary --set simulation.duration=0.5 --key controller.delay_error \
+  --from 0 --to 0.5
+grep -q "do not bracket a boundary" "$work/no_bracket.err" || fail "no_bracket: $(cat "$work/no_bracket.err")"
+expect_bad_input boundary_unknown_key "$supercav" boundary --key actuator.speed --from 1 --to 2
+
+if [ "$failures" -ne 0 ]; then
+  echo "$failures check(s) failed" >&2
+  exit 1
+fi
+echo "all studies CLI checks passed"
