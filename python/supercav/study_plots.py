@@ -1,0 +1,197 @@
+"""Figures of parameter studies made by ``supercav sweep`` and ``supercav boundary``.
+
+Each function takes data (a results.csv as a pandas DataFrame, trajectory.csv
+frames, a boundary JSON object) and returns a matplotlib Figure; saving it is
+the caller's business. Statistics over the runs at one parameter value are the
+median (line) and the min-max range (band), because a few noisy runs should not
+move the line; the diverged share is a mean.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+#: Display name and unit of every metric of metrics.json / results.csv.
+METRIC_LABELS: dict[str, tuple[str, str]] = {
+    "diverged": ("share of runs diverged", ""),
+    "diverged_at": ("divergence time", "s"),
+    "simulated_time": ("simulated time", "s"),
+    "rms_z_error": ("rms |z - z_ref|", "m"),
+    "max_abs_z_error": ("max |z - z_ref|", "m"),
+    "max_abs_theta_error": ("max |theta - theta_ref|", "rad"),
+    "max_immersion": ("max immersion", "m"),
+    "planing_fraction": ("share of time planing", ""),
+    "top_planing_fraction": ("share of time planing on top", ""),
+    "planing_episodes": ("planing episodes", ""),
+    "max_abs_planing_force": ("max |planing force|", "N"),
+    "max_abs_delta_f": ("max |fin deflection|", "rad"),
+    "max_abs_delta_c": ("max |cavitator deflection|", "rad"),
+    "max_abs_q": ("max |pitch rate|", "rad/s"),
+}
+
+#: Metrics shown by default: everything but the divergence time, which exists
+#: only for diverged runs (the diverged share is shown instead).
+DEFAULT_METRICS: tuple[str, ...] = tuple(m for m in METRIC_LABELS if m != "diverged_at")
+
+# Ratio of largest to smallest positive value above which an axis is logarithmic.
+_LOG_SPAN = 20.0
+
+
+def metric_label(metric: str) -> str:
+    """'max |z - z_ref| [m]' for 'max_abs_z_error'; unknown names are returned as they are."""
+    name, unit = METRIC_LABELS.get(metric, (metric, ""))
+    return f"{name} [{unit}]" if unit else name
+
+
+def _wants_log(values: np.ndarray) -> bool:
+    finite = values[np.isfinite(values)]
+    return finite.size > 0 and finite.min() > 0 and finite.max() / finite.min() >= _LOG_SPAN
+
+
+def _panel_grid(count: int, columns: int, width: float, height: float, sharex: bool = False):
+    rows = math.ceil(count / columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(width * columns, height * rows), sharex=sharex, squeeze=False)
+    for ax in axes.flat[count:]:
+        ax.set_visible(False)
+    return fig, list(axes.flat[:count])
+
+
+def metric_panels(
+    results: pd.DataFrame,
+    key: str,
+    metrics: Sequence[str] = DEFAULT_METRICS,
+    hue: str | None = None,
+    title: str | None = None,
+    columns: int = 4,
+) -> Figure:
+    """One panel per metric against the swept parameter ``key``: median over the
+    runs at each value with their min-max band; with ``hue`` (another swept
+    column), one line per value of it. Axes turn logarithmic when the values span
+    more than a factor of 20."""
+    groups = [(None, results)] if hue is None else list(results.groupby(hue, sort=True))
+    fig, axes = _panel_grid(len(metrics), columns, 3.6, 2.7, sharex=True)
+    log_x = _wants_log(results[key].to_numpy(dtype=float))
+    for ax, metric in zip(axes, metrics):
+        spans = []
+        for index, (label, frame) in enumerate(groups):
+            by_value = frame.groupby(key)[metric]
+            values = np.array(list(by_value.groups), dtype=float)
+            line_label = None if hue is None else f"{hue} = {label}"
+            if metric == "diverged":
+                share = by_value.mean().to_numpy(dtype=float)
+                ax.plot(values, share, marker="o", markersize=3, color=f"C{index}", label=line_label)
+                continue
+            median = by_value.median().to_numpy(dtype=float)
+            low = by_value.min().to_numpy(dtype=float)
+            high = by_value.max().to_numpy(dtype=float)
+            ax.plot(values, median, marker="o", markersize=3, color=f"C{index}", label=line_label)
+            ax.fill_between(values, low, high, color=f"C{index}", alpha=0.2, linewidth=0)
+            spans.append(np.concatenate([low, high]))
+        if log_x:
+            ax.set_xscale("log")
+        if spans and _wants_log(np.concatenate(spans)):
+            ax.set_yscale("log")
+        ax.set_ylabel(metric_label(metric), fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(True, alpha=0.3)
+    for ax in axes[-columns:]:
+        ax.set_xlabel(key, fontsize=8)
+        ax.tick_params(labelbottom=True)
+    if hue is not None:
+        axes[0].legend(fontsize=7)
+    fig.suptitle(title or f"metrics against {key} (median, min-max band)")
+    fig.tight_layout()
+    return fig
+
+
+def trajectory_overlay(
+    trajectories: Mapping[str, pd.DataFrame],
+    title: str | None = None,
+    window: tuple[float, float] | None = None,
+) -> Figure:
+    """Trajectories of several runs on shared time axes (as the paper's Fig. 9):
+    height -z with its reference, immersion of the transom, fin and cavitator
+    deflections. ``trajectories`` maps a label to a trajectory.csv frame, drawn
+    in that order (put the noisiest first so it does not hide the others);
+    ``window`` limits the time axis, s."""
+    panels = [
+        ("height -z [m]", lambda t: -t["z"]),
+        ("immersion [m]", lambda t: t["immersion"]),
+        ("fin deflection [rad]", lambda t: t["delta_f"]),
+        ("cavitator deflection [rad]", lambda t: t["delta_c"]),
+    ]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.2 * len(panels)), sharex=True)
+    for index, (label, trajectory) in enumerate(trajectories.items()):
+        if window is not None:
+            trajectory = trajectory[trajectory["t"].between(*window)]
+        color = f"C{index}"  # explicit, so the reference lines do not shift the colour cycle
+        for ax, (_, column) in zip(axes, panels):
+            ax.plot(trajectory["t"], column(trajectory), linewidth=0.8, color=color, label=label)
+        axes[0].plot(trajectory["t"], -trajectory["z_ref"], linestyle="--", linewidth=0.8, color=color)
+    for ax, (name, _) in zip(axes, panels):
+        ax.set_ylabel(name, fontsize=8)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8, title="dashed: reference", title_fontsize=7)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(title or "trajectories")
+    fig.tight_layout()
+    return fig
+
+
+def metric_distributions(
+    results: pd.DataFrame, metrics: Sequence[str] = DEFAULT_METRICS, title: str | None = None, columns: int = 4
+) -> Figure:
+    """Histogram of every metric over the runs (a Monte Carlo study), with the
+    median marked. Metrics that are the same in every run are named in the
+    title instead of drawn."""
+    varying = [m for m in metrics if m != "diverged" and results[m].nunique(dropna=True) > 1]
+    constant = [m for m in metrics if m != "diverged" and results[m].nunique(dropna=True) == 1]
+    fig, axes = _panel_grid(len(varying), columns, 3.4, 2.5)
+    for ax, metric in zip(axes, varying):
+        values = results[metric].to_numpy(dtype=float)
+        values = values[np.isfinite(values)]
+        ax.hist(values, bins=40)
+        if values.size:
+            ax.axvline(np.median(values), color="black", linewidth=0.8, linestyle="--")
+        ax.set_xlabel(metric_label(metric), fontsize=8)
+        ax.tick_params(labelsize=7)
+    diverged = int(results["diverged"].sum()) if "diverged" in results else 0
+    same = ", ".join(f"{metric_label(m)} = {results[m].dropna().iloc[0]:g}" for m in constant)
+    heading = title or f"distributions over {len(results)} runs ({diverged} diverged; dashed: median)"
+    fig.suptitle(heading + (f"\nthe same in every run: {same}" if same else ""))
+    fig.tight_layout()
+    return fig
+
+
+def boundary_evaluations(boundary: Mapping, title: str | None = None) -> Figure:
+    """The evaluations of a boundary search (``supercav boundary --json``): share
+    of tracking runs and median max |z - z_ref| at every evaluated value, with
+    the tracking limit and the final bracket."""
+    evaluations = boundary["evaluations"]
+    values = np.array([e["value"] for e in evaluations])
+    fractions = np.array([e["tracking_fraction"] for e in evaluations])
+    errors = np.array([np.median([m["max_abs_z_error"] for m in e["metrics"]]) for e in evaluations])
+    stable = np.array([e["stable"] for e in evaluations])
+    limit = boundary["criterion"]["max_z_error"]
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    for ax, ys in ((top, fractions), (bottom, errors)):
+        ax.scatter(values[stable], ys[stable], color="tab:green", label="stable", zorder=3)
+        ax.scatter(values[~stable], ys[~stable], color="tab:red", marker="x", label="unstable", zorder=3)
+        ax.axvspan(min(boundary["bracket"]), max(boundary["bracket"]), color="grey", alpha=0.3)
+        ax.grid(True, alpha=0.3)
+    top.axhline(boundary["criterion"]["stable_fraction"], color="black", linewidth=0.8, linestyle="--")
+    top.set_ylabel("share of runs tracking")
+    top.legend(fontsize=8)
+    bottom.axhline(limit, color="black", linewidth=0.8, linestyle="--")
+    bottom.set_yscale("log")
+    bottom.set_ylabel("median max |z - z_ref| [m]")
+    bottom.set_xlabel(boundary["key"])
+    fig.suptitle(title or f"boundary search on {boundary['key']}: {boundary['boundary']:.4g}")
+    fig.tight_layout()
+    return fig
