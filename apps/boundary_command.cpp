@@ -24,9 +24,11 @@ void add_boundary_command(CLI::App& app, Action& action) {
   command->add_option("--from", args->search.from, "one end of the bracket")->required();
   command->add_option("--to", args->search.to, "the other end; exactly one end must track")->required();
   command->add_option("--tol", args->tolerance, "stop when the bracket is this narrow (default: |to - from| / 1000)");
-  command->add_option("--seeds", args->search.seeds, "evaluate every value on N noise seeds (default: one run)");
+  CLI::Option* seeds =
+      command->add_option("--seeds", args->search.seeds, "evaluate every value on N noise seeds (default: one run)");
   command->add_option("--stable-fraction", args->search.stable_fraction,
-                      "with --seeds: share of runs that must track (default 1)");
+                      "with --seeds: share of runs that must track (default 1)")
+      ->needs(seeds);
   command->add_option("--max-z-error", args->search.criterion.max_z_error,
                       "a run tracks when it does not diverge and max |z - z_ref| stays below this, m (default 0.05)");
   command->add_option("--jobs,-j", args->search.threads, "parallel runs per value with --seeds (default: all cores)")

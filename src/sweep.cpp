@@ -172,6 +172,17 @@ const toml::table& require_table(const toml::node& node, std::string_view source
   fail(source, key, "expected a table");
 }
 
+// The shortest decimal within `tolerance` of v, so that a range written in
+// decimals gives the decimals one would type (-0.2, not -0.19999999999999996).
+double shortest_decimal_near(double v, double tolerance) {
+  if (std::abs(v) <= tolerance) return 0.0;
+  for (int digits = 1; digits < 17; ++digits) {
+    const double candidate = std::stod(fmt::format("{:.{}g}", v, digits));
+    if (std::abs(candidate - v) <= tolerance) return candidate;
+  }
+  return v;
+}
+
 std::vector<FieldValue> parse_range(const toml::table& range, std::string_view source, const std::string& key) {
   for (const auto& [field, node] : range) {
     const std::string_view f = field.str();
@@ -188,15 +199,17 @@ std::vector<FieldValue> parse_range(const toml::table& range, std::string_view s
   if (!count_node) fail(source, key, "count must be an integer");
   const std::int64_t count = count_node->get();
   if (count < 1) fail(source, key, fmt::format("count must be >= 1, got {}", count));
+  // A few ulps of the range's scale: far below the spacing of any sensible
+  // count, far above the rounding error of the weighted sum.
+  const double tolerance = 8.0 * std::numeric_limits<double>::epsilon() * std::max(std::abs(from), std::abs(to));
   std::vector<FieldValue> values;
   values.reserve(static_cast<std::size_t>(count));
   for (std::int64_t i = 0; i < count; ++i) {
-    // Weighted form rather than from + i*step: both ends exact, and round steps
-    // give round numbers (from = -0.5, to = 0.5, count = 11 gives 0.1, not 0.09999...).
+    // Weighted form rather than from + i*step, so both ends are exact.
     const double value = count == 1 ? from
                                      : (from * static_cast<double>(count - 1 - i) + to * static_cast<double>(i)) /
                                            static_cast<double>(count - 1);
-    values.emplace_back(value);
+    values.emplace_back(shortest_decimal_near(value, tolerance));
   }
   return values;
 }

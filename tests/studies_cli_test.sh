@@ -130,6 +130,8 @@ expect_bad_input bad_set "$supercav" sweep "$work/small.toml" --set actuator.ban
 expect_bad_input no_bracket "$supercav" boundary --set simulation.duration=0.5 --key controller.delay_error \
   --from 0 --to 0.5
 grep -q "do not bracket a boundary" "$work/no_bracket.err" || fail "no_bracket: $(cat "$work/no_bracket.err")"
+expect_bad_input fraction_without_seeds "$supercav" boundary --key actuator.bandwidth --from 40 --to 200 \
+  --stable-fraction 0.5
 expect_bad_input boundary_unknown_key "$supercav" boundary --key actuator.speed --from 1 --to 2
 
 if [ "$failures" -ne 0 ]; then

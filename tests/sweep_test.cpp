@@ -82,6 +82,27 @@ TEST(ParseSweep, RangesHitBothEndsAndRoundSteps) {
   }
 }
 
+TEST(ParseSweep, RangesOfInexactDecimalsGiveTheDecimals) {
+  // -0.8 and 0.8 are not binary fractions: the plain weighted sum gives
+  // -0.19999999999999996 and 0.050000000000000044.
+  const SweepPlan plan = plan_of("[grid]\n\"controller.delay_error\" = { from = -0.8, to = 0.8, count = 33 }\n");
+  const auto& values = plan.grid[0].values;
+  ASSERT_EQ(values.size(), 33u);
+  for (int i = 0; i < 33; ++i) {
+    EXPECT_EQ(std::get<double>(values[static_cast<std::size_t>(i)]), std::stod(fmt::format("{:.2f}", -0.8 + 0.05 * i)))
+        << i;
+  }
+  // -0.7 + 0.7000000000000001 is not zero; the grid value is.
+  const SweepPlan through_zero = plan_of("[grid]\n\"controller.delay_error\" = { from = -0.7, to = 0.1, count = 9 }\n");
+  EXPECT_EQ(std::get<double>(through_zero.grid[0].values[7]), 0.0);
+  EXPECT_FALSE(std::signbit(std::get<double>(through_zero.grid[0].values[7])));
+  // Fine ranges keep every value distinct.
+  const SweepPlan fine = plan_of("[grid]\n\"maneuver.amplitude\" = { from = 1, to = 1.000001, count = 1001 }\n");
+  for (std::size_t i = 1; i < 1001; ++i) {
+    EXPECT_LT(std::get<double>(fine.grid[0].values[i - 1]), std::get<double>(fine.grid[0].values[i]));
+  }
+}
+
 TEST(ParseSweep, CountOneGivesFrom) {
   const SweepPlan plan = plan_of("[grid]\n\"maneuver.amplitude\" = { from = 12, to = 30, count = 1 }\n");
   ASSERT_EQ(plan.grid[0].values.size(), 1u);

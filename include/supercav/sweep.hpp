@@ -17,8 +17,10 @@ namespace supercav {
 
 /// One [grid] axis: a scenario key and the values it takes, in file order.
 /// A range `{ from = a, to = b, count = n }` is expanded to
-/// v_i = (a (n-1-i) + b i) / (n-1), i = 0..n-1 (n = 1 gives a), which hits both
-/// ends exactly and gives round numbers where the step is round.
+/// v_i = (a (n-1-i) + b i) / (n-1), i = 0..n-1 (n = 1 gives a), each snapped to
+/// the shortest decimal within 8 ulps of max(|a|, |b|): both ends are exact and
+/// decimal steps give the decimals one would type (-0.8 to 0.8 in 33 values
+/// gives -0.2, not -0.19999999999999996).
 struct GridAxis {
   std::string key;
   std::vector<FieldValue> values;
