@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 
 from supercav import study_plots
@@ -470,6 +471,20 @@ def differences(findings: list[Finding]) -> str:
     return "\n".join(lines) if lines else "- None: every part of every finding holds."
 
 
+def tracking_poles(scenario: dict) -> str:
+    """Roots of s^2 + k111 s + k110 (depth) and s^2 + k221 s + k220 (pitch), e.g. '-200 and -300 rad/s'."""
+    poles = []
+    for k0, k1 in (("k110", "k111"), ("k220", "k221")):
+        roots = np.roots([1.0, scenario[f"controller.gains.{k1}"], scenario[f"controller.gains.{k0}"]])
+        poles.append(" / ".join(sorted({f"{r.real:.0f}" if abs(r.imag) < 1e-6 else f"{r:.0f}" for r in roots})))
+    return f"{poles[0]} (depth) and {poles[1]} (pitch) rad/s"
+
+
+def deflection_limit(scenario: dict) -> str:
+    limit = scenario.get("actuator.max_deflection")
+    return "no deflection limit" if limit is None else f"deflections limited to {limit:g} rad"
+
+
 def delay_explanation(d: Data) -> str:
     """Why a small delay error already spoils the planing estimate: numbers from the scenario."""
     s = d.scenario
@@ -478,14 +493,17 @@ def delay_explanation(d: Data) -> str:
     climb = s["maneuver.amplitude"] * 35.0 / 16.0 / s["maneuver.rise"]
     gap = float(d.trajectories["no_noise"]["gap"].iloc[0])  # constant without wall noise
     shift = climb * tau * 0.05
+    delay = d.studies[DELAY_STUDY]
+    uncompensated = delay[~delay["controller.planing_compensation"]]["max_abs_z_error"].median()
     return (
         f"The controller's planing estimate depends on the transom offset e = z + L theta - z(t - tau), "
         f"and a relative delay error shifts its z(t - tau) by about dz/dt * tau * delay_error. At the peak "
         f"climb rate of the manoeuvre ({climb:.1f} m/s) and tau = {tau * 1e3:.0f} ms, a 5 % error shifts the "
         f"estimated offset by {mm(shift)}, comparable to the nominal gap of {mm(gap)}: the estimate "
         f"is then mostly wrong, and the tracking error jumps to about the level of a controller without planing "
-        f"compensation. Yet in this model the pole-placement loop (poles at -200 and -300 rad/s) rejects the "
-        f"planing force as a bounded disturbance even with no compensation at all, so a wrong compensation "
+        f"compensation. Yet in this model the pole-placement loop (poles at {tracking_poles(s)}) rejects the "
+        f"planing force as a bounded disturbance even with no compensation at all (median max |z - z_ref| "
+        f"{mm(uncompensated)}), so a wrong compensation "
         f"cannot destabilise it either. This is a likely reason for the difference from the paper, not a "
         f"demonstrated one."
     )
@@ -518,8 +536,8 @@ partly and {verdicts['no']} not.
   {s['vehicle.V']:g} m/s climbs {s['maneuver.amplitude']:g} m and returns in
   {s['simulation.duration']:g} s; wall noise of +-{s['cavity.noise.amplitude']:.0%}
   of the gap through a {s['cavity.noise.bandwidth']:g} rad/s filter; actuators at
-  {s['actuator.bandwidth']:g} rad/s; tracking poles at -200 and -300 rad/s;
-  RK4 with dt = {s['simulation.dt']:g} s; no deflection limits.
+  {s['actuator.bandwidth']:g} rad/s; tracking poles at {tracking_poles(s)};
+  RK4 with dt = {s['simulation.dt']:g} s; {deflection_limit(s)}.
 - Each study varies one key of that scenario; every value is run on 20
   wall-noise seeds (each run draws its own). Lines are medians over the seeds,
   bands the min-max range.
@@ -570,8 +588,8 @@ partly and {verdicts['no']} not.
 
 The fin deflections of this model reach about
 {d.studies['monte_carlo']['max_abs_delta_f'].median():.2f} rad in the paper
-scenario, since no deflection limit is configured; the paper does not print its
-deflection magnitudes, so they cannot be compared.
+scenario ({deflection_limit(s)}); the paper does not print its deflection
+magnitudes, so they cannot be compared.
 
 ## The verdict rule
 
