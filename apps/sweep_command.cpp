@@ -52,10 +52,10 @@ void add_sweep_command(CLI::App& app, Action& action) {
       if (interactive) options.on_progress = print_progress;
       const SweepOutcome outcome = run_sweep(plan, dir, options);
       const std::size_t simulated = outcome.total - outcome.resumed;
-      fmt::print(stderr, "{}sweep '{}': {} runs ({} diverged, {} resumed) in {:.2f} s, {:.0f} runs/s on {} threads -> {}\n",
+      fmt::print(stderr, "{}sweep '{}': {} runs ({} diverged, {} resumed) in {:.2f} s, {:.0f} runs/s on {} thread{} -> {}\n",
                  interactive ? "\r\x1b[K" : "", plan.name, outcome.total, outcome.diverged, outcome.resumed,
                  outcome.elapsed, outcome.elapsed > 0.0 ? static_cast<double>(simulated) / outcome.elapsed : 0.0,
-                 outcome.threads, dir.string());
+                 outcome.threads, outcome.threads == 1 ? "" : "s", dir.string());
       return 0;
     };
   });
