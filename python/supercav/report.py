@@ -300,13 +300,39 @@ def finding_noise_deflections(d: Data) -> Finding:
     )
 
 
+def nominal_gap(d: Data) -> float:
+    """Delta_0, m: the gap of the noise-free run, constant over it."""
+    return float(d.trajectories["no_noise"]["gap"].iloc[0])
+
+
+def depth_beyond_nominal_wall(d: Data, run: str) -> float:
+    """Deepest excursion of the transom beyond the nominal wall, max(|e| - Delta_0), m, of a
+    single run's record. The immersion metric is measured from the noisy wall instead, so a
+    gap narrowed by the noise deepens it even when the body does not move."""
+    trajectory = d.trajectories[run]
+    return float((trajectory["offset"].abs() - nominal_gap(d)).max())
+
+
+def noise_depth_increase(d: Data) -> float:
+    """Increase of the median max immersion from 10 % to 50 % wall noise, m."""
+    study, key = "noise_amplitude", "cavity.noise.amplitude"
+    return d.median(study, key, 0.5, "max_immersion") - d.median(study, key, 0.1, "max_immersion")
+
+
 def finding_noise_depth(d: Data) -> Finding:
     study, key = "noise_amplitude", "cavity.noise.amplitude"
     base, high = (d.median(study, key, a, "max_immersion") for a in (0.1, 0.5))
+    wall = [depth_beyond_nominal_wall(d, run) for run in ("paper", "high_noise")]
     return Finding(
         "6",
         "Larger wall noise leaves the maximum planing depth the same.",
-        [Part("same depth", same(base, high), f"max immersion {mm(base)} -> {mm(high)} ({percent(change(base, high))})")],
+        [
+            Part("same depth below the noisy wall", same(base, high),
+                 f"max immersion {mm(base)} -> {mm(high)} ({percent(change(base, high))})"),
+            Part("same depth beyond the nominal wall", same(*wall),
+                 f"deepest excursion beyond the nominal wall (single runs, noise seed 1) {mm(wall[0])} -> "
+                 f"{mm(wall[1])} ({percent(change(*wall))})"),
+        ],
     )
 
 
@@ -318,7 +344,10 @@ def finding_slow_noise_depth(d: Data) -> Finding:
         "7",
         "Slow wall noise (filter at 60 instead of 600 rad/s) leads to deeper planing and larger oscillations.",
         [
-            Part("deeper planing", grows(*imm), f"max immersion {mm(imm[0])} -> {mm(imm[1])} ({percent(change(*imm))})"),
+            Part("deeper planing", grows(*imm),
+                 f"max immersion {mm(imm[0])} -> {mm(imm[1])} ({percent(change(*imm))}); beyond the nominal wall "
+                 f"(single runs, noise seed 1) {mm(depth_beyond_nominal_wall(d, 'paper'))} -> "
+                 f"{mm(depth_beyond_nominal_wall(d, 'slow_noise'))}"),
             Part("larger oscillations", grows(*err),
                  f"max |z - z_ref| {mm(err[0])} -> {mm(err[1])} ({percent(change(*err))})"),
         ],
@@ -491,7 +520,7 @@ def delay_explanation(d: Data) -> str:
     tau = s["vehicle.L"] / s["vehicle.V"]
     # Peak climb rate of the smooth step 35u^4 - 84u^5 + 70u^6 - 20u^7: its slope peaks at u = 1/2 at 35/16.
     climb = s["maneuver.amplitude"] * 35.0 / 16.0 / s["maneuver.rise"]
-    gap = float(d.trajectories["no_noise"]["gap"].iloc[0])  # constant without wall noise
+    gap = nominal_gap(d)
     shift = climb * tau * 0.05
     delay = d.studies[DELAY_STUDY]
     uncompensated = delay[~delay["controller.planing_compensation"]]["max_abs_z_error"].median()
@@ -585,6 +614,13 @@ partly and {verdicts['no']} not.
 ## Where the model differs from the paper
 
 {differences(findings)}
+
+The immersion metric is measured from the noisy wall, so a gap narrowed by
+the noise deepens it even when the body stays put: from 10 % to 50 % noise the
+wall's extreme comes (0.5 - 0.1) Delta_0 = {mm(0.4 * nominal_gap(d))} closer,
+against a {mm(noise_depth_increase(d))} increase of the median max immersion in
+finding 6. Measured from the nominal wall, the planing depth hardly changes with
+the noise magnitude, as the paper says; both readings are in the table.
 
 The fin deflections of this model reach about
 {d.studies['monte_carlo']['max_abs_delta_f'].median():.2f} rad in the paper
