@@ -5,6 +5,7 @@
 #include "supercav/analysis.hpp"
 #include "supercav/output.hpp"
 #include "supercav/scenario.hpp"
+#include "supercav/sweep.hpp"
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -125,4 +126,40 @@ PYBIND11_MODULE(_supercav, m) {
       },
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
       "What `supercav analyze --json` prints for the scenario, as JSON text.");
+
+  m.def(
+      "sweep_plan",
+      [](const std::string& text, const std::string& source, const std::filesystem::path& base_dir,
+         const std::vector<std::pair<std::string, std::string>>& sets) {
+        const SweepPlan plan = parse_sweep(text, source, base_dir, to_overrides(sets));
+        return py::make_tuple(result_columns(plan), run_count(plan));
+      },
+      py::arg("text"), py::arg("source"), py::arg("base_dir"), py::arg("sets"),
+      "Parses a sweep file's text; returns (result columns, number of runs).");
+
+  m.def(
+      "run_batch",
+      [](const std::string& text, const std::string& source, const std::filesystem::path& base_dir,
+         const std::vector<std::pair<std::string, std::string>>& sets, std::size_t first, std::size_t count,
+         unsigned threads) {
+        const SweepPlan plan = parse_sweep(text, source, base_dir, to_overrides(sets));
+        std::vector<SweepRow> rows;
+        {
+          py::gil_scoped_release release;
+          rows = run_batch(plan, first, count, threads);
+        }
+        py::list out;
+        for (const SweepRow& row : rows) {
+          py::list cells;
+          cells.append(row.run);
+          cells.append(row.seed);
+          for (const FieldValue& value : row.parameters) cells.append(field_value(value));
+          for (const auto& [name, value] : metrics_dict(row.metrics)) cells.append(value);
+          out.append(std::move(cells));
+        }
+        return py::make_tuple(result_columns(plan), out);
+      },
+      py::arg("text"), py::arg("source"), py::arg("base_dir"), py::arg("sets"), py::arg("first"), py::arg("count"),
+      py::arg("threads") = 0,
+      "Runs [first, first + count) of a sweep; returns (result columns, rows as lists).");
 }

@@ -78,7 +78,8 @@ FieldValue from_node(const toml::node& node, std::string_view source, std::strin
   throw InputError(std::string(source), std::string(key), fmt::format("expected a number or boolean, got a {}", kind));
 }
 
-// Leaves of a TOML table as dotted keys, in document order.
+// Leaves of a TOML table as dotted keys (toml++ orders them by name; each key
+// is set once, so the order does not matter).
 void collect_leaves(const toml::table& table, const std::string& prefix,
                     std::vector<std::pair<std::string, const toml::node*>>& leaves) {
   for (const auto& [name, node] : table) {

@@ -12,5 +12,6 @@ draws the figures. Bad input raises ValueError with the command line's message.
 """
 
 from .api import Result, analyze, resolve_scenario, scenario_keys, simulate
+from .sweeps import sweep
 
-__all__ = ["Result", "analyze", "resolve_scenario", "scenario_keys", "simulate"]
+__all__ = ["Result", "analyze", "resolve_scenario", "scenario_keys", "simulate", "sweep"]

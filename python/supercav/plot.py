@@ -4,6 +4,11 @@ Every function takes a run: a ``supercav.Result`` or any mapping from the
 trajectory.csv column names to arrays (a dict or a pandas DataFrame), and
 returns a matplotlib Figure. ``python3 -m supercav.plot FOLDER`` draws the run
 written by ``supercav simulate`` into that folder.
+
+The figures of studies are here too: ``metric_panels`` (metrics against a
+swept key), ``trajectory_overlay`` (several runs, as the paper's Fig. 9),
+``metric_distributions`` (a Monte Carlo) and ``boundary_evaluations`` (a
+``supercav boundary --json`` search).
 """
 
 from __future__ import annotations
@@ -109,3 +114,8 @@ def main(argv: list[str]) -> int:
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))
+
+
+# The study figures (sweeps, Monte Carlo, boundary searches) live with the
+# report generator; they are part of this module's public set.
+from .study_plots import boundary_evaluations, metric_distributions, metric_panels, trajectory_overlay  # noqa: E402,F401

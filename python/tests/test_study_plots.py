@@ -1,0 +1,44 @@
+"""Study figures render to PNG from sweep frames, Results and boundary JSON."""
+
+import json
+import subprocess
+
+import supercav
+from supercav import plot
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+SWEEP = {
+    "set": {"simulation.duration": 1.0},
+    "grid": {"maneuver.amplitude": [10.0, 20.0]},
+    "monte_carlo": {"runs": 3, "seed": 2, "cavity.noise.seed": "per-run"},
+}
+
+
+def render(fig, path):
+    fig.savefig(path)
+    data = path.read_bytes()
+    assert data[:8] == PNG_SIGNATURE and len(data) > 10_000
+    return fig
+
+
+def test_metric_panels_and_distributions(tmp_path):
+    rows = supercav.sweep(SWEEP)
+    fig = render(plot.metric_panels(rows, "maneuver.amplitude"), tmp_path / "panels.png")
+    assert any("maneuver.amplitude" in ax.get_xlabel() for ax in fig.axes)
+    render(plot.metric_distributions(rows), tmp_path / "distributions.png")
+
+
+def test_trajectory_overlay_draws_every_run(tmp_path):
+    runs = {f"{a} m": supercav.simulate(**{"maneuver.amplitude": a, "simulation.duration": 1.0}).to_dataframe()
+            for a in (15.0, 20.0)}
+    fig = render(plot.trajectory_overlay(runs), tmp_path / "overlay.png")
+    labels = [line.get_label() for line in fig.axes[0].get_lines()]
+    assert "15.0 m" in labels and "20.0 m" in labels
+
+
+def test_boundary_evaluations_from_the_cli_json(cli, tmp_path):
+    out = subprocess.run([cli, "boundary", "--key", "actuator.bandwidth", "--from", "40", "--to", "200",
+                          "--tol", "20", "--set", "cavity.noise.amplitude=0", "--json"],
+                         check=True, capture_output=True, text=True).stdout
+    boundary = json.loads(out)
+    render(plot.boundary_evaluations(boundary), tmp_path / "boundary.png")

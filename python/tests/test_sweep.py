@@ -1,0 +1,63 @@
+"""supercav.sweep: the command line's rows, locally and on a Dask cluster."""
+
+import subprocess
+
+import pandas as pd
+import pytest
+
+import supercav
+
+SWEEP = {
+    "set": {"simulation.duration": 1.2, "maneuver.amplitude": 20.0},
+    "grid": {"actuator.bandwidth": [60, 200], "controller.delay_error": {"from": -0.2, "to": 0.2, "count": 3}},
+    "monte_carlo": {"runs": 3, "seed": 5, "cavity.noise.seed": "per-run",
+                    "cavity.noise.amplitude": {"uniform": [0.05, 0.2]}},
+}
+
+
+@pytest.fixture(scope="module")
+def sweep_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("sweep") / "study.toml"
+    path.write_text(supercav.sweeps.sweep_document(SWEEP))
+    return path
+
+
+def test_local_sweep_has_the_rows_of_the_command_line(cli, sweep_file, tmp_path):
+    out = tmp_path / "out"
+    subprocess.run([cli, "sweep", str(sweep_file), "--out", str(out)], check=True, capture_output=True)
+    from_cli = pd.read_csv(out / "results.csv")
+    local = supercav.sweep(sweep_file)
+    assert len(local) == 2 * 3 * 3
+    assert local["diverged"].any() and not local["diverged"].all()  # 60 rad/s actuators fail
+    pd.testing.assert_frame_equal(local, from_cli, check_dtype=False)
+
+
+def test_a_dict_spec_is_the_same_sweep_as_its_file(sweep_file):
+    pd.testing.assert_frame_equal(supercav.sweep(SWEEP), supercav.sweep(sweep_file))
+
+
+def test_thread_count_does_not_change_the_rows(sweep_file):
+    pd.testing.assert_frame_equal(supercav.sweep(sweep_file, jobs=1), supercav.sweep(sweep_file, jobs=2))
+
+
+def test_overrides_take_precedence_over_the_file(sweep_file):
+    rows = supercav.sweep(sweep_file, **{"simulation.duration": 0.3})
+    assert (rows["simulated_time"] <= 0.3 + 1e-12).all()
+
+
+def test_sweep_on_a_local_cluster_equals_the_local_sweep_row_for_row(sweep_file):
+    distributed = pytest.importorskip("distributed")
+    local = supercav.sweep(sweep_file)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        assert len(client.scheduler_info()["workers"]) == 2
+        on_cluster = supercav.sweep(sweep_file, client=client, chunk_size=4)
+    pd.testing.assert_frame_equal(on_cluster, local)
+
+
+def test_bad_sweep_input_raises_value_error(tmp_path):
+    bad = dict(SWEEP, grid={"actuator.bandwith": [100]})
+    with pytest.raises(ValueError, match=r"^<dict>: .*actuator\.bandwith"):
+        supercav.sweep(bad)
+    with pytest.raises(ValueError, match=r"no/such\.toml: file: cannot be opened"):
+        supercav.sweep("no/such.toml")
