@@ -28,12 +28,12 @@ void StateHistory::push(const PlantState& x, const PlantState& x_dot) {
 StateHistory::Bracket StateHistory::bracket(double t) const {
   assert(count_ >= 2);
   const double position = t * inverse_spacing_;
-  const auto last = static_cast<double>(count_ - 1);
-  assert(position <= last + 1e-9);
-  const double lower = std::min(std::floor(position), last - 1.0);
-  const auto k = static_cast<std::size_t>(lower);
+  assert(position > 0.0 && position <= static_cast<double>(count_ - 1) + 1e-9);
+  // Truncation is floor for positive positions and, unlike std::floor on
+  // baseline x86-64, a single instruction.
+  const std::size_t k = std::min(static_cast<std::size_t>(position), count_ - 2);
   assert(count_ - k <= states_.size());
-  return {k & mask_, (k + 1) & mask_, std::min(position - lower, 1.0)};
+  return {k & mask_, (k + 1) & mask_, std::min(position - static_cast<double>(k), 1.0)};
 }
 
 PlantState StateHistory::hermite(double t) const {

@@ -13,18 +13,19 @@ SmoothStep smooth_step(double u) {
 }
 
 ReferencePoint reference_at(const ManeuverParams& maneuver, double speed, double t) {
-  const double A = maneuver.amplitude, Tr = maneuver.rise;
+  const double A = maneuver.amplitude;
+  const double per_rise = 1.0 / maneuver.rise;  // one division instead of four in the hot path
   const double return_start = maneuver.start + maneuver.rise + maneuver.hold;
   const bool rising = t < return_start;
-  const SmoothStep s = smooth_step((t - (rising ? maneuver.start : return_start)) / Tr);
+  const SmoothStep s = smooth_step((t - (rising ? maneuver.start : return_start)) * per_rise);
   // Rising: z = -A s; returning: z = -A (1 - s), so the derivatives change sign.
-  const double sign = rising ? -1.0 : 1.0;
+  const double scale = (rising ? -A : A) * per_rise;
   ReferencePoint r{};
   // Adding +0.0 keeps -0 (from -A * 0) out of the output files.
   r.z = (rising ? -A * s.value : -A * (1.0 - s.value)) + 0.0;
-  r.z_dot = sign * A * s.d1 / Tr;
-  r.z_ddot = sign * A * s.d2 / (Tr * Tr);
-  r.z_dddot = sign * A * s.d3 / (Tr * Tr * Tr);
+  r.z_dot = scale * s.d1;
+  r.z_ddot = scale * per_rise * s.d2;
+  r.z_dddot = scale * per_rise * per_rise * s.d3;
   const double k = -maneuver.pitch_alignment / speed;
   r.theta = k * r.z_dot;
   r.q = k * r.z_ddot;
