@@ -1,7 +1,6 @@
 #include "supercav/controller.hpp"
 
 #include <Eigen/LU>
-#include <cmath>
 #include <stdexcept>
 
 namespace supercav {
@@ -16,12 +15,10 @@ FeedbackLinearizingController::FeedbackLinearizingController(const Vehicle& vehi
       maneuver_(maneuver),
       assumed_delay_(vehicle.delay * (1.0 + params.delay_error)),
       memory_(sample_time, assumed_delay_, initial_state) {
-  const Matrix2& b = vehicle.linear.b;
-  // A 2x2 matrix is numerically singular when |det| is tiny against its entries.
-  if (!(std::abs(b.determinant()) > 1e-12 * b.squaredNorm())) {
+  if (!has_invertible_decoupling(vehicle.linear)) {
     throw std::invalid_argument("the decoupling matrix M^-1 B_wq is singular: the inversion controller is undefined");
   }
-  b_inverse_ = b.inverse();
+  b_inverse_ = vehicle.linear.b.inverse();
 }
 
 Deflection FeedbackLinearizingController::compute(double t, const PlantState& x) {

@@ -40,7 +40,11 @@ std::string trajectory_csv(const Trajectory& trajectory) {
 }
 
 void write_folder_atomically(const fs::path& dir, const std::vector<std::pair<std::string, std::string>>& files) {
-  const fs::path target = dir.lexically_normal();
+  fs::path target = dir.lexically_normal();
+  if (target.filename().empty()) target = target.parent_path();  // "runs/x/" names runs/x
+  if (target.empty() || target == "." || target == ".." || target.filename() == "..") {
+    throw InputError("--out", dir.string(), "must name a folder to create or replace");
+  }
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
   const std::string tag = fmt::format(".{}.tmp-{}", target.filename().string(), ::getpid());
   const fs::path staging = parent / tag;

@@ -101,6 +101,10 @@ toml::table parse_toml(std::string_view text, std::string_view source) {
 std::string section_of(std::string_view key) { return std::string(key.substr(0, key.rfind('.'))); }
 std::string leaf_of(std::string_view key) { return std::string(key.substr(key.rfind('.') + 1)); }
 
+// A bound on steps and remembered samples, so that absurd inputs are refused
+// instead of exhausting memory (1e8 steps of 1e-4 s are almost three hours).
+constexpr double max_steps = 1e8;
+
 bool is_multiple(double span, double step) {
   const double ratio = span / step;
   return ratio >= 1.0 - 1e-9 && std::abs(ratio - std::round(ratio)) <= 1e-9 * ratio;
@@ -200,14 +204,26 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
     return FieldProblem{"cavity.noise.amplitude",
                         fmt::format("must be < 1 so that the gap stays open, got {}", s.noise.amplitude)};
   }
+  const std::vector<std::string> profile_keys = {"vehicle.sigma", "vehicle.Cx0", "vehicle.Rn", "vehicle.L",
+                                                 "vehicle.R"};
   const CavityGeometry cavity = cavity_geometry(s.vehicle, s.transom_radius);
-  if (!std::isfinite(cavity.transom_radius)) {
-    return FieldProblem{"cavity.Rc", "the cavity profile gives no radius at the transom for these vehicle parameters"};
+  if (!s.transom_radius) {
+    // Logvinovich's profile holds for a cavity longer than the body and a positive K.
+    const double K = 1.0 - 4.5 * s.vehicle.sigma / (1.0 + s.vehicle.sigma);
+    if (cavity.half_length <= 0.0 || K <= 0.0 || s.vehicle.L >= 2.0 * cavity.half_length ||
+        !std::isfinite(cavity.transom_radius)) {
+      return FieldProblem{"cavity.Rc",
+                          fmt::format("the cavity profile does not reach the transom (sigma = {}, cavity length "
+                                      "2 Lk = {} m, body length L = {} m); set cavity.Rc directly",
+                                      s.vehicle.sigma, 2.0 * cavity.half_length, s.vehicle.L),
+                          profile_keys};
+    }
   }
   if (cavity.transom_radius <= s.vehicle.R) {
-    return FieldProblem{"cavity.Rc", fmt::format("{}Rc = {} m must exceed the body radius R = {} m",
-                                                 s.transom_radius ? "" : "the derived ", cavity.transom_radius,
-                                                 s.vehicle.R)};
+    return FieldProblem{"cavity.Rc",
+                        fmt::format("{}Rc = {} m must exceed the body radius R = {} m",
+                                    s.transom_radius ? "" : "the derived ", cavity.transom_radius, s.vehicle.R),
+                        profile_keys};
   }
   if (s.actuator.max_deflection && *s.actuator.max_deflection <= 0.0) {
     return FieldProblem{"actuator.max_deflection", fmt::format("must be > 0, got {}", *s.actuator.max_deflection)};
@@ -220,12 +236,33 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
   const double tau = cavity_delay(s.vehicle);
   if (s.simulation.dt > tau) {
     return FieldProblem{"simulation.dt",
-                        fmt::format("must not exceed the cavity delay tau = L/V = {} s, got {}", tau, s.simulation.dt)};
+                        fmt::format("must not exceed the cavity delay tau = L/V = {} s, got {}", tau, s.simulation.dt),
+                        {"vehicle.L", "vehicle.V"}};
+  }
+  if (s.simulation.duration / s.simulation.dt > max_steps) {
+    return FieldProblem{"simulation.dt",
+                        fmt::format("gives {:.3g} steps over simulation.duration = {} s; at most {:.0e} are allowed",
+                                    s.simulation.duration / s.simulation.dt, s.simulation.duration, max_steps),
+                        {"simulation.duration"}};
   }
   if (s.controller.sample_time && !is_multiple(*s.controller.sample_time, s.simulation.dt)) {
     return FieldProblem{"controller.sample_time",
                         fmt::format("must be a positive multiple of simulation.dt = {}, got {}", s.simulation.dt,
-                                    *s.controller.sample_time)};
+                                    *s.controller.sample_time),
+                        {"simulation.dt"}};
+  }
+  const double assumed_delay = tau * (1.0 + s.controller.delay_error);
+  if (assumed_delay / controller_sample_time(s) > max_steps) {
+    return FieldProblem{"controller.delay_error",
+                        fmt::format("gives an assumed delay of {} s, more than {:.0e} controller samples to remember",
+                                    assumed_delay, max_steps),
+                        {"controller.sample_time", "simulation.dt"}};
+  }
+  if (s.maneuver.rise < s.simulation.dt) {
+    return FieldProblem{"maneuver.rise",
+                        fmt::format("must be at least one step (simulation.dt = {} s), got {}", s.simulation.dt,
+                                    s.maneuver.rise),
+                        {"simulation.dt"}};
   }
   if (s.simulation.decimate < 1) {
     return FieldProblem{"output.decimate", fmt::format("must be >= 1, got {}", s.simulation.decimate)};
@@ -236,10 +273,36 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
   return std::nullopt;
 }
 
-void validate(const Scenario& scenario, std::string_view source) {
-  if (auto problem = find_problem(scenario)) {
-    throw InputError(std::string(source), problem->key, problem->reason);
+void validate(const Scenario& scenario, const KeyOrigins& origins, std::string_view fallback) {
+  const auto problem = find_problem(scenario);
+  if (!problem) return;
+  const auto origin_of = [&](const std::string& key) -> const std::string* {
+    const auto it = origins.find(key);
+    return it == origins.end() ? nullptr : &it->second;
+  };
+  std::vector<std::string> candidates = {problem->key};
+  candidates.insert(candidates.end(), problem->related.begin(), problem->related.end());
+  // The command line is the last layer, so a key set there is the likeliest cause.
+  const std::string* blamed = nullptr;
+  for (const auto& key : candidates) {
+    if (const auto* origin = origin_of(key); origin && *origin == "--set") {
+      blamed = &key;
+      break;
+    }
   }
+  if (!blamed && !origin_of(problem->key)) {
+    for (const auto& key : problem->related) {
+      if (origin_of(key)) {
+        blamed = &key;
+        break;
+      }
+    }
+  }
+  if (!blamed || *blamed == problem->key) {
+    const auto* origin = origin_of(problem->key);
+    throw InputError(origin ? *origin : std::string(fallback), problem->key, problem->reason);
+  }
+  throw InputError(*origin_of(*blamed), *blamed, fmt::format("conflicts with {}: {}", problem->key, problem->reason));
 }
 
 Scenario parse_scenario(std::string_view toml_text, std::string_view source, std::span<const Override> overrides) {
@@ -248,7 +311,7 @@ Scenario parse_scenario(std::string_view toml_text, std::string_view source, std
   collect_leaves(table, "", leaves);
 
   Scenario scenario;
-  std::map<std::string, std::string, std::less<>> origin;
+  KeyOrigins origin;
   for (const auto& [key, node] : leaves) {
     set_field(scenario, key, from_node(*node, source, key), source);
     origin[key] = std::string(source);
@@ -257,10 +320,7 @@ Scenario parse_scenario(std::string_view toml_text, std::string_view source, std
     set_field(scenario, o.key, parse_value(o.value, "--set", o.key), "--set");
     origin[o.key] = "--set";
   }
-  if (auto problem = find_problem(scenario)) {
-    const auto it = origin.find(problem->key);
-    throw InputError(it == origin.end() ? std::string(source) : it->second, problem->key, problem->reason);
-  }
+  validate(scenario, origin, source);
   return scenario;
 }
 
@@ -321,8 +381,24 @@ double controller_sample_time(const Scenario& scenario) {
   return scenario.controller.sample_time.value_or(scenario.simulation.dt);
 }
 
+namespace {
+
+// The analysis can describe a vehicle whose inputs cannot be decoupled; the
+// controller cannot fly it, which is an input error of the scenario.
+Vehicle controllable_vehicle(const Scenario& scenario) {
+  Vehicle vehicle = make_vehicle(scenario.vehicle, scenario.transom_radius);
+  if (!has_invertible_decoupling(vehicle.linear)) {
+    throw InputError(scenario.name, "vehicle.n",
+                     "the decoupling matrix M^-1 B_wq is singular for these vehicle parameters, so the inversion "
+                     "controller is undefined");
+  }
+  return vehicle;
+}
+
+}  // namespace
+
 ClosedLoop::ClosedLoop(const Scenario& scenario)
-    : vehicle_(make_vehicle(scenario.vehicle, scenario.transom_radius)),
+    : vehicle_(controllable_vehicle(scenario)),
       controller_(vehicle_, scenario.controller, scenario.maneuver, controller_sample_time(scenario),
                   PlantState::Zero()),
       simulator_(vehicle_, scenario.actuator, scenario.noise, scenario.maneuver, scenario.simulation,

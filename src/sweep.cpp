@@ -502,7 +502,7 @@ SweepPlan parse_sweep(std::string_view toml_text, std::string_view source, const
 
   // Base scenario, then [set], then --set; a failing range check names the layer
   // that last set the key.
-  std::map<std::string, std::string, std::less<>> origin;
+  KeyOrigins origin;
   if (const auto* base = table.get("base")) {
     const auto* path = base->as_string();
     if (!path) fail(source, "base", "expected a file name");
@@ -541,10 +541,7 @@ SweepPlan parse_sweep(std::string_view toml_text, std::string_view source, const
     set_field(plan.base, o.key, parse_value(o.value, "--set", o.key), "--set");
     origin[o.key] = "--set";
   }
-  if (auto problem = find_problem(plan.base)) {
-    const auto it = origin.find(problem->key);
-    fail(it == origin.end() ? plan.source : it->second, problem->key, problem->reason);
-  }
+  validate(plan.base, origin, plan.source);
   validate_runs(plan);
   return plan;
 }

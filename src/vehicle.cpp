@@ -62,6 +62,10 @@ Vehicle make_vehicle(const VehicleParams& p, std::optional<double> transom_radiu
   return Vehicle{p, cavity_geometry(p, transom_radius_override), linear_model(p), cavity_delay(p)};
 }
 
+bool has_invertible_decoupling(const LinearModel& model) {
+  return std::abs(model.b.determinant()) > 1e-12 * model.b.squaredNorm();
+}
+
 Deflection trim_deflection(const LinearModel& model) { return -model.b.inverse() * model.gv; }
 
 }  // namespace supercav

@@ -63,7 +63,19 @@ expect_bad_input "negative speed" "--set: vehicle.V: must be > 0, got -75" --set
 expect_bad_input "cavity too narrow" "--set: cavity.Rc: Rc = 0.05 m must exceed the body radius R = 0.0508 m" --set cavity.Rc=0.05
 expect_bad_input "dt beyond tau" "--set: simulation.dt: must not exceed the cavity delay" --set simulation.dt=0.05
 expect_bad_input "bandwidth" "--set: actuator.bandwidth: must be > 0, got 0" --set actuator.bandwidth=0
+expect_bad_input "combined check names the key set" "--set: vehicle.V: conflicts with simulation.dt: must not exceed the cavity delay" --set vehicle.V=1e8
+expect_bad_input "profile out of range" "--set: vehicle.sigma: conflicts with cavity.Rc: the cavity profile does not reach the transom" --set vehicle.sigma=0.3
+expect_bad_input "too many steps" "--set: simulation.dt: gives 4e+09 steps" --set simulation.dt=1e-9
 expect_bad_input "sample time" "--set: controller.sample_time: must be a positive multiple of simulation.dt" --set controller.sample_time=1.5e-4
+
+# A trailing slash names the same folder; the current folder is not an output folder.
+"$SUPERCAV" simulate --set simulation.duration=0.01 --out "$work/slash/" >/dev/null 2>&1
+check "--out with a trailing slash" test -s "$work/slash/metrics.json"
+rm -rf "$work/slash"
+(cd "$work" && mkdir here && cd here && "$SUPERCAV" simulate --set simulation.duration=0.01 --out . >/dev/null 2>"$work/err")
+check "--out . exits 2" test $? -eq 2
+check "--out . message" grep -qF -- "--out: .: must name a folder to create or replace" "$work/err"
+rm -rf "$work/here"
 
 # Bad input leaves an existing output folder as it was.
 before=$(cat run/metrics.json)

@@ -74,6 +74,21 @@ TEST_F(OutputTest, ReplacingAFolderKeepsNoTemporaryBehind) {
   EXPECT_EQ(entries, 1);
 }
 
+TEST_F(OutputTest, TrailingSlashNamesTheSameFolder) {
+  write_folder_atomically(dir / "x", {{"a.txt", "one"}});
+  write_folder_atomically(fs::path(dir.string() + "/x/"), {{"b.txt", "two"}});
+  EXPECT_EQ(read(dir / "x/b.txt"), "two");
+  EXPECT_FALSE(fs::exists(dir / "x/a.txt"));
+  write_folder_atomically(fs::path(dir.string() + "/y/"), {{"c.txt", "three"}});
+  EXPECT_EQ(read(dir / "y/c.txt"), "three");
+}
+
+TEST_F(OutputTest, CurrentOrParentFolderIsRefused) {
+  for (const char* bad : {".", "..", "./", "a/.."}) {
+    EXPECT_THROW(write_folder_atomically(bad, {{"a.txt", "one"}}), InputError) << bad;
+  }
+}
+
 TEST_F(OutputTest, FailedWriteLeavesThePreviousFolderUntouched) {
   write_folder_atomically(dir / "x", {{"a.txt", "one"}});
   EXPECT_THROW(write_folder_atomically(dir / "x", {{"sub/missing/b.txt", "two"}}), std::runtime_error);

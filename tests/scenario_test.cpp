@@ -136,7 +136,57 @@ TEST(BadInput, ValidationNamesTheFileWhenTheValueCameFromIt) {
 TEST(BadInput, CavityMustBeWiderThanTheBody) {
   EXPECT_EQ(error_of("[cavity]\nRc = 0.05\n"),
             "case.toml: cavity.Rc: Rc = 0.05 m must exceed the body radius R = 0.0508 m");
-  EXPECT_EQ(error_of("", {"vehicle.R=0.1"}).rfind("case.toml: cavity.Rc: the derived Rc = ", 0), 0u);
+  // The derived radius fails because of the key the user changed: name that key.
+  EXPECT_EQ(error_of("", {"vehicle.R=0.1"}).rfind("--set: vehicle.R: conflicts with cavity.Rc: the derived Rc = ", 0),
+            0u);
+  EXPECT_EQ(error_of("[vehicle]\nR = 0.1\n").rfind("case.toml: vehicle.R: conflicts with cavity.Rc: ", 0), 0u);
+}
+
+TEST(BadInput, CavityProfileMustReachTheTransom) {
+  // sigma = 0.05 closes the cavity before the transom; sigma = 0.3 makes K < 0.
+  for (const std::string sigma : {"0.05", "0.3", "0.7"}) {
+    EXPECT_EQ(error_of("", {"vehicle.sigma=" + sigma})
+                  .rfind("--set: vehicle.sigma: conflicts with cavity.Rc: the cavity profile does not reach the "
+                         "transom (sigma = " + sigma, 0),
+              0u)
+        << sigma;
+  }
+  // A given radius does not need the profile.
+  EXPECT_EQ(error_of("", {"vehicle.sigma=0.3", "cavity.Rc=0.09"}), "no error");
+}
+
+TEST(BadInput, CombinedChecksNameTheKeyThatWasSet) {
+  EXPECT_EQ(error_of("", {"vehicle.V=1e8"}),
+            "--set: vehicle.V: conflicts with simulation.dt: must not exceed the cavity delay tau = L/V = 1.8e-08 s, "
+            "got 0.0001");
+  EXPECT_EQ(error_of("[simulation]\ndt = 0.03\n", {"vehicle.V=70"}).substr(0, 40),
+            "--set: vehicle.V: conflicts with simulat");
+  EXPECT_EQ(error_of("", {"simulation.dt=2e-4"}),
+            "no error");  // sample_time unset follows dt
+}
+
+TEST(BadInput, SizesThatWouldExhaustMemoryAreRefused) {
+  EXPECT_EQ(error_of("", {"simulation.dt=1e-9"}),
+            "--set: simulation.dt: gives 4e+09 steps over simulation.duration = 4 s; at most 1e+08 are allowed");
+  EXPECT_EQ(error_of("", {"controller.delay_error=1e7"}),
+            "--set: controller.delay_error: gives an assumed delay of 240000.024 s, more than 1e+08 controller "
+            "samples to remember");
+}
+
+TEST(BadInput, RiseShorterThanAStep) {
+  EXPECT_EQ(error_of("", {"maneuver.rise=1e-110"}),
+            "--set: maneuver.rise: must be at least one step (simulation.dt = 0.0001 s), got 1e-110");
+}
+
+TEST(BadInput, UndecoupledVehicleCannotBeFlown) {
+  Scenario s = paper_scenario();
+  s.vehicle.m = 1e-300;  // the decoupling matrix underflows
+  try {
+    simulate(s);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "vehicle.n");
+  }
 }
 
 TEST(BadInput, StepLongerThanTheCavityDelay) {

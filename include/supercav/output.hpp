@@ -19,7 +19,8 @@ std::string trajectory_csv(const Trajectory& trajectory);
 
 /// Writes `files` (name -> contents) into `dir` so that `dir` appears whole or
 /// not at all: everything goes to a sibling temporary folder first, which then
-/// replaces `dir`. Throws std::runtime_error on an I/O failure, leaving `dir` as it was.
+/// replaces `dir`. A trailing slash is ignored; ".", ".." or "/" throw InputError.
+/// Throws std::runtime_error on an I/O failure, leaving `dir` as it was.
 void write_folder_atomically(const std::filesystem::path& dir,
                              const std::vector<std::pair<std::string, std::string>>& files);
 

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -112,15 +113,26 @@ struct Override {
 /// Splits "key.path=value"; throws InputError("--set", text, ...) without '='.
 Override parse_override(std::string_view text);
 
-/// First failing range check as {key, reason}; nullopt when the scenario is valid.
+/// A failing range check: the key checked, why, and for a check that combines
+/// several keys (dt <= tau = L/V, say) the other keys it depends on.
 struct FieldProblem {
   std::string key;
   std::string reason;
+  std::vector<std::string> related = {};
 };
+
+/// The first failing range check of `scenario`; nullopt when it is valid.
 std::optional<FieldProblem> find_problem(const Scenario& scenario);
 
-/// Throws InputError(source, key, reason) for the first failing check.
-void validate(const Scenario& scenario, std::string_view source);
+/// Where each key's value came from (a file name, "--set", ...), for messages.
+using KeyOrigins = std::map<std::string, std::string, std::less<>>;
+
+/// Throws InputError for the first failing check, naming the key to change and
+/// where it was set. That is the checked key, unless a combined check fails and
+/// a related key was set on the command line (or only a related key was set at
+/// all): then the message names that key, e.g. "--set: vehicle.V: conflicts with
+/// simulation.dt: ...". Keys without an origin are blamed on `fallback`.
+void validate(const Scenario& scenario, const KeyOrigins& origins, std::string_view fallback);
 
 /// The paper scenario (the embedded copy of scenarios/paper.toml).
 Scenario paper_scenario();

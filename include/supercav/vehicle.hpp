@@ -92,6 +92,11 @@ struct Vehicle {
 /// Builds the vehicle model; `transom_radius_override` as in cavity_geometry.
 Vehicle make_vehicle(const VehicleParams& p, std::optional<double> transom_radius_override = std::nullopt);
 
+/// Whether the decoupling matrix b = M^-1 B_wq can be inverted: |det b| must not
+/// be negligible against b's entries (it is singular when the fins have no
+/// effect, n = 0). The inversion controller and the trim need it.
+bool has_invertible_decoupling(const LinearModel& model);
+
 /// Level-flight trim u = -(M^-1 B_wq)^-1 M^-1 F_g, rad: the deflections that hold
 /// x = 0 against gravity.
 Deflection trim_deflection(const LinearModel& model);
