@@ -171,7 +171,7 @@ std::vector<Claim> linear_claims(const VehicleAnalysis& a) {
         fmt::format("relative_degree_{}", mode_key(m.mode)),
         fmt::format("vector relative degree [2, 2] in {} (eq. 13)", mode_name(m.mode)), holds,
         m.defined_everywhere
-            ? fmt::format("r = {} at {} of {} sample states (L_g L_f^k h on the planing vector field)",
+            ? fmt::format("r = {} at {} of {} sample states (L_g L_f^k h on the mode's nonlinear vector field)",
                           orders_text(m.orders), m.constant ? m.samples : 0, m.samples)
             : fmt::format("r = {} (largest over samples): {}", orders_text(m.orders), m.reason)));
   }
@@ -671,7 +671,7 @@ std::string format_report(const VehicleAnalysis& a) {
   line(fmt::format("  free flight, linear algorithm (c_i A^k B): {}{}", orders_text(a.relative_degree.orders),
                    a.relative_degree.defined ? "" : fmt::format(" -- {}", a.relative_degree.reason)));
   for (const ModeRelativeDegree& m : a.modes) {
-    line(fmt::format("  {}, L_g L_f^k h on the planing vector field at {} sample states: {} ({}{}); "
+    line(fmt::format("  {}, L_g L_f^k h on the mode's nonlinear vector field at {} sample states: {} ({}{}); "
                      "decoupling matrix within {:.2g} of CAB",
                      mode_name(m.mode), m.samples, orders_text(m.orders),
                      m.constant ? "the same at every sample" : "varies; largest shown",

@@ -40,11 +40,15 @@ SweepPlan evaluation_plan(const Scenario& scenario, std::string_view source, con
   return plan;
 }
 
-void check_search(const Scenario& scenario, std::string_view source, const BoundarySearch& search) {
+void check_search(const Scenario& scenario, const BoundarySearch& search) {
   const std::vector<std::string> keys = scenario_keys();
-  if (std::find(keys.begin(), keys.end(), search.key) == keys.end()) fail(source, search.key, "not a scenario key");
+  if (std::find(keys.begin(), keys.end(), search.key) == keys.end()) fail("--key", search.key, "not a scenario key");
   if (const auto value = get_field(scenario, search.key); value && !std::holds_alternative<double>(*value)) {
-    fail(source, search.key, "a boundary search needs a real-valued key");
+    fail("--key", search.key, "a boundary search needs a real-valued key");
+  }
+  // Bisection midpoints are almost never multiples of dt, so every search would fail halfway.
+  if (search.key == "controller.sample_time") {
+    fail("--key", search.key, "takes only multiples of simulation.dt, which bisection cannot respect");
   }
   if (search.seeds > 0 && !(search.stable_fraction > 0.0 && search.stable_fraction <= 1.0)) {
     fail("boundary", "--stable-fraction", fmt::format("must be in (0, 1], got {}", search.stable_fraction));
@@ -95,7 +99,7 @@ BoundaryResult bisect_boundary(double from, double to, double tolerance,
 
 BoundaryResult find_tracking_boundary(const Scenario& scenario, std::string_view source,
                                       const BoundarySearch& search) {
-  check_search(scenario, source, search);
+  check_search(scenario, search);
   const auto evaluate = [&](double value) {
     const SweepPlan plan = evaluation_plan(scenario, source, search, value);
     BoundaryEvaluation evaluation;

@@ -29,6 +29,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Ten million runs take about half a day on two cores; more is a typo, and would
+// only exhaust memory while the plan is checked.
+constexpr std::int64_t max_runs = 10'000'000;
+
 // splitmix64 (Steele, Lea, Flood 2014): a 64-bit counter through a strong
 // finaliser. Chosen because output k is computable directly, so a run's seed
 // needs no state shared between threads.
@@ -199,6 +203,7 @@ std::vector<FieldValue> parse_range(const toml::table& range, std::string_view s
   if (!count_node) fail(source, key, "count must be an integer");
   const std::int64_t count = count_node->get();
   if (count < 1) fail(source, key, fmt::format("count must be >= 1, got {}", count));
+  if (count > max_runs) fail(source, key, fmt::format("count must be <= {}, got {}", max_runs, count));
   // A few ulps of the range's scale: far below the spacing of any sensible
   // count, far above the rounding error of the weighted sum.
   const double tolerance = 8.0 * std::numeric_limits<double>::epsilon() * std::max(std::abs(from), std::abs(to));
@@ -274,6 +279,7 @@ void parse_monte_carlo(const toml::table& table, SweepPlan& plan) {
       const std::int64_t v = integer->get();
       if (entry.key == "runs") {
         if (v < 1) fail(plan.source, "monte_carlo.runs", fmt::format("must be >= 1, got {}", v));
+        if (v > max_runs) fail(plan.source, "monte_carlo.runs", fmt::format("must be <= {}, got {}", max_runs, v));
         plan.repetitions = static_cast<std::size_t>(v);
         has_runs = true;
       } else {
@@ -542,6 +548,12 @@ SweepPlan parse_sweep(std::string_view toml_text, std::string_view source, const
     origin[o.key] = "--set";
   }
   validate(plan.base, origin, plan.source);
+  // Multiplied in doubles so that a product beyond 64 bits cannot wrap around.
+  double runs = static_cast<double>(plan.repetitions);
+  for (const GridAxis& axis : plan.grid) runs *= static_cast<double>(axis.values.size());
+  if (runs > static_cast<double>(max_runs)) {
+    fail(plan.source, "grid", fmt::format("the sweep has {:.3g} runs; at most {} are allowed", runs, max_runs));
+  }
   validate_runs(plan);
   return plan;
 }

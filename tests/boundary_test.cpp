@@ -165,8 +165,10 @@ TEST(TrackingBoundary, RejectsKeysThatCannotBeSearched) {
     }
     return std::string("no error");
   };
-  EXPECT_EQ(message("actuator.speed"), "paper.toml: actuator.speed: not a scenario key");
-  EXPECT_EQ(message("output.decimate"), "paper.toml: output.decimate: a boundary search needs a real-valued key");
+  EXPECT_EQ(message("actuator.speed"), "--key: actuator.speed: not a scenario key");
+  EXPECT_EQ(message("output.decimate"), "--key: output.decimate: a boundary search needs a real-valued key");
+  EXPECT_EQ(message("controller.sample_time"),
+            "--key: controller.sample_time: takes only multiples of simulation.dt, which bisection cannot respect");
   EXPECT_EQ(message("actuator.bandwidth"),
             "paper.toml: actuator.bandwidth: must be > 0, got 0 (at actuator.bandwidth = 0)");
 }

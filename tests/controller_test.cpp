@@ -76,22 +76,34 @@ TEST(FeedbackLinearization, AssumedDelayCarriesTheDelayError) {
 }
 
 TEST(FeedbackLinearization, PlaningEstimateReadsTheMemoryAtTheAssumedDelay) {
-  // A memory whose depth ramps in time: a longer assumed delay sees an older,
-  // shallower nose position, so a larger offset and a different command.
+  // Measurements whose depth ramps in time (linear interpolation of them is
+  // exact): the two controllers differ only in the remembered state they feed
+  // the planing formula, x(t - tau) against x(t - 1.5 tau).
   Case k;
   ControllerParams late;
   late.delay_error = 0.5;
   FeedbackLinearizingController exact(k.vehicle, ControllerParams{}, k.maneuver, k.sample_time, PlantState::Zero());
   FeedbackLinearizingController delayed(k.vehicle, late, k.maneuver, k.sample_time, PlantState::Zero());
-  Deflection a, b;
-  for (int i = 0; i <= 100; ++i) {
-    const double t = i * k.sample_time;
+  const auto measured = [&](double t) {
     PlantState x = k.x;
     x[0] += 2.0 * t;
-    a = exact.compute(t, x);
-    b = delayed.compute(t, x);
+    return x;
+  };
+  Deflection a, b;
+  double t = 0;
+  for (int i = 0; i <= 100; ++i) {
+    t = i * k.sample_time;
+    a = exact.compute(t, measured(t));
+    b = delayed.compute(t, measured(t));
   }
-  EXPECT_GT((a - b).norm(), 1e-6);
+  const double tau = k.vehicle.delay, gap = k.vehicle.cavity.nominal_gap;
+  const double f_exact = planing_contact(k.vehicle.params, measured(t), measured(t - tau), gap).force;
+  const double f_late = planing_contact(k.vehicle.params, measured(t), measured(t - 1.5 * tau), gap).force;
+  ASSERT_GT(std::abs(f_exact - f_late), 1e-4 * std::abs(f_exact));
+  // b (u_exact - u_late) = -pv (F_exact - F_late)
+  const Vector2 diff = k.vehicle.linear.b * (a - b);
+  EXPECT_NEAR(diff[0], -k.vehicle.linear.pv[0] * (f_exact - f_late), 1e-9 * std::abs(f_exact));
+  EXPECT_NEAR(diff[1], -k.vehicle.linear.pv[1] * (f_exact - f_late), 1e-9 * std::abs(f_exact));
 }
 
 TEST(FeedbackLinearization, SingularDecouplingMatrixIsRefused) {

@@ -15,7 +15,7 @@ TEST(StateHistory, HermiteIsExactForCubicSignals) {
   const double dt = 0.01;
   StateHistory h(dt, 0.05, PlantState::Zero());
   for (int k = 0; k <= 100; ++k) h.push(cubic(k * dt), cubic_rate(k * dt));
-  // Only the last ~0.05 s (the horizon) is kept; read inside it, between grid points.
+  // Reads within the horizon (0.05 s) of the latest sample, between grid points.
   for (double t = 0.955; t <= 1.0; t += 0.0037) {
     EXPECT_TRUE(h.hermite(t).isApprox(cubic(t), 1e-12)) << t;
   }

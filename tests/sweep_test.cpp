@@ -492,6 +492,16 @@ TEST(BadInput, CountBelowOne) {
             "study.toml: actuator.bandwidth: count must be >= 1, got 0");
 }
 
+TEST(BadInput, SweepsTooLargeToRunAreRefusedBeforeAnythingIsAllocated) {
+  EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = { from = 1, to = 2, count = 100000000000 }\n"),
+            "study.toml: actuator.bandwidth: count must be <= 10000000, got 100000000000");
+  EXPECT_EQ(message_of("[monte_carlo]\nruns = 4611686018427387904\nseed = 1\n"),
+            "study.toml: monte_carlo.runs: must be <= 10000000, got 4611686018427387904");
+  EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = { from = 100, to = 200, count = 10000 }\n"
+                       "\"maneuver.amplitude\" = { from = 1, to = 2, count = 10000 }\n"),
+            "study.toml: grid: the sweep has 1e+08 runs; at most 10000000 are allowed");
+}
+
 TEST(BadInput, MalformedRangesAndDistributions) {
   EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = { from = 1, to = 2, step = 0.5 }\n"),
             "study.toml: actuator.bandwidth: unknown range field 'step' (expected from, to, count)");

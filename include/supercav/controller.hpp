@@ -31,6 +31,7 @@ struct TrackingGains {
   double k221 = 600.0;    ///< 1/s
 };
 
+/// Settings of the paper's controller (scenario section [controller]).
 struct ControllerParams {
   double delay_error = 0.0;            ///< the controller assumes tau_hat = tau (1 + delay_error)
   std::optional<double> sample_time;   ///< s, a multiple of dt; unset means dt
@@ -54,7 +55,9 @@ class FeedbackLinearizingController final : public Controller {
                                 const ManeuverParams& maneuver, double sample_time,
                                 const PlantState& initial_state);
 
+  /// Stores the measurement, then inverts the model for the demanded accelerations.
   Deflection compute(double t, const PlantState& x) override;
+  /// Empties the measurement memory.
   void reset() override { memory_.clear(); }
 
   /// The controller's assumed delay tau_hat, s.

@@ -193,6 +193,8 @@ struct InvariantZeros {
   std::vector<std::complex<double>> zeros;    ///< sorted as sorted_eigenvalues
 };
 
+/// The invariant zeros of (A, B, C), rank decisions at relative tolerance `tol`;
+/// for a SISO system they are the roots of the transfer function's numerator.
 InvariantZeros invariant_zeros(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C, double tol);
 
 // ---------------------------------------------------------------------------

@@ -12,11 +12,13 @@ struct ManeuverParams {
   double pitch_alignment = 1.0; ///< kappa: 1 points the body along the path
 };
 
-/// C^3 smooth step s(u) = 35u^4 - 84u^5 + 70u^6 - 20u^7 on [0, 1], clamped outside,
-/// and its first three derivatives with respect to u.
+/// A value of the smooth step and its first three derivatives with respect to u.
 struct SmoothStep {
   double value, d1, d2, d3;
 };
+
+/// C^3 smooth step s(u) = 35u^4 - 84u^5 + 70u^6 - 20u^7 on [0, 1]: 0 below, 1 above,
+/// with zero slope, curvature and jerk at both ends.
 SmoothStep smooth_step(double u);
 
 /// Reference depth, pitch and their derivatives at one instant.

@@ -161,6 +161,7 @@ class ClosedLoop {
   explicit ClosedLoop(const Scenario& scenario);
   ClosedLoop(const ClosedLoop&) = delete;  // the simulator refers to the controller
   ClosedLoop& operator=(const ClosedLoop&) = delete;
+  /// The simulator of this closed loop (it refers to the loop's controller).
   Simulator& simulator() { return simulator_; }
 
  private:

@@ -22,6 +22,7 @@ struct ActuatorParams {
   std::optional<double> max_deflection;   ///< rad; commands are clamped to +-limit
 };
 
+/// Time grid and record of a run (scenario sections [simulation] and [output]).
 struct SimulationOptions {
   double duration = 4.0;  ///< s
   double dt = 1e-4;       ///< RK4 step, s (<= tau)
@@ -78,6 +79,7 @@ void for_each_metric(const Metrics& m, F&& f) {
   f("max_abs_q", m.max_abs_q);
 }
 
+/// What a run returns: its metrics and its decimated trajectory.
 struct SimulationResult {
   Metrics metrics;
   Trajectory trajectory;
@@ -107,6 +109,7 @@ class Simulator {
 
   /// Time of the current step start, s.
   double time() const { return static_cast<double>(step_index_) * options_.dt; }
+  /// Metrics so far; complete once step() has returned false.
   const Metrics& metrics() const { return metrics_; }
 
  private:

@@ -16,8 +16,6 @@ import numpy as np
 from . import _supercav
 
 
-
-
 def scenario_keys() -> list[str]:
     """Every scenario key, dotted as in ``--set`` and in file order."""
     return _supercav.scenario_keys()
