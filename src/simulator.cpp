@@ -62,13 +62,16 @@ void Simulator::reset() {
   }
 }
 
-Simulator::State Simulator::derivative(const State& y, const PlantState& x_delayed, double gap) const {
-  const PlantState x = y.head<4>();
+Simulator::State Simulator::rates(const State& y, double planing_force) const {
   const Deflection delta = y.tail<2>();
   State dy;
-  dy.head<4>() = plant_derivative(vehicle_, x, x_delayed, delta, gap);
+  dy.head<4>() = plant_derivative(vehicle_.linear, y.head<4>(), delta, planing_force);
   dy.tail<2>() = actuator_rate(actuator_.bandwidth, actuator_.max_deflection, delta, command_);
   return dy;
+}
+
+Simulator::State Simulator::derivative(const State& y, const PlantState& x_delayed, double gap) const {
+  return rates(y, planing_contact(vehicle_.params, y.head<4>(), x_delayed, gap).force);
 }
 
 bool Simulator::step() {
@@ -81,9 +84,7 @@ bool Simulator::step() {
 
   // The first stage doubles as the stored derivative of the cavity memory.
   const PlaningContact contact = planing_contact(vehicle_.params, x, memory_.hermite(t - vehicle_.delay), gap);
-  State k1;
-  k1.head<4>() = plant_derivative(vehicle_.linear, x, y_.tail<2>(), contact.force);
-  k1.tail<2>() = actuator_rate(actuator_.bandwidth, actuator_.max_deflection, y_.tail<2>(), command_);
+  const State k1 = rates(y_, contact.force);
   memory_.push(x, k1.head<4>());
   record(y_, contact, gap);
 

@@ -114,6 +114,9 @@ class Simulator {
 
  private:
   using State = Eigen::Matrix<double, 6, 1>;  // [z, theta, w, q, delta_f, delta_c]
+  // Plant and actuator rates for a planing force already evaluated.
+  State rates(const State& y, double planing_force) const;
+  // The same with the planing force evaluated from y, the delayed state and the gap.
   State derivative(const State& y, const PlantState& x_delayed, double gap) const;
   void record(const State& y, const PlaningContact& contact, double gap);
   void finish_metrics();

@@ -15,7 +15,7 @@ from pathlib import Path
 import pandas as pd
 
 from . import _supercav
-from .api import toml_literal
+from .api import _overrides, toml_literal
 
 
 def sweep_document(spec: Mapping) -> str:
@@ -61,8 +61,6 @@ def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, **
     `chunk_size` runs. The columns are those of ``supercav sweep``'s
     results.csv: run, seed, the swept and sampled keys, then every metric.
     """
-    from .api import _overrides
-
     text, source, base_dir = _read_spec(spec)
     sets = _overrides(overrides)
     columns, total = _supercav.sweep_plan(text, source, base_dir, sets)
