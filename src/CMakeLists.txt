@@ -16,6 +16,9 @@ add_library(supercav_core STATIC
   output.cpp
   linear_systems.cpp
   analysis.cpp
+  analysis_claims.cpp
+  analysis_report.cpp
+  analysis_text.cpp
   sweep.cpp
   boundary.cpp
 )

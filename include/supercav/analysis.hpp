@@ -134,6 +134,13 @@ struct VehicleAnalysis {
   std::vector<Claim> claims;
 };
 
+/// The paper's claims judged on the computed quantities of `analysis` (every
+/// field but `claims`): controllability, relative degree in each mode, the
+/// canonical form, linearised chains and closed loop (eqs. 9-15, 36, 40), the
+/// extended discrete system and, per input column, V*, the shapes of P, Q, R and
+/// Proposition 1 (eqs. 25-30).
+std::vector<Claim> paper_claims(const VehicleAnalysis& analysis);
+
 /// Runs the whole analysis for `scenario` (sample time discrete.T, default tau).
 /// Undefined steps are recorded with their reason; nothing here throws for a
 /// valid scenario.
