@@ -1,6 +1,7 @@
 #include "commands.hpp"
 
 #include "supercav/output.hpp"
+#include "supercav/closed_loop.hpp"
 
 #include <fmt/core.h>
 

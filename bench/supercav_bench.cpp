@@ -2,6 +2,7 @@
 // Run: build/bench/supercav_bench --benchmark_repetitions=5
 
 #include "supercav/scenario.hpp"
+#include "supercav/closed_loop.hpp"
 
 #include <benchmark/benchmark.h>
 

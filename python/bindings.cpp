@@ -3,6 +3,7 @@
 // arrives as ValueError with the CLI's message; the GIL is released while C++ runs.
 
 #include "supercav/analysis.hpp"
+#include "supercav/closed_loop.hpp"
 #include "supercav/output.hpp"
 #include "supercav/scenario.hpp"
 #include "supercav/sweep.hpp"

@@ -4,14 +4,20 @@ configure_file(paper_scenario.inc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/paper
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/paper.toml)
 
 add_library(supercav_core STATIC
+  field_problem.cpp
   vehicle.cpp
   planing.cpp
   dynamics.cpp
+  plant.cpp
   reference.cpp
   noise.cpp
   history.cpp
   controller.cpp
+  feedback_linearizing_controller.cpp
+  controller_factory.cpp
+  recorder.cpp
   simulator.cpp
+  closed_loop.cpp
   scenario.cpp
   output.cpp
   linear_systems.cpp

@@ -1,5 +1,7 @@
 #include "supercav/dynamics.hpp"
 
+#include <cmath>
+
 namespace supercav {
 
 PlantState plant_derivative(const LinearModel& linear, const PlantState& x,
@@ -15,14 +17,28 @@ PlantState plant_derivative(const Vehicle& vehicle, const PlantState& x,
   return plant_derivative(vehicle.linear, x, delta, force);
 }
 
-Deflection limit_deflection(std::optional<double> max_deflection, const Deflection& delta) {
-  if (!max_deflection) return delta;
-  return delta.cwiseMax(-*max_deflection).cwiseMin(*max_deflection);
+double clip(double value, std::optional<double> limit) {
+  if (!limit) return value;
+  return std::min(std::max(value, -*limit), *limit);
 }
 
-Deflection actuator_rate(double bandwidth, std::optional<double> max_deflection,
-                         const Deflection& delta, const Deflection& command) {
-  return bandwidth * (limit_deflection(max_deflection, command) - delta);
+double actuator_rate(const ActuatorChannel& channel, double delta, double command) {
+  return clip(channel.bandwidth * (clip(command, channel.max_deflection) - delta), channel.max_rate);
+}
+
+Deflection actuator_rates(const ActuatorParams& actuator, const Deflection& delta, const Deflection& command) {
+  return Deflection(actuator_rate(actuator.fin, delta[0], command[0]),
+                    actuator_rate(actuator.cavitator, delta[1], command[1]));
+}
+
+bool actuator_clips(const ActuatorChannel& channel, double delta, double command) {
+  const double limited = clip(command, channel.max_deflection);
+  const double rate = channel.bandwidth * (limited - delta);
+  return limited != command || clip(rate, channel.max_rate) != rate;
+}
+
+Deflection limit_deflection(const ActuatorParams& actuator, const Deflection& delta) {
+  return Deflection(clip(delta[0], actuator.fin.max_deflection), clip(delta[1], actuator.cavitator.max_deflection));
 }
 
 }  // namespace supercav

@@ -3,7 +3,18 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 namespace supercav {
+
+std::optional<FieldProblem> NoiseParams::validate() const {
+  if (auto problem = first_not_positive({{"cavity.noise.bandwidth", bandwidth}})) return problem;
+  if (auto problem = first_negative({{"cavity.noise.amplitude", amplitude}})) return problem;
+  if (amplitude >= 1.0) {
+    return FieldProblem{"cavity.noise.amplitude", fmt::format("must be < 1 so that the gap stays open, got {}", amplitude)};
+  }
+  return std::nullopt;
+}
 
 WallNoise::WallNoise(const NoiseParams& params, double dt)
     : amplitude_(params.amplitude),

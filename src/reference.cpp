@@ -2,6 +2,11 @@
 
 namespace supercav {
 
+std::optional<FieldProblem> ManeuverParams::validate() const {
+  if (auto problem = first_not_positive({{"maneuver.rise", rise}})) return problem;
+  return first_negative({{"maneuver.start", start}, {"maneuver.hold", hold}});
+}
+
 SmoothStep smooth_step(double u) {
   if (u <= 0.0) return {0.0, 0.0, 0.0, 0.0};
   if (u >= 1.0) return {1.0, 0.0, 0.0, 0.0};

@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -28,6 +30,7 @@ std::string describe(const FieldValue& value) {
       [](const auto& v) -> std::string {
         using T = std::decay_t<decltype(v)>;
         if constexpr (std::is_same_v<T, bool>) return v ? "true" : "false";
+        else if constexpr (std::is_same_v<T, std::string>) return fmt::format("{:?}", v);
         else return fmt::format("{}", v);
       },
       value);
@@ -55,6 +58,9 @@ void assign(Field& field, const FieldValue& value, std::string_view source, std:
   } else if constexpr (std::is_same_v<Field, bool>) {
     if (const auto* b = std::get_if<bool>(&value)) field = *b;
     else fail("expected true or false, got " + describe(value));
+  } else if constexpr (std::is_same_v<Field, std::string>) {
+    if (const auto* text = std::get_if<std::string>(&value)) field = *text;
+    else fail("expected a name, got " + describe(value));
   } else {
     const auto* i = std::get_if<std::int64_t>(&value);
     if (!i) fail("expected an integer, got " + describe(value));
@@ -74,8 +80,16 @@ FieldValue from_node(const toml::node& node, std::string_view source, std::strin
   if (const auto* b = node.as_boolean()) return b->get();
   if (const auto* i = node.as_integer()) return i->get();
   if (const auto* d = node.as_floating_point()) return d->get();
-  const std::string_view kind = node.is_string() ? "string" : node.is_array() ? "array" : "date or time";
-  throw InputError(std::string(source), std::string(key), fmt::format("expected a number or boolean, got a {}", kind));
+  if (const auto* text = node.as_string()) return text->get();
+  const std::string_view kind = node.is_array() ? "array" : "date or time";
+  throw InputError(std::string(source), std::string(key),
+                   fmt::format("expected a number, boolean or name, got a {}", kind));
+}
+
+// A name such as receding_horizon, which --set accepts without TOML's quotes.
+bool is_bare_word(std::string_view text) {
+  const auto word_char = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; };
+  return !text.empty() && std::isalpha(static_cast<unsigned char>(text[0])) && std::all_of(text.begin(), text.end(), word_char);
 }
 
 // Leaves of a TOML table as dotted keys (toml++ orders them by name; each key
@@ -144,7 +158,8 @@ std::optional<FieldValue> get_field(const Scenario& scenario, std::string_view k
     using Field = std::decay_t<decltype(field)>;
     if constexpr (std::is_same_v<Field, std::optional<double>>) {
       if (field) result = *field;
-    } else if constexpr (std::is_same_v<Field, double> || std::is_same_v<Field, bool>) {
+    } else if constexpr (std::is_same_v<Field, double> || std::is_same_v<Field, bool> ||
+                         std::is_same_v<Field, std::string>) {
       result = field;
     } else {
       result = static_cast<std::int64_t>(field);
@@ -159,7 +174,9 @@ FieldValue parse_value(std::string_view literal, std::string_view source, std::s
   try {
     table = toml::parse("value = " + std::string(literal));
   } catch (const toml::parse_error&) {
-    throw InputError(std::string(source), std::string(key), fmt::format("'{}' is not a number or boolean", literal));
+    if (is_bare_word(literal)) return std::string(literal);
+    throw InputError(std::string(source), std::string(key),
+                     fmt::format("'{}' is not a number, boolean or name", literal));
   }
   return from_node(*table.get("value"), source, key);
 }
@@ -172,37 +189,40 @@ Override parse_override(std::string_view text) {
   return {std::string(text.substr(0, eq)), std::string(text.substr(eq + 1))};
 }
 
+std::optional<FieldProblem> ActuatorSettings::validate() const {
+  const auto unset_or_positive = [](std::string_view key, const std::optional<double>& value) {
+    return value ? first_not_positive({{key, *value}}) : std::nullopt;
+  };
+  if (auto problem = first_not_positive({{"actuator.bandwidth", bandwidth}})) return problem;
+  const std::pair<std::string_view, const std::optional<double>*> optional_positive[] = {
+      {"actuator.max_deflection", &max_deflection},
+      {"actuator.max_rate", &max_rate},
+      {"actuator.fin.bandwidth", &fin.bandwidth},
+      {"actuator.fin.max_deflection", &fin.max_deflection},
+      {"actuator.fin.max_rate", &fin.max_rate},
+      {"actuator.cavitator.bandwidth", &cavitator.bandwidth},
+      {"actuator.cavitator.max_deflection", &cavitator.max_deflection},
+      {"actuator.cavitator.max_rate", &cavitator.max_rate},
+  };
+  for (const auto& [key, value] : optional_positive) {
+    if (auto problem = unset_or_positive(key, *value)) return problem;
+  }
+  return std::nullopt;
+}
+
+ActuatorParams actuator_params(const ActuatorSettings& settings) {
+  const auto channel = [&](const ActuatorOverride& own) {
+    return ActuatorChannel{own.bandwidth.value_or(settings.bandwidth),
+                           own.max_deflection ? own.max_deflection : settings.max_deflection,
+                           own.max_rate ? own.max_rate : settings.max_rate};
+  };
+  return ActuatorParams{channel(settings.fin), channel(settings.cavitator)};
+}
+
 std::optional<FieldProblem> find_problem(const Scenario& s) {
-  const auto positive = [](double v) { return v > 0.0; };
-  const std::pair<std::string_view, double> must_be_positive[] = {
-      {"vehicle.m", s.vehicle.m},         {"vehicle.n", s.vehicle.n},
-      {"vehicle.Cx0", s.vehicle.Cx0},     {"vehicle.sigma", s.vehicle.sigma},
-      {"vehicle.Rn", s.vehicle.Rn},       {"vehicle.R", s.vehicle.R},
-      {"vehicle.L", s.vehicle.L},         {"vehicle.V", s.vehicle.V},
-      {"vehicle.rho", s.vehicle.rho},     {"cavity.noise.bandwidth", s.noise.bandwidth},
-      {"actuator.bandwidth", s.actuator.bandwidth},
-      {"maneuver.rise", s.maneuver.rise}, {"simulation.duration", s.simulation.duration},
-      {"simulation.dt", s.simulation.dt},
-  };
-  for (const auto& [key, value] : must_be_positive) {
-    if (!positive(value)) return FieldProblem{std::string(key), fmt::format("must be > 0, got {}", value)};
-  }
-  const std::pair<std::string_view, double> must_be_non_negative[] = {
-      {"vehicle.g", s.vehicle.g},
-      {"cavity.noise.amplitude", s.noise.amplitude},
-      {"controller.gains.k110", s.controller.gains.k110},
-      {"controller.gains.k111", s.controller.gains.k111},
-      {"controller.gains.k220", s.controller.gains.k220},
-      {"controller.gains.k221", s.controller.gains.k221},
-      {"maneuver.start", s.maneuver.start},
-      {"maneuver.hold", s.maneuver.hold},
-  };
-  for (const auto& [key, value] : must_be_non_negative) {
-    if (value < 0.0) return FieldProblem{std::string(key), fmt::format("must be >= 0, got {}", value)};
-  }
-  if (s.noise.amplitude >= 1.0) {
-    return FieldProblem{"cavity.noise.amplitude",
-                        fmt::format("must be < 1 so that the gap stays open, got {}", s.noise.amplitude)};
+  for (auto problem : {s.vehicle.validate(), s.noise.validate(), s.actuator.validate(), s.controller.validate(),
+                       s.maneuver.validate(), s.simulation.validate()}) {
+    if (problem) return problem;
   }
   const std::vector<std::string> profile_keys = {"vehicle.sigma", "vehicle.Cx0", "vehicle.Rn", "vehicle.L",
                                                  "vehicle.R"};
@@ -224,14 +244,6 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
                         fmt::format("{}Rc = {} m must exceed the body radius R = {} m",
                                     s.transom_radius ? "" : "the derived ", cavity.transom_radius, s.vehicle.R),
                         profile_keys};
-  }
-  if (s.actuator.max_deflection && *s.actuator.max_deflection <= 0.0) {
-    return FieldProblem{"actuator.max_deflection", fmt::format("must be > 0, got {}", *s.actuator.max_deflection)};
-  }
-  if (s.controller.delay_error <= -1.0) {
-    return FieldProblem{"controller.delay_error",
-                        fmt::format("must be > -1 (the assumed delay must stay positive), got {}",
-                                    s.controller.delay_error)};
   }
   const double tau = cavity_delay(s.vehicle);
   if (s.simulation.dt > tau) {
@@ -263,9 +275,6 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
                         fmt::format("must be at least one step (simulation.dt = {} s), got {}", s.simulation.dt,
                                     s.maneuver.rise),
                         {"simulation.dt"}};
-  }
-  if (s.simulation.decimate < 1) {
-    return FieldProblem{"output.decimate", fmt::format("must be >= 1, got {}", s.simulation.decimate)};
   }
   if (s.discrete_sample_time && *s.discrete_sample_time <= 0.0) {
     return FieldProblem{"discrete.T", fmt::format("must be > 0, got {}", *s.discrete_sample_time)};
@@ -352,6 +361,9 @@ std::string to_toml(const Scenario& scenario) {
     if (key == "cavity.Rc") return fmt::format("{} (Logvinovich profile)", toml_number(cavity.transom_radius));
     if (key == "controller.sample_time") return fmt::format("{} (= simulation.dt)", toml_number(scenario.simulation.dt));
     if (key == "discrete.T") return fmt::format("{} (= tau = L/V)", toml_number(cavity_delay(scenario.vehicle)));
+    if (key.starts_with("actuator.fin.") || key.starts_with("actuator.cavitator.")) {
+      return fmt::format("unset (= actuator.{})", leaf_of(key));
+    }
     return "unset (no limit)";
   };
   std::string out = fmt::format("# supercav scenario '{}', fully resolved\n", scenario.name);
@@ -370,6 +382,8 @@ std::string to_toml(const Scenario& scenario) {
       out += fmt::format("{} = {}\n", leaf, toml_number(field));
     } else if constexpr (std::is_same_v<Field, bool>) {
       out += fmt::format("{} = {}\n", leaf, field ? "true" : "false");
+    } else if constexpr (std::is_same_v<Field, std::string>) {
+      out += fmt::format("{} = {:?}\n", leaf, field);
     } else {
       out += fmt::format("{} = {}\n", leaf, field);
     }
@@ -380,30 +394,5 @@ std::string to_toml(const Scenario& scenario) {
 double controller_sample_time(const Scenario& scenario) {
   return scenario.controller.sample_time.value_or(scenario.simulation.dt);
 }
-
-namespace {
-
-// The analysis can describe a vehicle whose inputs cannot be decoupled; the
-// controller cannot fly it, which is an input error of the scenario.
-Vehicle controllable_vehicle(const Scenario& scenario) {
-  Vehicle vehicle = make_vehicle(scenario.vehicle, scenario.transom_radius);
-  if (!has_invertible_decoupling(vehicle.linear)) {
-    throw InputError(scenario.name, "vehicle.n",
-                     "the decoupling matrix M^-1 B_wq is singular for these vehicle parameters, so the inversion "
-                     "controller is undefined");
-  }
-  return vehicle;
-}
-
-}  // namespace
-
-ClosedLoop::ClosedLoop(const Scenario& scenario)
-    : vehicle_(controllable_vehicle(scenario)),
-      controller_(vehicle_, scenario.controller, scenario.maneuver, controller_sample_time(scenario),
-                  PlantState::Zero()),
-      simulator_(vehicle_, scenario.actuator, scenario.noise, scenario.maneuver, scenario.simulation,
-                 controller_sample_time(scenario), controller_) {}
-
-SimulationResult simulate(const Scenario& scenario) { return ClosedLoop(scenario).simulator().run(); }
 
 }  // namespace supercav

@@ -1,4 +1,5 @@
 #include "supercav/sweep.hpp"
+#include "supercav/closed_loop.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -56,27 +57,40 @@ class SplitMix64 {
 };
 
 // What a scenario key holds, as far as sweep values are concerned.
-enum class KeyKind { real, integer, boolean };
+enum class KeyKind { real, integer, boolean, text };
 
 KeyKind key_kind(const Scenario& base, std::string_view key) {
   const std::optional<FieldValue> value = get_field(base, key);
   if (!value) return KeyKind::real;  // only optional doubles can be unset
   if (std::holds_alternative<bool>(*value)) return KeyKind::boolean;
   if (std::holds_alternative<std::int64_t>(*value)) return KeyKind::integer;
+  if (std::holds_alternative<std::string>(*value)) return KeyKind::text;
   return KeyKind::real;
 }
 
+// A CSV cell: quoted (RFC 4180) when it holds a comma, a quote or a line break.
+std::string csv_cell(std::string_view text) {
+  if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);
+  std::string quoted = "\"";
+  for (const char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + '"';
+}
+
+// The value as a results.csv cell.
 std::string value_text(const FieldValue& value) {
   return std::visit(
       [](const auto& v) -> std::string {
-        if constexpr (std::is_same_v<std::decay_t<decltype(v)>, bool>) return v ? "true" : "false";
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, bool>) return v ? "true" : "false";
+        else if constexpr (std::is_same_v<T, std::string>) return csv_cell(v);
         else return fmt::format("{}", v);
       },
       value);
 }
 
-// As value_text, but reals always read back as TOML floats.
+// The value as a TOML literal: reals always read back as TOML floats, names quoted.
 std::string toml_value_text(const FieldValue& value) {
+  if (const auto* name = std::get_if<std::string>(&value)) return fmt::format("{:?}", *name);
   std::string text = value_text(value);
   if (std::holds_alternative<double>(value) && text.find_first_of(".en") == std::string::npos) text += ".0";
   return text;
@@ -94,12 +108,13 @@ std::optional<FieldValue> scalar_of(const toml::node& node) {
   if (const auto* b = node.as_boolean()) return FieldValue(b->get());
   if (const auto* i = node.as_integer()) return FieldValue(i->get());
   if (const auto* d = node.as_floating_point()) return FieldValue(d->get());
+  if (const auto* text = node.as_string()) return FieldValue(text->get());
   return std::nullopt;
 }
 
 FieldValue require_scalar(const toml::node& node, std::string_view source, std::string_view key) {
   if (auto value = scalar_of(node)) return *value;
-  fail(source, key, "expected a number or boolean");
+  fail(source, key, "expected a number, boolean or name");
 }
 
 double require_number(const toml::node& node, std::string_view source, std::string_view key) {
@@ -117,6 +132,10 @@ FieldValue normalise(const FieldValue& value, KeyKind kind, std::string_view sou
   const std::string text = value_text(value);
   if (kind == KeyKind::boolean) {
     if (!std::holds_alternative<bool>(value)) fail(source, key, fmt::format("expected true or false, got {}", text));
+    return value;
+  }
+  if (kind == KeyKind::text) {
+    if (!std::holds_alternative<std::string>(value)) fail(source, key, fmt::format("expected a name, got {}", text));
     return value;
   }
   if (kind == KeyKind::integer) {
@@ -318,15 +337,19 @@ void validate_runs(const SweepPlan& plan) {
 
 // ---- results.csv ---------------------------------------------------------------
 
+// The cells of a line as written (a quoted cell keeps its quotes).
 std::vector<std::string_view> split_fields(std::string_view line) {
   std::vector<std::string_view> fields;
   std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
-    if (comma == std::string_view::npos) return fields;
-    start = comma + 1;
+  bool quoted = false;
+  for (std::size_t i = 0; i <= line.size(); ++i) {
+    if (i < line.size() && line[i] == '"') quoted = !quoted;
+    if (i == line.size() || (line[i] == ',' && !quoted)) {
+      fields.push_back(line.substr(start, i - start));
+      start = i + 1;
+    }
   }
+  return fields;
 }
 
 std::optional<std::uint64_t> parse_unsigned(std::string_view text) {
@@ -666,7 +689,9 @@ std::string csv_line(const SweepRow& row) {
   for_each_metric(row.metrics, [&](std::string_view name, auto value) {
     line += ',';
     if (name == "diverged_at" && !row.metrics.diverged) return;
-    if constexpr (std::is_same_v<decltype(value), bool>) line += value ? "true" : "false";
+    using T = std::decay_t<decltype(value)>;
+    if constexpr (std::is_same_v<T, bool>) line += value ? "true" : "false";
+    else if constexpr (std::is_same_v<T, std::string>) line += csv_cell(value);
     else fmt::format_to(out, "{}", value);
   });
   line += '\n';
@@ -714,6 +739,12 @@ std::string summary_json(const SweepPlan& plan, std::string_view results_csv) {
   const std::size_t metric_count = columns.size() - first_metric;
   const auto diverged_column = static_cast<std::size_t>(
       std::find(columns.begin(), columns.end(), "diverged") - columns.begin());
+  // Text metrics (the stop reason) have no statistics.
+  std::vector<bool> is_text;
+  for_each_metric(Metrics{}, [&](std::string_view, const auto& value) {
+    is_text.push_back(std::is_same_v<std::decay_t<decltype(value)>, std::string>);
+  });
+  const auto summarised = [&](std::size_t m) { return first_metric + m != diverged_column && !is_text[m]; };
 
   // Group 0 is every run; then one group per value of every grid axis, found by
   // the value's CSV spelling (exactly what csv_line wrote).
@@ -748,7 +779,7 @@ std::string summary_json(const SweepPlan& plan, std::string_view results_csv) {
       ++group.count;
       group.diverged += diverged;
       for (std::size_t m = 0; m < metric_count; ++m) {
-        if (first_metric + m == diverged_column) continue;
+        if (!summarised(m)) continue;
         if (auto v = cell_number(fields[first_metric + m])) group.metrics[m].add(*v);
       }
     }
@@ -758,7 +789,7 @@ std::string summary_json(const SweepPlan& plan, std::string_view results_csv) {
     nlohmann::ordered_json j{{"count", g.count}, {"diverged", g.diverged}};
     nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
     for (std::size_t m = 0; m < metric_count; ++m) {
-      if (first_metric + m != diverged_column) metrics[columns[first_metric + m]] = g.metrics[m].json();
+      if (summarised(m)) metrics[columns[first_metric + m]] = g.metrics[m].json();
     }
     j["metrics"] = std::move(metrics);
     return j;

@@ -6,6 +6,15 @@
 
 namespace supercav {
 
+std::optional<FieldProblem> VehicleParams::validate() const {
+  if (auto problem = first_not_positive({{"vehicle.m", m}, {"vehicle.n", n}, {"vehicle.Cx0", Cx0},
+                                         {"vehicle.sigma", sigma}, {"vehicle.Rn", Rn}, {"vehicle.R", R},
+                                         {"vehicle.L", L}, {"vehicle.V", V}, {"vehicle.rho", rho}})) {
+    return problem;
+  }
+  return first_negative({{"vehicle.g", g}});
+}
+
 double force_coefficient(const VehicleParams& p) {
   const double ratio = p.Rn / p.R;
   return 0.5 * p.Cx0 * (1.0 + p.sigma) * ratio * ratio;

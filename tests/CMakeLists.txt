@@ -9,8 +9,13 @@ set(SUPERCAV_TESTS
   reference_test
   noise_test
   history_test
-  controller_test
+  feedback_linearizing_controller_test
+  controller_factory_test
+  plant_test
+  integrator_test
+  recorder_test
   simulator_test
+  closed_loop_test
   scenario_test
   output_test
   linear_systems_test

@@ -1,4 +1,5 @@
 #include "supercav/analysis.hpp"
+#include "supercav/closed_loop.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,5 @@
 #include "supercav/boundary.hpp"
+#include "supercav/closed_loop.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,5 @@
 #include "supercav/output.hpp"
+#include "supercav/closed_loop.hpp"
 
 #include <gtest/gtest.h>
 

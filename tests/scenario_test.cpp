@@ -1,4 +1,5 @@
 #include "supercav/scenario.hpp"
+#include "supercav/closed_loop.hpp"
 
 #include <gtest/gtest.h>
 
@@ -70,8 +71,35 @@ TEST(Scenario, ResolvedTomlReadsBackAsTheSameScenario) {
   s.controller.planing_compensation = false;
   s.noise.seed = 123456789012345ull;
   s.maneuver.amplitude = 1.0 / 3.0;
+  s.actuator.max_rate = 10.0;
+  s.actuator.cavitator.bandwidth = 150.0;
+  s.simulation.max_depth_error = 20.0;
   expect_same(parse_scenario(to_toml(s), "resolved.toml"), s);
   expect_same(parse_scenario(to_toml(paper_scenario()), "resolved.toml"), paper_scenario());
+}
+
+TEST(Scenario, PerChannelActuatorTablesOverrideTheSharedSettings) {
+  const Scenario s = parse_scenario(
+      "[actuator]\nbandwidth = 150\nmax_deflection = 0.26\n[actuator.fin]\nmax_rate = 10\n"
+      "[actuator.cavitator]\nbandwidth = 90\nmax_deflection = 0.1\n",
+      "case.toml");
+  const ActuatorParams a = actuator_params(s.actuator);
+  EXPECT_EQ(a.fin.bandwidth, 150.0);
+  EXPECT_EQ(a.fin.max_deflection, 0.26);
+  EXPECT_EQ(a.fin.max_rate, 10.0);
+  EXPECT_EQ(a.cavitator.bandwidth, 90.0);
+  EXPECT_EQ(a.cavitator.max_deflection, 0.1);
+  EXPECT_FALSE(a.cavitator.max_rate);
+  EXPECT_EQ(error_of("[actuator.fin]\nmax_rate = 0\n"), "case.toml: actuator.fin.max_rate: must be > 0, got 0");
+  EXPECT_EQ(error_of("", {"actuator.max_rate=-1"}), "--set: actuator.max_rate: must be > 0, got -1");
+}
+
+TEST(Scenario, ControllerTypeIsANameInFilesAndOnTheCommandLine) {
+  EXPECT_EQ(parse_scenario("[controller]\ntype = \"feedback_linearizing\"\n", "case.toml").controller.type,
+            "feedback_linearizing");
+  const std::vector<Override> bare = {parse_override("controller.type=feedback_linearizing")};
+  EXPECT_EQ(parse_scenario("", "case.toml", bare).controller.type, "feedback_linearizing");
+  EXPECT_NE(to_toml(paper_scenario()).find("type = \"feedback_linearizing\""), std::string::npos);
 }
 
 TEST(Scenario, OverridesApplyInOrderAndAcceptIntegersForNumbers) {
@@ -103,13 +131,18 @@ TEST(BadInput, UnknownKeysInTheFileAndInSet) {
 }
 
 TEST(BadInput, WrongTypes) {
-  EXPECT_EQ(error_of("[vehicle]\nV = \"fast\"\n"), "case.toml: vehicle.V: expected a number or boolean, got a string");
+  EXPECT_EQ(error_of("[vehicle]\nV = \"fast\"\n"), "case.toml: vehicle.V: expected a number, got \"fast\"");
   EXPECT_EQ(error_of("[vehicle]\nV = true\n"), "case.toml: vehicle.V: expected a number, got true");
   EXPECT_EQ(error_of("[controller]\nplaning_compensation = 1\n"),
             "case.toml: controller.planing_compensation: expected true or false, got 1");
   EXPECT_EQ(error_of("[output]\ndecimate = 2.5\n"), "case.toml: output.decimate: expected an integer, got 2.5");
   EXPECT_EQ(error_of("[cavity.noise]\nseed = -1\n"), "case.toml: cavity.noise.seed: must be >= 0, got -1");
-  EXPECT_EQ(error_of("", {"vehicle.V=fast"}), "--set: vehicle.V: 'fast' is not a number or boolean");
+  EXPECT_EQ(error_of("", {"vehicle.V=fast"}), "--set: vehicle.V: expected a number, got \"fast\"");
+  EXPECT_EQ(error_of("", {"vehicle.V=[1]"}), "--set: vehicle.V: expected a number, boolean or name, got a array");
+  EXPECT_EQ(error_of("", {"vehicle.V=1 2"}), "--set: vehicle.V: '1 2' is not a number, boolean or name");
+  EXPECT_EQ(error_of("[controller]\ntype = 3\n"), "case.toml: controller.type: expected a name, got 3");
+  EXPECT_EQ(error_of("", {"controller.type=pid"}),
+            "--set: controller.type: unknown controller type 'pid' (expected one of: feedback_linearizing)");
 }
 
 TEST(BadInput, NonFiniteNumbersAnywhere) {

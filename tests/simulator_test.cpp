@@ -1,6 +1,6 @@
 #include "supercav/simulator.hpp"
 
-#include "supercav/scenario.hpp"
+#include "supercav/closed_loop.hpp"
 
 #include <gtest/gtest.h>
 
@@ -92,6 +92,67 @@ TEST(Simulator, SlowActuatorsDivergeAsAResult) {
   EXPECT_GT(m.diverged_at, 0.0);
   EXPECT_LT(m.diverged_at, 4.0);
   EXPECT_DOUBLE_EQ(m.simulated_time, m.diverged_at);
+}
+
+TEST(Simulator, TheDepthErrorRuleIsConfigurableAndSaysWhy) {
+  Scenario s = noise_free_paper();
+  s.actuator.bandwidth = 20.0;
+  const Metrics strict = simulate(s).metrics;
+  s.simulation.max_depth_error = 0.01;
+  const Metrics stricter = simulate(s).metrics;
+  ASSERT_TRUE(strict.diverged && stricter.diverged);
+  EXPECT_LT(stricter.diverged_at, strict.diverged_at);
+  EXPECT_NE(stricter.stop_reason.find("simulation.max_depth_error = 0.01 m"), std::string::npos)
+      << stricter.stop_reason;
+  EXPECT_TRUE(simulate(noise_free_paper()).metrics.stop_reason.empty());
+}
+
+TEST(Simulator, RateAndDeflectionLimitsHoldAtEveryStep) {
+  Scenario s = noise_free_paper();
+  s.simulation.duration = 1.0;
+  s.actuator.max_deflection = 0.3;
+  s.actuator.max_rate = 5.0;
+  const SimulationResult r = simulate(s);
+  EXPECT_LE(r.metrics.max_abs_delta_f_rate, 5.0);
+  EXPECT_LE(r.metrics.max_abs_delta_c_rate, 5.0);
+  EXPECT_LE(r.metrics.max_abs_delta_f, 0.3);
+  EXPECT_GT(r.metrics.clamped_fraction, 0.0);  // the paper's controller asks for more
+  EXPECT_LE(r.metrics.clamped_fraction, 1.0);
+  const Metrics free = simulate(noise_free_paper()).metrics;
+  EXPECT_EQ(free.clamped_fraction, 0.0);
+  EXPECT_GT(free.max_abs_delta_f_rate, 5.0);
+}
+
+TEST(Simulator, PerChannelSettingsOverrideTheSharedOnes) {
+  Scenario s = noise_free_paper();
+  s.simulation.duration = 1.0;
+  s.actuator.max_rate = 8.0;
+  s.actuator.cavitator.max_rate = 2.0;
+  const Metrics m = simulate(s).metrics;
+  EXPECT_LE(m.max_abs_delta_c_rate, 2.0);
+  EXPECT_GT(m.max_abs_delta_f_rate, 2.0);
+  EXPECT_LE(m.max_abs_delta_f_rate, 8.0);
+}
+
+// Fails from its third sample on, as an optimisation-based controller may.
+class FailingController final : public Controller {
+ public:
+  Deflection compute(double, const Measurement& measured) override {
+    if (++calls > 2) throw ControllerFailure("no feasible plan");
+    return measured.delta;
+  }
+  void reset() override { calls = 0; }
+  int calls = 0;
+};
+
+TEST(Simulator, AControllerFailureEndsTheRunAsAResult) {
+  Scenario s = noise_free_paper();
+  s.controller.sample_time = 1e-3;
+  ClosedLoop loop(s, [](const ControllerSetup&) { return std::make_unique<FailingController>(); });
+  const Metrics m = loop.simulator().run().metrics;
+  EXPECT_TRUE(m.diverged);
+  EXPECT_DOUBLE_EQ(m.diverged_at, 2e-3);
+  EXPECT_EQ(m.stop_reason, "controller: no feasible plan");
 }
 
 TEST(Simulator, RecordIsDecimatedAndEndsAtTheFinalTime) {

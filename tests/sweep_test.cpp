@@ -1,4 +1,5 @@
 #include "supercav/sweep.hpp"
+#include "supercav/closed_loop.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -234,6 +235,24 @@ TEST(RunBatch, RowsMatchAnIndependentSimulation) {
   EXPECT_EQ(rows[1].metrics.max_abs_z_error, direct.max_abs_z_error);
   EXPECT_EQ(rows[1].metrics.max_immersion, direct.max_immersion);
   EXPECT_EQ(rows[1].metrics.planing_episodes, direct.planing_episodes);
+}
+
+TEST(RunBatch, NamesAreSweptAndTextMetricsQuotedInRows) {
+  const SweepPlan plan = plan_of(std::string(short_runs) + "[grid]\n\"controller.type\" = [\"feedback_linearizing\"]\n");
+  const std::vector<SweepRow> rows = run_batch(plan, 0, 1, 1);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_TRUE(csv_line(rows[0]).starts_with(fmt::format("0,{},feedback_linearizing,", rows[0].seed)));
+  EXPECT_NE(resolved_sweep_toml(plan).find("\"controller.type\" = [\"feedback_linearizing\"]"), std::string::npos);
+  SweepRow diverged = rows[0];
+  diverged.metrics.diverged = true;
+  diverged.metrics.stop_reason = "controller: \"qp\", infeasible";
+  const std::string line = csv_line(diverged);
+  EXPECT_NE(line.find(",\"controller: \"\"qp\"\", infeasible\","), std::string::npos) << line;
+  const std::string csv = fmt::format("{}\n{}", fmt::join(result_columns(plan), ","), line);
+  const auto summary = nlohmann::json::parse(summary_json(plan, csv));
+  EXPECT_EQ(summary["diverged"], 1);
+  EXPECT_FALSE(summary["all"]["metrics"].contains("stop_reason"));
+  EXPECT_EQ(summary["all"]["metrics"]["max_abs_z_error"]["max"], diverged.metrics.max_abs_z_error);
 }
 
 TEST(RunBatch, ADivergedRunIsARow) {

@@ -1,25 +1,42 @@
 #pragma once
-/// Controllers and the paper's switched feedback-linearising tracking controller
-/// (docs/model.md section 5; paper eqs. 8-15 and 31-38).
+/// The controller interface and what a controller is built from (docs/control.md).
 
-#include "supercav/history.hpp"
-#include "supercav/planing.hpp"
+#include "supercav/dynamics.hpp"
+#include "supercav/field_problem.hpp"
 #include "supercav/reference.hpp"
 #include "supercav/vehicle.hpp"
 
 #include <optional>
+#include <stdexcept>
+#include <string>
 
 namespace supercav {
 
+/// What a controller measures at a sample: the plant state and the actuators'
+/// positions (deflection sensors; the paper's controller does not use them).
+struct Measurement {
+  PlantState x;      ///< [z, theta, w, q]
+  Deflection delta;  ///< [delta_f, delta_c], rad
+};
+
 /// A sampled controller. The simulator calls `compute` at t = 0, Ts, 2 Ts, ...
-/// with the measured plant state and holds the command until the next call.
+/// and holds the command until the next call.
 class Controller {
  public:
   virtual ~Controller() = default;
-  /// Commanded deflections [delta_f, delta_c] (rad) for the state `x` measured at t.
-  virtual Deflection compute(double t, const PlantState& x) = 0;
+  /// Commanded deflections [delta_f, delta_c] (rad) for the measurement taken at t.
+  /// Throws ControllerFailure when it cannot give a command.
+  virtual Deflection compute(double t, const Measurement& measured) = 0;
   /// Forgets everything from a previous run.
   virtual void reset() = 0;
+};
+
+/// A controller that cannot give a command (an optimisation that failed, say):
+/// the simulator ends the run there as a result (diverged, with what() as the
+/// stop reason), not as an error.
+class ControllerFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// Pole-placement gains of the tracking loop (paper eq. 34): closed-loop
@@ -31,45 +48,28 @@ struct TrackingGains {
   double k221 = 600.0;    ///< 1/s
 };
 
-/// Settings of the paper's controller (scenario section [controller]).
+/// Scenario section [controller].
 struct ControllerParams {
+  std::string type = "feedback_linearizing";  ///< which controller (controller_types())
   double delay_error = 0.0;            ///< the controller assumes tau_hat = tau (1 + delay_error)
   std::optional<double> sample_time;   ///< s, a multiple of dt; unset means dt
-  bool planing_compensation = true;    ///< false forces the planing estimate to zero
-  TrackingGains gains;
+  bool planing_compensation = true;    ///< feedback_linearizing: false forces the planing estimate to zero
+  TrackingGains gains;                 ///< feedback_linearizing: pole placement
+
+  /// The first setting out of range ("controller.*"): a known type,
+  /// delay_error > -1, gains >= 0. The sample time is checked with dt.
+  std::optional<FieldProblem> validate() const;
 };
 
-/// Dynamic inversion of z'' and theta'' with pole placement on the tracking error:
-///
-///   u = b^-1 [z''_ref + v1 - a11 w - (a12 - V) q - gv1 - pv1 F_hat,
-///             theta''_ref + v2 - a21 w - a22 q - gv2 - pv2 F_hat],
-///   v1 = -k110 (z - z_ref) - k111 (z' - z'_ref),  v2 = -k220 (theta - theta_ref) - k221 (q - q_ref).
-///
-/// F_hat is the planing force evaluated on the controller's own memory of its
-/// measurements at t - tau_hat (linear interpolation) with the nominal gap, since
-/// the wall noise is invisible to it. It ignores the actuator lag.
-class FeedbackLinearizingController final : public Controller {
- public:
-  /// Throws std::invalid_argument when the decoupling matrix b is singular.
-  FeedbackLinearizingController(const Vehicle& vehicle, const ControllerParams& params,
-                                const ManeuverParams& maneuver, double sample_time,
-                                const PlantState& initial_state);
-
-  /// Stores the measurement, then inverts the model for the demanded accelerations.
-  Deflection compute(double t, const PlantState& x) override;
-  /// Empties the measurement memory.
-  void reset() override { memory_.clear(); }
-
-  /// The controller's assumed delay tau_hat, s.
-  double assumed_delay() const { return assumed_delay_; }
-
- private:
-  Vehicle vehicle_;
-  ControllerParams params_;
-  ManeuverParams maneuver_;
-  double assumed_delay_;
-  Matrix2 b_inverse_;
-  StateHistory memory_;
+/// Everything a controller may be designed on, owned by the closed loop that
+/// builds it; a controller may keep references to these for its lifetime.
+struct ControllerSetup {
+  const Vehicle& vehicle;            ///< the plant's vehicle model
+  const ActuatorParams& actuator;    ///< bandwidths and limits of both channels
+  const ManeuverParams& maneuver;    ///< the known reference manoeuvre
+  const ControllerParams& params;    ///< scenario section [controller]
+  double sample_time;                ///< s, the one sample time of the loop
+  Measurement initial;               ///< the measurement for t <= 0 (the past before the run)
 };
 
 }  // namespace supercav

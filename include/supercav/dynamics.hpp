@@ -20,12 +20,33 @@ PlantState plant_derivative(const Vehicle& vehicle, const PlantState& x,
 PlantState plant_derivative(const LinearModel& linear, const PlantState& x,
                             const Deflection& delta, double planing_force);
 
-/// First-order actuator lag, rad/s: delta' = bandwidth (clamp(command) - delta),
-/// where the command is clamped to +-max_deflection when a limit is set.
-Deflection actuator_rate(double bandwidth, std::optional<double> max_deflection,
-                         const Deflection& delta, const Deflection& command);
+/// One first-order actuator (fin or cavitator) and its limits.
+struct ActuatorChannel {
+  double bandwidth = 200.0;              ///< omega_a, rad/s
+  std::optional<double> max_deflection;  ///< rad; commands are clipped to +-limit
+  std::optional<double> max_rate;        ///< rad/s; the lag's rate is clipped to +-limit
+};
 
-/// Clamps each deflection to +-max_deflection (no-op without a limit).
-Deflection limit_deflection(std::optional<double> max_deflection, const Deflection& delta);
+/// The two actuators, each with its own lag and limits.
+struct ActuatorParams {
+  ActuatorChannel fin;
+  ActuatorChannel cavitator;
+};
+
+/// `value` clipped to +-limit (unchanged without a limit).
+double clip(double value, std::optional<double> limit);
+
+/// Rate of one actuator, rad/s:
+///   delta' = clip(bandwidth (clip(command, +-max_deflection) - delta), +-max_rate).
+double actuator_rate(const ActuatorChannel& channel, double delta, double command);
+
+/// Rates of both actuators, [delta_f', delta_c'].
+Deflection actuator_rates(const ActuatorParams& actuator, const Deflection& delta, const Deflection& command);
+
+/// Whether either clip of `actuator_rate` changes the command at this instant.
+bool actuator_clips(const ActuatorChannel& channel, double delta, double command);
+
+/// Each deflection clipped to its channel's +-max_deflection.
+Deflection limit_deflection(const ActuatorParams& actuator, const Deflection& delta);
 
 }  // namespace supercav

@@ -1,6 +1,8 @@
 #pragma once
 /// Cavity-wall noise (docs/model.md section 6).
 
+#include "supercav/field_problem.hpp"
+
 #include <cstdint>
 #include <random>
 
@@ -12,6 +14,10 @@ struct NoiseParams {
   double amplitude = 0.0;    ///< A_n: relative gap variation (0.1 = gap within 90-110 %)
   double bandwidth = 600.0;  ///< omega_n, rad/s: corner of the shaping filter
   std::uint64_t seed = 1;    ///< seed of the Gaussian draws
+
+  /// The first setting out of range ("cavity.noise.*"): bandwidth > 0,
+  /// 0 <= amplitude < 1 (the gap must stay open).
+  std::optional<FieldProblem> validate() const;
 };
 
 /// Exact discretisation of the OU process on a fixed step dt:

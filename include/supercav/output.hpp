@@ -2,6 +2,7 @@
 /// Run outputs on disk: trajectory.csv, metrics.json, scenario.toml.
 
 #include "supercav/scenario.hpp"
+#include "supercav/closed_loop.hpp"
 #include "supercav/simulator.hpp"
 
 #include <filesystem>

@@ -1,6 +1,8 @@
 #pragma once
 /// Obstacle-avoidance reference manoeuvre (docs/model.md section 7; paper section V).
 
+#include "supercav/field_problem.hpp"
+
 namespace supercav {
 
 /// Rise by `amplitude`, hold, return; times in s, amplitude in m (up is positive).
@@ -10,6 +12,9 @@ struct ManeuverParams {
   double rise = 1.6;            ///< Tr, s: duration of the rise and of the return
   double hold = 0.4;            ///< s between the end of the rise and the return
   double pitch_alignment = 1.0; ///< kappa: 1 points the body along the path
+
+  /// The first setting out of range ("maneuver.*"): rise > 0, start and hold >= 0.
+  std::optional<FieldProblem> validate() const;
 };
 
 /// A value of the smooth step and its first three derivatives with respect to u.

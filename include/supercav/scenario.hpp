@@ -3,6 +3,8 @@
 /// once at the edge (TOML files, `--set key.path=value`, Python dicts, sweeps).
 
 #include "supercav/controller.hpp"
+#include "supercav/dynamics.hpp"
+#include "supercav/field_problem.hpp"
 #include "supercav/noise.hpp"
 #include "supercav/reference.hpp"
 #include "supercav/simulator.hpp"
@@ -34,6 +36,30 @@ class InputError : public std::runtime_error {
   std::string source_, key_, reason_;
 };
 
+/// One channel's settings in [actuator.fin] or [actuator.cavitator]; each set
+/// value overrides the one [actuator] gives both channels.
+struct ActuatorOverride {
+  std::optional<double> bandwidth;       ///< rad/s
+  std::optional<double> max_deflection;  ///< rad
+  std::optional<double> max_rate;        ///< rad/s
+};
+
+/// Scenario section [actuator] as written: settings for both channels and
+/// per-channel overrides. `actuator_params` resolves them.
+struct ActuatorSettings {
+  double bandwidth = 200.0;              ///< omega_a, rad/s
+  std::optional<double> max_deflection;  ///< rad, none by default
+  std::optional<double> max_rate;        ///< rad/s, none by default
+  ActuatorOverride fin;
+  ActuatorOverride cavitator;
+
+  /// The first setting that is not > 0 ("actuator.*").
+  std::optional<FieldProblem> validate() const;
+};
+
+/// The two channels the settings describe: each override replaces the shared value.
+ActuatorParams actuator_params(const ActuatorSettings& settings);
+
 /// A complete run description. Default member values are the model's defaults
 /// (no wall noise, pitch_alignment = 1); `paper_scenario()` is the paper's case.
 struct Scenario {
@@ -41,7 +67,7 @@ struct Scenario {
   VehicleParams vehicle;
   std::optional<double> transom_radius;   ///< cavity.Rc override, m
   NoiseParams noise;
-  ActuatorParams actuator;
+  ActuatorSettings actuator;
   ControllerParams controller;
   ManeuverParams maneuver;
   SimulationOptions simulation;
@@ -49,7 +75,8 @@ struct Scenario {
 };
 
 /// Calls f(key, field) for every scenario key in file order; `field` is a
-/// reference to a double, std::optional<double>, bool, int or std::uint64_t.
+/// reference to a double, std::optional<double>, bool, int, std::uint64_t or
+/// std::string.
 template <class S, class F>
 void for_each_field(S& s, F&& f) {
   f("vehicle.g", s.vehicle.g);
@@ -68,6 +95,14 @@ void for_each_field(S& s, F&& f) {
   f("cavity.noise.seed", s.noise.seed);
   f("actuator.bandwidth", s.actuator.bandwidth);
   f("actuator.max_deflection", s.actuator.max_deflection);
+  f("actuator.max_rate", s.actuator.max_rate);
+  f("actuator.fin.bandwidth", s.actuator.fin.bandwidth);
+  f("actuator.fin.max_deflection", s.actuator.fin.max_deflection);
+  f("actuator.fin.max_rate", s.actuator.fin.max_rate);
+  f("actuator.cavitator.bandwidth", s.actuator.cavitator.bandwidth);
+  f("actuator.cavitator.max_deflection", s.actuator.cavitator.max_deflection);
+  f("actuator.cavitator.max_rate", s.actuator.cavitator.max_rate);
+  f("controller.type", s.controller.type);
   f("controller.delay_error", s.controller.delay_error);
   f("controller.sample_time", s.controller.sample_time);
   f("controller.planing_compensation", s.controller.planing_compensation);
@@ -82,6 +117,7 @@ void for_each_field(S& s, F&& f) {
   f("maneuver.pitch_alignment", s.maneuver.pitch_alignment);
   f("simulation.duration", s.simulation.duration);
   f("simulation.dt", s.simulation.dt);
+  f("simulation.max_depth_error", s.simulation.max_depth_error);
   f("output.decimate", s.simulation.decimate);
   f("discrete.T", s.discrete_sample_time);
 }
@@ -90,7 +126,7 @@ void for_each_field(S& s, F&& f) {
 std::vector<std::string> scenario_keys();
 
 /// A value for one key before it is checked against the key's type.
-using FieldValue = std::variant<bool, std::int64_t, double>;
+using FieldValue = std::variant<bool, std::int64_t, double, std::string>;
 
 /// Sets `key` to `value`; throws InputError(source, key, ...) for an unknown key,
 /// a wrong type or a non-finite number. Does not check ranges (see validate).
@@ -101,7 +137,8 @@ void set_field(Scenario& scenario, std::string_view key, const FieldValue& value
 /// Throws InputError("scenario", key, ...) for an unknown key.
 std::optional<FieldValue> get_field(const Scenario& scenario, std::string_view key);
 
-/// Parses a TOML value literal ("0.2", "true", "15") as given to --set.
+/// Parses a TOML value literal ("0.2", "true", "15", "\"name\"") as given to
+/// --set; a bare word ("receding_horizon") is taken as a string.
 FieldValue parse_value(std::string_view literal, std::string_view source, std::string_view key);
 
 /// A `key.path=value` override, split but not yet applied.
@@ -113,15 +150,8 @@ struct Override {
 /// Splits "key.path=value"; throws InputError("--set", text, ...) without '='.
 Override parse_override(std::string_view text);
 
-/// A failing range check: the key checked, why, and for a check that combines
-/// several keys (dt <= tau = L/V, say) the other keys it depends on.
-struct FieldProblem {
-  std::string key;
-  std::string reason;
-  std::vector<std::string> related = {};
-};
-
-/// The first failing range check of `scenario`; nullopt when it is valid.
+/// The first failing range check of `scenario`: each section's own validate(),
+/// then the checks that combine sections; nullopt when it is valid.
 std::optional<FieldProblem> find_problem(const Scenario& scenario);
 
 /// Where each key's value came from (a file name, "--set", ...), for messages.
@@ -153,24 +183,5 @@ std::string to_toml(const Scenario& scenario);
 
 /// The controller's sample time, s: controller.sample_time or dt.
 double controller_sample_time(const Scenario& scenario);
-
-/// Vehicle, paper controller and simulator for one scenario, built once and
-/// reusable: `simulator().run()` or `reset()` and `step()` by hand.
-class ClosedLoop {
- public:
-  explicit ClosedLoop(const Scenario& scenario);
-  ClosedLoop(const ClosedLoop&) = delete;  // the simulator refers to the controller
-  ClosedLoop& operator=(const ClosedLoop&) = delete;
-  /// The simulator of this closed loop (it refers to the loop's controller).
-  Simulator& simulator() { return simulator_; }
-
- private:
-  Vehicle vehicle_;
-  FeedbackLinearizingController controller_;
-  Simulator simulator_;
-};
-
-/// Builds the closed loop for `scenario` and runs it.
-SimulationResult simulate(const Scenario& scenario);
 
 }  // namespace supercav

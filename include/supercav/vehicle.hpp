@@ -5,6 +5,8 @@
 /// Forces and masses are per unit rho*pi*R^2*L, so the equations are independent
 /// of water density; `rho` only converts forces to newtons.
 
+#include "supercav/field_problem.hpp"
+
 #include <Eigen/Core>
 #include <optional>
 
@@ -34,6 +36,10 @@ struct VehicleParams {
   double L = 1.8;        ///< body length, m
   double V = 75.0;       ///< forward speed, m/s
   double rho = 1000.0;   ///< water density, kg/m^3 (newton conversion only)
+
+  /// The first parameter out of range (all but g must be > 0, g >= 0), by its
+  /// scenario key "vehicle.*". The cavity profile is checked with the scenario.
+  std::optional<FieldProblem> validate() const;
 };
 
 /// C = 1/2 Cx0 (1 + sigma) (Rn/R)^2: cavitator force coefficient scaled to the body.

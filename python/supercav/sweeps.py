@@ -74,5 +74,8 @@ def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, **
         futures = client.map(run_chunk, [text] * len(firsts), [source] * len(firsts), [base_dir] * len(firsts),
                              [sets] * len(firsts), firsts, counts, pure=False)
         rows = [row for chunk in client.gather(futures) for row in chunk]
-    # diverged_at is None for runs that tracked: NaN, as pandas reads results.csv.
-    return pd.DataFrame(rows, columns=columns).astype({"diverged_at": float})
+    # diverged_at and stop_reason are empty for runs that finished: NaN, as pandas
+    # reads results.csv.
+    frame = pd.DataFrame(rows, columns=columns).astype({"diverged_at": float})
+    frame["stop_reason"] = frame["stop_reason"].replace("", float("nan"))
+    return frame

@@ -73,7 +73,7 @@ def test_trajectory_arrays_are_numpy_columns_without_extra_copies():
         ({"vehicle.speed": 3}, "--set: vehicle.speed: unknown key"),
         ({"controller.planing_compensation": 1}, "--set: controller.planing_compensation: expected true or false, got 1"),
         ({"vehicle.L": float("nan")}, "--set: vehicle.L: must be finite, got nan"),
-        ({"vehicle.L": "long"}, "--set: vehicle.L: expected a number or boolean, got a string"),
+        ({"vehicle.L": "long"}, "--set: vehicle.L: expected a number, got \"long\""),
         ({"cavity": {"Rc": 0.05}}, "--set: cavity.Rc: Rc = 0.05 m must exceed the body radius R = 0.0508 m"),
     ],
 )

@@ -1,4 +1,4 @@
-#include "supercav/controller.hpp"
+#include "supercav/feedback_linearizing_controller.hpp"
 
 #include "supercav/dynamics.hpp"
 
@@ -16,25 +16,34 @@ Vector2 accelerations(const Vehicle& v, const PlantState& x, const PlantState& x
 
 struct Case {
   Vehicle vehicle = make_vehicle(VehicleParams{});
+  ActuatorParams actuator;
   ManeuverParams maneuver;
   double sample_time = 1e-3;
   // Nose up enough that the transom presses on the lower wall: e = L theta > gap.
   PlantState x = PlantState(-0.2, 0.03, 0.5, 0.1);
+
+  // The controller for `params` whose past before t = 0 is `initial`.
+  FeedbackLinearizingController controller(const ControllerParams& params, const PlantState& initial) const {
+    return FeedbackLinearizingController(
+        ControllerSetup{vehicle, actuator, maneuver, params, sample_time, Measurement{initial, Deflection::Zero()}});
+  }
 };
+
+Measurement measurement(const PlantState& x) { return Measurement{x, Deflection::Zero()}; }
 
 // Feeds the same measurement for 0.1 s, so the memory at t - tau_hat equals x.
 Deflection steady_command(FeedbackLinearizingController& c, const Case& k, double& t) {
   Deflection u;
   for (int i = 0; i <= 100; ++i) {
     t = i * k.sample_time;
-    u = c.compute(t, k.x);
+    u = c.compute(t, measurement(k.x));
   }
   return u;
 }
 
 TEST(FeedbackLinearization, CommandedAccelerationsAreTheLinearTargetsWhilePlaning) {
   Case k;
-  FeedbackLinearizingController c(k.vehicle, ControllerParams{}, k.maneuver, k.sample_time, k.x);
+  FeedbackLinearizingController c = k.controller(ControllerParams{}, k.x);
   double t = 0;
   const Deflection u = steady_command(c, k, t);
   ASSERT_EQ(planing_contact(k.vehicle.params, k.x, k.x, k.vehicle.cavity.nominal_gap).mode,
@@ -54,8 +63,8 @@ TEST(FeedbackLinearization, WithoutCompensationThePlaningForceIsLeftOver) {
   Case k;
   ControllerParams params;
   params.planing_compensation = false;
-  FeedbackLinearizingController compensated(k.vehicle, ControllerParams{}, k.maneuver, k.sample_time, k.x);
-  FeedbackLinearizingController plain(k.vehicle, params, k.maneuver, k.sample_time, k.x);
+  FeedbackLinearizingController compensated = k.controller(ControllerParams{}, k.x);
+  FeedbackLinearizingController plain = k.controller(params, k.x);
   double t = 0;
   const Deflection u_comp = steady_command(compensated, k, t);
   const Deflection u_plain = steady_command(plain, k, t);
@@ -71,7 +80,7 @@ TEST(FeedbackLinearization, AssumedDelayCarriesTheDelayError) {
   Case k;
   ControllerParams params;
   params.delay_error = 0.25;
-  FeedbackLinearizingController c(k.vehicle, params, k.maneuver, k.sample_time, k.x);
+  FeedbackLinearizingController c = k.controller(params, k.x);
   EXPECT_DOUBLE_EQ(c.assumed_delay(), 0.024 * 1.25);
 }
 
@@ -82,8 +91,8 @@ TEST(FeedbackLinearization, PlaningEstimateReadsTheMemoryAtTheAssumedDelay) {
   Case k;
   ControllerParams late;
   late.delay_error = 0.5;
-  FeedbackLinearizingController exact(k.vehicle, ControllerParams{}, k.maneuver, k.sample_time, PlantState::Zero());
-  FeedbackLinearizingController delayed(k.vehicle, late, k.maneuver, k.sample_time, PlantState::Zero());
+  FeedbackLinearizingController exact = k.controller(ControllerParams{}, PlantState::Zero());
+  FeedbackLinearizingController delayed = k.controller(late, PlantState::Zero());
   const auto measured = [&](double t) {
     PlantState x = k.x;
     x[0] += 2.0 * t;
@@ -93,8 +102,8 @@ TEST(FeedbackLinearization, PlaningEstimateReadsTheMemoryAtTheAssumedDelay) {
   double t = 0;
   for (int i = 0; i <= 100; ++i) {
     t = i * k.sample_time;
-    a = exact.compute(t, measured(t));
-    b = delayed.compute(t, measured(t));
+    a = exact.compute(t, measurement(measured(t)));
+    b = delayed.compute(t, measurement(measured(t)));
   }
   const double tau = k.vehicle.delay, gap = k.vehicle.cavity.nominal_gap;
   const double f_exact = planing_contact(k.vehicle.params, measured(t), measured(t - tau), gap).force;
@@ -109,9 +118,9 @@ TEST(FeedbackLinearization, PlaningEstimateReadsTheMemoryAtTheAssumedDelay) {
 TEST(FeedbackLinearization, SingularDecouplingMatrixIsRefused) {
   VehicleParams p;
   p.n = 0.0;  // no fin: z'' and theta'' cannot be commanded independently
-  const Vehicle v = make_vehicle(p);
-  EXPECT_THROW(FeedbackLinearizingController(v, ControllerParams{}, ManeuverParams{}, 1e-4, PlantState::Zero()),
-               std::invalid_argument);
+  Case k;
+  k.vehicle = make_vehicle(p);
+  EXPECT_THROW(k.controller(ControllerParams{}, PlantState::Zero()), std::invalid_argument);
 }
 
 }  // namespace

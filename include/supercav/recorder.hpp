@@ -1,0 +1,115 @@
+#pragma once
+/// What a run leaves behind: the decimated trajectory and the metrics accumulated
+/// over every step (docs/model.md section 8).
+
+#include "supercav/planing.hpp"
+#include "supercav/plant.hpp"
+#include "supercav/reference.hpp"
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace supercav {
+
+/// Trajectory columns, in file order. Units: SI, radians; mode as PlaningMode;
+/// planing force in newtons.
+inline constexpr std::array<std::string_view, 16> trajectory_columns = {
+    "t", "z", "theta", "w", "q", "delta_f", "delta_c", "delta_f_cmd", "delta_c_cmd",
+    "z_ref", "theta_ref", "mode", "immersion", "offset", "gap", "planing_force"};
+
+/// Decimated record, one vector per column of `trajectory_columns`.
+struct Trajectory {
+  std::array<std::vector<double>, trajectory_columns.size()> columns;
+  std::size_t rows() const { return columns[0].size(); }
+};
+
+/// Scalar results of a run, accumulated over every step (not the decimated record).
+struct Metrics {
+  bool diverged = false;
+  double diverged_at = 0.0;         ///< s; meaningful only when diverged
+  std::string stop_reason;          ///< why a diverged run stopped; empty otherwise
+  double simulated_time = 0.0;      ///< s reached
+  double rms_z_error = 0.0;         ///< m
+  double max_abs_z_error = 0.0;     ///< m
+  double max_abs_theta_error = 0.0; ///< rad
+  double max_immersion = 0.0;       ///< m
+  double planing_fraction = 0.0;    ///< share of steps in mode 1 or 2
+  double top_planing_fraction = 0.0;///< share of steps in mode 2
+  int planing_episodes = 0;         ///< entries from free flight into planing
+  double max_abs_planing_force = 0.0; ///< N
+  double max_abs_delta_f = 0.0;     ///< rad
+  double max_abs_delta_c = 0.0;     ///< rad
+  double max_abs_delta_f_rate = 0.0;///< rad/s, fin rate at the step starts
+  double max_abs_delta_c_rate = 0.0;///< rad/s, cavitator rate at the step starts
+  double clamped_fraction = 0.0;    ///< share of controller samples whose command the limits clipped
+  double max_abs_q = 0.0;           ///< rad/s
+};
+
+/// Calls f(name, value) for every metric in report order; `value` is a bool, an
+/// int, a double or a std::string. The one list serves metrics.json, sweep rows
+/// and Python.
+template <class M, class F>
+void for_each_metric(M&& m, F&& f) {
+  f("diverged", m.diverged);
+  f("diverged_at", m.diverged_at);
+  f("stop_reason", m.stop_reason);
+  f("simulated_time", m.simulated_time);
+  f("rms_z_error", m.rms_z_error);
+  f("max_abs_z_error", m.max_abs_z_error);
+  f("max_abs_theta_error", m.max_abs_theta_error);
+  f("max_immersion", m.max_immersion);
+  f("planing_fraction", m.planing_fraction);
+  f("top_planing_fraction", m.top_planing_fraction);
+  f("planing_episodes", m.planing_episodes);
+  f("max_abs_planing_force", m.max_abs_planing_force);
+  f("max_abs_delta_f", m.max_abs_delta_f);
+  f("max_abs_delta_c", m.max_abs_delta_c);
+  f("max_abs_delta_f_rate", m.max_abs_delta_f_rate);
+  f("max_abs_delta_c_rate", m.max_abs_delta_c_rate);
+  f("clamped_fraction", m.clamped_fraction);
+  f("max_abs_q", m.max_abs_q);
+}
+
+/// Accumulates the metrics of every step and the trajectory of every
+/// `decimate`-th step (and the last). Storage is reserved once per run.
+class Recorder {
+ public:
+  /// `newtons_per_unit_force` converts the normalised planing force (force_scale).
+  Recorder(double newtons_per_unit_force, int decimate, std::size_t total_steps);
+
+  /// Empties the record for a new run.
+  void reset();
+
+  /// The state at the start of step `step` (time t): y, its rates, the held
+  /// command, the reference, the wall contact and the gap.
+  void record_step(std::size_t step, double t, const Plant::State& y, const Plant::State& rates,
+                   const Deflection& command, const ReferencePoint& reference, const PlaningContact& contact,
+                   double gap);
+
+  /// A controller sample; `clamped` when the limits clipped its command.
+  void record_sample(bool clamped) { clamped_samples_ += clamped ? 1 : 0, ++controller_samples_; }
+
+  /// Ends the run at time t; a non-empty `stop_reason` marks it diverged.
+  void finish(double t, std::string stop_reason = {});
+
+  /// Metrics so far; complete once finish() was called.
+  const Metrics& metrics() const { return metrics_; }
+  /// Moves the trajectory out (the recorder is then empty until reset()).
+  Trajectory take_trajectory() { return std::move(trajectory_); }
+
+ private:
+  double newtons_per_unit_force_;
+  std::size_t decimate_;
+  std::size_t total_steps_;
+  Metrics metrics_;
+  Trajectory trajectory_;
+  bool was_planing_ = false;
+  double sum_sq_z_error_ = 0.0;
+  std::size_t steps_ = 0, planing_steps_ = 0, top_steps_ = 0;
+  std::size_t controller_samples_ = 0, clamped_samples_ = 0;
+};
+
+}  // namespace supercav

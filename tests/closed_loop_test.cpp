@@ -1,0 +1,66 @@
+#include "supercav/closed_loop.hpp"
+
+#include "supercav/feedback_linearizing_controller.hpp"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using namespace supercav;
+
+Scenario short_paper() {
+  Scenario s = paper_scenario();
+  s.simulation.duration = 0.5;
+  return s;
+}
+
+// A controller that records what it was given and holds a fixed command.
+class FixedCommand final : public Controller {
+ public:
+  explicit FixedCommand(const ControllerSetup& setup) : sample_time(setup.sample_time), vehicle(&setup.vehicle) {}
+  Deflection compute(double t, const Measurement& measured) override {
+    last_t = t, last = measured, ++calls;
+    return Deflection(0.1, 0.03);
+  }
+  void reset() override { calls = 0; }
+  double sample_time;
+  const Vehicle* vehicle;
+  double last_t = -1.0;
+  Measurement last{};
+  int calls = 0;
+};
+
+TEST(ClosedLoop, ThePlantAndTheControllerShareOneVehicleAndSampleTime) {
+  Scenario s = short_paper();
+  s.controller.sample_time = 1e-3;
+  FixedCommand* built = nullptr;
+  ClosedLoop loop(s, [&](const ControllerSetup& setup) {
+    auto controller = std::make_unique<FixedCommand>(setup);
+    built = controller.get();
+    return controller;
+  });
+  ASSERT_NE(built, nullptr);
+  EXPECT_EQ(built->vehicle, &loop.plant().vehicle());
+  EXPECT_DOUBLE_EQ(built->sample_time, 1e-3);
+  const SimulationResult r = loop.simulator().run();
+  EXPECT_EQ(built->calls, 501);  // t = 0, 1 ms, ..., 500 ms (the final state is sampled too)
+  // The measurement carries the actuator positions the plant holds.
+  EXPECT_NEAR(built->last.delta[0], 0.1, 1e-6);
+  EXPECT_EQ(r.trajectory.columns[7].back(), 0.1);
+}
+
+TEST(ClosedLoop, ByDefaultTheScenarioChoosesThePapersController) {
+  ClosedLoop loop(short_paper());
+  EXPECT_NE(dynamic_cast<FeedbackLinearizingController*>(&loop.controller()), nullptr);
+  const SimulationResult a = loop.simulator().run();
+  const SimulationResult b = simulate(short_paper());
+  EXPECT_EQ(a.trajectory.columns, b.trajectory.columns);
+}
+
+TEST(ClosedLoop, ASingularVehicleIsAnInputError) {
+  Scenario s = short_paper();
+  s.vehicle.n = 0.0;
+  EXPECT_THROW(ClosedLoop loop(s), InputError);
+}
+
+}  // namespace

@@ -1,0 +1,68 @@
+#include "supercav/recorder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace {
+
+using namespace supercav;
+
+PlaningContact planing(double immersion, double force) {
+  PlaningContact c;
+  c.mode = PlaningMode::bottom_planing;
+  c.immersion = immersion;
+  c.force = force;
+  return c;
+}
+
+TEST(Recorder, MetricsCoverEveryStepAndTheTrajectoryEveryDecimatedOne) {
+  Recorder recorder(10.0, 2, 4);  // steps 0..4, rows at 0, 2, 4
+  const ReferencePoint ref{};
+  Plant::State y = Plant::State::Zero(), rates = Plant::State::Zero();
+  const PlaningContact contacts[] = {PlaningContact{}, planing(0.01, 1.0), planing(0.03, -2.0), PlaningContact{},
+                                     planing(0.02, 0.5)};
+  for (std::size_t k = 0; k < 5; ++k) {
+    y[0] = 0.1 * static_cast<double>(k);  // z error 0, 0.1, ..., 0.4
+    y[4] = -0.2 * static_cast<double>(k);
+    rates[5] = 3.0 * static_cast<double>(k);
+    recorder.record_step(k, 1e-4 * static_cast<double>(k), y, rates, Deflection::Zero(), ref, contacts[k], 0.04);
+  }
+  recorder.record_sample(false);
+  recorder.record_sample(true);
+  recorder.record_sample(false);
+  recorder.record_sample(true);
+  recorder.finish(4e-4);
+  const Metrics& m = recorder.metrics();
+  EXPECT_FALSE(m.diverged);
+  EXPECT_TRUE(m.stop_reason.empty());
+  EXPECT_DOUBLE_EQ(m.max_abs_z_error, 0.4);
+  EXPECT_DOUBLE_EQ(m.rms_z_error, std::sqrt((0.01 + 0.04 + 0.09 + 0.16) / 5.0));
+  EXPECT_DOUBLE_EQ(m.max_immersion, 0.03);
+  EXPECT_DOUBLE_EQ(m.max_abs_planing_force, 20.0);
+  EXPECT_DOUBLE_EQ(m.planing_fraction, 3.0 / 5.0);
+  EXPECT_EQ(m.planing_episodes, 2);
+  EXPECT_DOUBLE_EQ(m.max_abs_delta_f, 0.8);
+  EXPECT_DOUBLE_EQ(m.max_abs_delta_c_rate, 12.0);
+  EXPECT_DOUBLE_EQ(m.max_abs_delta_f_rate, 0.0);
+  EXPECT_DOUBLE_EQ(m.clamped_fraction, 0.5);
+  const Trajectory tr = recorder.take_trajectory();
+  ASSERT_EQ(tr.rows(), 3u);
+  EXPECT_DOUBLE_EQ(tr.columns[1][1], 0.2);
+  EXPECT_DOUBLE_EQ(tr.columns[15][2], 5.0);  // newtons
+}
+
+TEST(Recorder, AStopReasonMarksTheRunDiverged) {
+  Recorder recorder(1.0, 1, 10);
+  recorder.record_step(0, 0.0, Plant::State::Zero(), Plant::State::Zero(), Deflection::Zero(), ReferencePoint{},
+                       PlaningContact{}, 0.04);
+  recorder.finish(0.5, "controller: infeasible");
+  EXPECT_TRUE(recorder.metrics().diverged);
+  EXPECT_DOUBLE_EQ(recorder.metrics().diverged_at, 0.5);
+  EXPECT_EQ(recorder.metrics().stop_reason, "controller: infeasible");
+  recorder.reset();
+  EXPECT_FALSE(recorder.metrics().diverged);
+  EXPECT_TRUE(recorder.metrics().stop_reason.empty());
+}
+
+}  // namespace
