@@ -13,6 +13,9 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -67,6 +70,46 @@ py::dict metrics_dict(const Metrics& metrics) {
   return d;
 }
 
+// A controller written in Python: fn(t, x, history) returns [delta_f, delta_c].
+// x is the measurement [z, theta, w, q, delta_f, delta_c]; history is a read-only
+// view of the earlier samples, rows [t, z, theta, w, q, delta_f, delta_c], in a
+// buffer sized once for the whole run. Exceptions raised by fn propagate and end
+// the run.
+class PythonController final : public Controller {
+ public:
+  static constexpr py::ssize_t columns = 7;
+
+  PythonController(py::function fn, py::ssize_t max_samples)
+      : fn_(std::move(fn)), history_(std::vector<py::ssize_t>{max_samples, columns}) {}
+  Deflection compute(double t, const Measurement& measured) override {
+    py::gil_scoped_acquire gil;
+    std::array<double, columns> row = {t, measured.x[0], measured.x[1], measured.x[2], measured.x[3],
+                                       measured.delta[0], measured.delta[1]};
+    py::array_t<double> x(6, row.data() + 1);
+    const py::object view = history_[py::slice(0, count_, 1)];
+    view.attr("flags").attr("writeable") = false;
+    const py::object out = fn_(t, x, view);
+    std::array<double, 2> command{};
+    try {
+      command = out.cast<std::array<double, 2>>();
+    } catch (const py::cast_error&) {
+      throw py::type_error("controller: expected two deflections [delta_f, delta_c] (rad), got " +
+                           py::repr(out).cast<std::string>());
+    }
+    if (count_ < history_.shape(0)) {
+      std::copy(row.begin(), row.end(), history_.mutable_data(count_, 0));
+      ++count_;
+    }
+    return Deflection(command[0], command[1]);
+  }
+  void reset() override { count_ = 0; }
+
+ private:
+  py::function fn_;
+  py::array_t<double> history_;
+  py::ssize_t count_ = 0;
+};
+
 Scenario read_scenario(const std::optional<std::string>& toml_text, const std::optional<std::filesystem::path>& file,
                        const std::string& source, const std::vector<std::pair<std::string, std::string>>& sets) {
   const auto overrides = to_overrides(sets);
@@ -100,12 +143,22 @@ PYBIND11_MODULE(_supercav, m) {
   m.def(
       "simulate",
       [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
-         const std::vector<std::pair<std::string, std::string>>& sets) {
+         const std::vector<std::pair<std::string, std::string>>& sets, std::optional<py::function> controller) {
         const Scenario scenario = read_scenario(toml_text, file, source, sets);
+        ControllerBuilder python_controller;
+        if (controller) {
+          // One row per controller sample, the final state's included.
+          const auto samples = static_cast<py::ssize_t>(
+              std::ceil(scenario.simulation.duration / controller_sample_time(scenario)) + 2.0);
+          python_controller = [&controller, samples](const ControllerSetup&) {
+            return std::make_unique<PythonController>(*controller, samples);
+          };
+        }
+        ClosedLoop loop(scenario, python_controller);
         SimulationResult result;
         {
           py::gil_scoped_release release;
-          result = simulate(scenario);
+          result = loop.simulator().run();
         }
         py::dict trajectory;
         for (std::size_t c = 0; c < trajectory_columns.size(); ++c) {
@@ -114,8 +167,9 @@ PYBIND11_MODULE(_supercav, m) {
         return py::make_tuple(trajectory, metrics_dict(result.metrics), scenario.name, scenario_dict(scenario),
                               to_toml(scenario));
       },
-      py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
-      "Runs one scenario; returns (trajectory columns, metrics, name, scenario dict, resolved TOML).");
+      py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"), py::arg("controller") = py::none(),
+      "Runs one scenario, with the scenario's controller or fn(t, x, history); returns (trajectory columns, "
+      "metrics, name, scenario dict, resolved TOML).");
 
   m.def(
       "analyze_json",

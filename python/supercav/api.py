@@ -107,15 +107,26 @@ class Result:
         return pd.DataFrame(self.trajectory)
 
 
-def simulate(scenario=None, **overrides) -> Result:
+def simulate(scenario=None, controller=None, **overrides) -> Result:
     """Runs one closed-loop simulation, like ``supercav simulate``.
 
     Arguments as in `resolve_scenario`. The C++ run releases the GIL, so
     threads can simulate in parallel. A diverged run is a result
     (``metrics["diverged"]``), not an exception.
+
+    `controller` replaces the scenario's controller with a Python function
+    ``fn(t, x, history) -> (delta_f, delta_c)`` (rad), called at every
+    controller sample (``controller.sample_time``, default ``simulation.dt``)
+    and held in between. ``x`` is the measurement ``[z, theta, w, q, delta_f,
+    delta_c]`` (plant state and actuator positions, SI units); ``history`` is a
+    read-only array of the earlier samples, one row ``[t, z, theta, w, q,
+    delta_f, delta_c]`` each, for delay-aware designs. The plant applies the
+    scenario's actuator limits. An exception raised by ``fn`` stops the run and
+    reaches the caller unchanged.
     """
     text, file, source = _source(scenario)
-    trajectory, metrics, name, resolved, resolved_toml = _supercav.simulate(text, file, source, _overrides(overrides))
+    trajectory, metrics, name, resolved, resolved_toml = _supercav.simulate(
+        text, file, source, _overrides(overrides), controller)
     return Result(trajectory, metrics, name, resolved, resolved_toml)
 
 
