@@ -26,6 +26,9 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
+# FindHDF5 probes its C library with a C compiler.
+enable_language(C)
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 add_subdirectory(src)
 add_subdirectory(apps)

@@ -4,7 +4,11 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <memory>
+#include <unistd.h>
 
 namespace supercav::cli {
 
@@ -39,8 +43,22 @@ void add_boundary_command(CLI::App& app, Action& action) {
       const Scenario scenario = load_scenario(args->scenario);
       const std::string source = args->scenario.file.value_or("<paper scenario>");
       args->search.tolerance = args->tolerance;
+      // Both ends, then one value per halving of the bracket down to the tolerance.
+      const double span = std::abs(args->search.to - args->search.from);
+      const double tolerance = args->search.tolerance.value_or(span / 1000.0);
+      const int expected = 2 + static_cast<int>(std::ceil(std::log2(std::max(1.0, span / tolerance))));
+      const bool interactive = ::isatty(::fileno(stderr)) != 0;
+      int evaluated = 0;
+      if (interactive) {
+        args->search.on_evaluation = [&](const BoundaryEvaluation& e) {
+          fmt::print(stderr, "\r\x1b[K{}/{} values: {} = {:.6g} {} ({:.0f} % of runs track)", ++evaluated, expected,
+                     args->search.key, e.value, e.stable ? "tracks" : "does not track", 100.0 * e.tracking_fraction);
+          std::fflush(stderr);
+        };
+      }
       const BoundarySearch& search = args->search;
       const BoundaryResult result = find_tracking_boundary(scenario, source, search);
+      if (interactive) fmt::print(stderr, "\r\x1b[K");
       if (args->json) {
         fmt::print("{}\n", boundary_json(search, result).dump(2));
         return 0;

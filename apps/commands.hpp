@@ -32,5 +32,6 @@ void add_simulate_command(CLI::App& app, Action& action);
 void add_analyze_command(CLI::App& app, Action& action);
 void add_sweep_command(CLI::App& app, Action& action);     ///< supercav sweep FILE [--jobs N] [--out DIR] [--resume]
 void add_boundary_command(CLI::App& app, Action& action);  ///< supercav boundary [FILE] --key K --from A --to B
+void add_keys_command(CLI::App& app, Action& action);      ///< supercav keys [--json]
 
 }  // namespace supercav::cli

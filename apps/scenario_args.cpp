@@ -1,5 +1,9 @@
 #include "commands.hpp"
 
+#include "supercav/input_checks.hpp"
+
+#include <fmt/core.h>
+
 namespace supercav::cli {
 
 void add_scenario_options(CLI::App* command, ScenarioArgs& args) {
@@ -14,7 +18,9 @@ Scenario load_scenario(const ScenarioArgs& args) {
   for (const auto& text : args.sets) overrides.push_back(parse_override(text));
   std::optional<std::filesystem::path> file;
   if (args.file) file = *args.file;
-  return supercav::load_scenario(file, overrides);
+  Scenario scenario = supercav::load_scenario(file, overrides);
+  for (const std::string& warning : unit_warnings(scenario)) fmt::print(stderr, "supercav: warning: {}\n", warning);
+  return scenario;
 }
 
 }  // namespace supercav::cli

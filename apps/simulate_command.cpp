@@ -14,18 +14,24 @@ void add_simulate_command(CLI::App& app, Action& action) {
   struct Args {
     ScenarioArgs scenario;
     std::optional<std::string> out;
+    std::string format = "csv";
   };
   auto args = std::make_shared<Args>();
   CLI::App* command = app.add_subcommand("simulate", "run one closed-loop simulation and write its outputs");
   add_scenario_options(command, args->scenario);
   command->add_option("--out", args->out, "output folder (default: out/<scenario name>)");
+  command->add_option("--format", args->format,
+                      "csv: trajectory.csv, metrics.json, scenario.toml; mat: run.mat (MATLAB, Octave, scipy); "
+                      "hdf5: run.h5; mat and hdf5 hold trajectory, metrics and scenario in one file")
+      ->capture_default_str();
   command->callback([&action, args] {
     action = [args] {
+      const ExportFormat format = parse_export_format(args->format);
       const Scenario scenario = load_scenario(args->scenario);
       const SimulationResult result = simulate(scenario);
       const std::filesystem::path dir = args->out ? std::filesystem::path(*args->out)
                                                   : std::filesystem::path("out") / scenario.name;
-      write_run(dir, scenario, result);
+      write_run(dir, scenario, result, format);
       const Metrics& m = result.metrics;
       if (m.diverged) {
         fmt::print(stderr, "supercav: warning: run '{}' diverged at t = {:.4f} s\n", scenario.name, m.diverged_at);

@@ -4,10 +4,15 @@
 
 #include "supercav/analysis.hpp"
 #include "supercav/closed_loop.hpp"
+#include "supercav/boundary.hpp"
+#include "supercav/input_checks.hpp"
 #include "supercav/output.hpp"
+#include "supercav/quantities.hpp"
 #include "supercav/scenario.hpp"
 #include "supercav/sweep.hpp"
+#include "supercav/version.hpp"
 
+#include <pybind11/complex.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -109,6 +114,19 @@ class PythonController final : public Controller {
   py::array_t<double> history_;
   py::ssize_t count_ = 0;
 };
+py::list quantity_list(std::span<const Quantity> table) {
+  py::list out;
+  for (const Quantity& q : table) {
+    py::dict entry;
+    entry["name"] = std::string(q.name);
+    entry["label"] = std::string(q.label);
+    entry["symbol"] = std::string(q.symbol);
+    entry["unit"] = std::string(q.unit);
+    entry["meaning"] = std::string(q.meaning);
+    out.append(entry);
+  }
+  return out;
+}
 
 Scenario read_scenario(const std::optional<std::string>& toml_text, const std::optional<std::filesystem::path>& file,
                        const std::string& source, const std::vector<std::pair<std::string, std::string>>& sets) {
@@ -129,16 +147,46 @@ PYBIND11_MODULE(_supercav, m) {
   });
 
   m.def("scenario_keys", &scenario_keys, "All scenario keys, in file order.");
+  m.def("version", [] { return std::string(version()); }, "The engine's version.");
+  m.def(
+      "quantities",
+      [] {
+        py::dict tables;
+        tables["keys"] = quantity_list(scenario_key_quantities);
+        tables["metrics"] = quantity_list(metric_quantities);
+        tables["columns"] = quantity_list(trajectory_quantities);
+        return tables;
+      },
+      "Label, symbol, unit and meaning of every scenario key, metric and trajectory column.");
+  m.attr("default_tracking_limit") = TrackingCriterion{}.max_z_error;
+  m.def(
+      "tracks",
+      [](const py::array_t<bool>& diverged, const py::array_t<double>& max_abs_z_error, double max_z_error) {
+        if (diverged.size() != max_abs_z_error.size()) throw py::value_error("tracks: arrays of different lengths");
+        const auto d = diverged.unchecked<1>();
+        const auto e = max_abs_z_error.unchecked<1>();
+        py::array_t<bool> out(diverged.size());
+        auto o = out.mutable_unchecked<1>();
+        for (py::ssize_t i = 0; i < d.shape(0); ++i) {
+          Metrics metrics;
+          metrics.diverged = d(i);
+          metrics.max_abs_z_error = e(i);
+          o(i) = tracks(metrics, TrackingCriterion{max_z_error});
+        }
+        return out;
+      },
+      py::arg("diverged"), py::arg("max_abs_z_error"), py::arg("max_z_error"),
+      "The tracking rule of `supercav boundary`, elementwise over runs.");
 
   m.def(
       "resolve_scenario",
       [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
          const std::vector<std::pair<std::string, std::string>>& sets) {
         const Scenario s = read_scenario(toml_text, file, source, sets);
-        return py::make_tuple(s.name, scenario_dict(s), to_toml(s));
+        return py::make_tuple(s.name, scenario_dict(s), to_toml(s), unit_warnings(s));
       },
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
-      "Parses and validates a scenario; returns (name, nested dict, resolved TOML).");
+      "Parses and validates a scenario; returns (name, nested dict, resolved TOML, unit warnings).");
 
   m.def(
       "simulate",
@@ -165,11 +213,23 @@ PYBIND11_MODULE(_supercav, m) {
           trajectory[py::str(std::string(trajectory_columns[c]))] = adopt(std::move(result.trajectory.columns[c]));
         }
         return py::make_tuple(trajectory, metrics_dict(result.metrics), scenario.name, scenario_dict(scenario),
-                              to_toml(scenario));
+                              to_toml(scenario), unit_warnings(scenario));
       },
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"), py::arg("controller") = py::none(),
       "Runs one scenario, with the scenario's controller or fn(t, x, history); returns (trajectory columns, "
-      "metrics, name, scenario dict, resolved TOML).");
+      "metrics, name, scenario dict, resolved TOML, unit warnings).");
+
+  m.def(
+      "tracking_poles",
+      [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
+         const std::vector<std::pair<std::string, std::string>>& sets) {
+        const auto poles = tracking_poles(read_scenario(toml_text, file, source, sets).controller.gains);
+        py::array_t<std::complex<double>> out(static_cast<py::ssize_t>(poles.size()));
+        std::copy(poles.begin(), poles.end(), out.mutable_data());
+        return out;
+      },
+      py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
+      "Poles of the tracking loops (roots of s^2 + k111 s + k110 and s^2 + k221 s + k220), sorted.");
 
   m.def(
       "analyze_json",

@@ -27,11 +27,15 @@ add_library(supercav_core STATIC
   analysis_text.cpp
   sweep.cpp
   boundary.cpp
+  version.cpp
+  input_checks.cpp
+  export.cpp
 )
 target_include_directories(supercav_core
   PUBLIC ${PROJECT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(supercav_core
   PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus)
+  PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5)
 target_compile_options(supercav_core PRIVATE -Wall -Wextra -Wpedantic)
+set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS SUPERCAV_VERSION="${PROJECT_VERSION}")

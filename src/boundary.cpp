@@ -110,6 +110,7 @@ BoundaryResult find_tracking_boundary(const Scenario& scenario, std::string_view
                                         [&](const SweepRow& row) { return tracks(row.metrics, search.criterion); });
     evaluation.tracking_fraction = static_cast<double>(tracking) / static_cast<double>(evaluation.runs.size());
     evaluation.stable = search.seeds == 0 ? tracking == 1 : evaluation.tracking_fraction >= search.stable_fraction;
+    if (search.on_evaluation) search.on_evaluation(evaluation);
     return evaluation;
   };
   const double tolerance = search.tolerance.value_or(std::abs(search.to - search.from) / 1000.0);

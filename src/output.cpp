@@ -1,6 +1,8 @@
 #include "supercav/output.hpp"
 #include "supercav/closed_loop.hpp"
 
+#include "supercav/export.hpp"
+
 #include <fmt/format.h>
 
 #include <fstream>
@@ -73,10 +75,8 @@ void write_folder_atomically(const fs::path& dir, const std::vector<std::pair<st
   }
 }
 
-void write_run(const fs::path& dir, const Scenario& scenario, const SimulationResult& result) {
-  write_folder_atomically(dir, {{"trajectory.csv", trajectory_csv(result.trajectory)},
-                                {"metrics.json", metrics_json(result.metrics).dump(2) + "\n"},
-                                {"scenario.toml", to_toml(scenario)}});
+void write_run(const fs::path& dir, const Scenario& scenario, const SimulationResult& result, ExportFormat format) {
+  write_folder_atomically(dir, run_files(scenario, result, format));
 }
 
 }  // namespace supercav

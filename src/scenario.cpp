@@ -1,6 +1,8 @@
 #include "supercav/scenario.hpp"
 
 #include "supercav/dynamics.hpp"
+#include "supercav/input_checks.hpp"
+#include "supercav/quantities.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -112,6 +114,14 @@ toml::table parse_toml(std::string_view text, std::string_view source) {
   }
 }
 
+// "rad/s, actuator bandwidth" (or the label alone for a pure number) for the
+// comment after a key in a written scenario.
+std::string unit_comment(std::string_view key) {
+  const Quantity* q = find_quantity(scenario_key_quantities, key);
+  if (!q) return "";
+  return q->unit == "-" || q->unit == "1" ? std::string(q->label) : fmt::format("{}, {}", q->unit, q->label);
+}
+
 std::string section_of(std::string_view key) { return std::string(key.substr(0, key.rfind('.'))); }
 std::string leaf_of(std::string_view key) { return std::string(key.substr(key.rfind('.') + 1)); }
 
@@ -146,7 +156,7 @@ void set_field(Scenario& scenario, std::string_view key, const FieldValue& value
     found = true;
     assign(field, value, source, key);
   });
-  if (!found) throw InputError(std::string(source), std::string(key), "unknown key");
+  if (!found) throw InputError(std::string(source), std::string(key), "unknown key; " + key_suggestion(key));
 }
 
 std::optional<FieldValue> get_field(const Scenario& scenario, std::string_view key) {
@@ -245,6 +255,7 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
                                     s.transom_radius ? "" : "the derived ", cavity.transom_radius, s.vehicle.R),
                         profile_keys};
   }
+  if (auto problem = find_unit_problem(s)) return problem;
   const double tau = cavity_delay(s.vehicle);
   if (s.simulation.dt > tau) {
     return FieldProblem{"simulation.dt",
@@ -314,12 +325,65 @@ void validate(const Scenario& scenario, const KeyOrigins& origins, std::string_v
   throw InputError(*origin_of(*blamed), *blamed, fmt::format("conflicts with {}: {}", problem->key, problem->reason));
 }
 
-Scenario parse_scenario(std::string_view toml_text, std::string_view source, std::span<const Override> overrides) {
-  const toml::table table = parse_toml(toml_text, source);
+namespace {
+
+// A chain of bases longer than this is a cycle (a.toml based on itself, say).
+constexpr int max_base_depth = 16;
+
+// The sections only a sweep file has: a scenario reader that meets one tells
+// the user which command reads it instead of failing on its first value.
+constexpr std::string_view sweep_sections[] = {"grid", "monte_carlo", "set"};
+
+Scenario parse_layer(std::string_view toml_text, std::string_view source, std::span<const Override> overrides,
+                     const std::filesystem::path& base_dir, int depth);
+
+Scenario load_layer(const std::filesystem::path& file, std::span<const Override> overrides, int depth) {
+  const std::string source = file.string();
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(source, "file", "cannot be opened for reading");
+  std::ostringstream text;
+  text << in.rdbuf();
+  Scenario s = parse_layer(text.str(), source, overrides, file.parent_path(), depth);
+  s.name = file.stem().string();
+  return s;
+}
+
+Scenario base_layer(std::string_view base, const std::filesystem::path& base_dir, std::string_view source,
+                    int depth) {
+  if (base == "paper") return paper_scenario();
+  if (base == "defaults") return Scenario{};
+  if (depth >= max_base_depth) {
+    throw InputError(std::string(source), "base",
+                     fmt::format("more than {} bases in a chain; does a file name itself as its base?", max_base_depth));
+  }
+  return load_layer(base_dir / std::filesystem::path(base), {}, depth + 1);
+}
+
+Scenario parse_layer(std::string_view toml_text, std::string_view source, std::span<const Override> overrides,
+                     const std::filesystem::path& base_dir, int depth) {
+  toml::table table = parse_toml(toml_text, source);
+  for (const std::string_view section : sweep_sections) {
+    if (table.get(section)) {
+      throw InputError(std::string(source), std::string(section),
+                       fmt::format("[{}] belongs to a sweep file, not a scenario: run this file with `supercav "
+                                   "sweep` (supercav.sweep in Python)",
+                                   section));
+    }
+  }
+  // Without a base a file starts from the paper scenario, like the command line
+  // and the Python keyword arguments, so that a one-key file changes one key.
+  std::string base = "paper";
+  if (const toml::node* node = table.get("base")) {
+    const auto* name = node->as_string();
+    if (!name) {
+      throw InputError(std::string(source), "base", "expected \"paper\", \"defaults\" or a scenario file name");
+    }
+    base = name->get();
+    table.erase("base");
+  }
+  Scenario scenario = base_layer(base, base_dir, source, depth);
   std::vector<std::pair<std::string, const toml::node*>> leaves;
   collect_leaves(table, "", leaves);
-
-  Scenario scenario;
   KeyOrigins origin;
   for (const auto& [key, node] : leaves) {
     set_field(scenario, key, from_node(*node, source, key), source);
@@ -333,26 +397,32 @@ Scenario parse_scenario(std::string_view toml_text, std::string_view source, std
   return scenario;
 }
 
+}  // namespace
+
+Scenario parse_scenario(std::string_view toml_text, std::string_view source, std::span<const Override> overrides,
+                        const std::filesystem::path& base_dir) {
+  return parse_layer(toml_text, source, overrides, base_dir, 0);
+}
+
+Scenario base_scenario(std::string_view base, const std::filesystem::path& base_dir, std::string_view source) {
+  return base_layer(base, base_dir, source, 0);
+}
+
 Scenario paper_scenario() {
-  Scenario s = parse_scenario(embedded_paper_toml, "<paper scenario>");
+  // The embedded file spells out every key, so the defaults are only its canvas.
+  Scenario s = parse_layer("base = \"defaults\"\n" + std::string(embedded_paper_toml), "<paper scenario>", {}, {},
+                           0);
   s.name = "paper";
   return s;
 }
 
 Scenario load_scenario(const std::optional<std::filesystem::path>& file, std::span<const Override> overrides) {
   if (!file) {
-    Scenario s = parse_scenario(embedded_paper_toml, "<paper scenario>", overrides);
+    Scenario s = parse_scenario("", "<paper scenario>", overrides);
     s.name = "paper";
     return s;
   }
-  const std::string source = file->string();
-  std::ifstream in(*file, std::ios::binary);
-  if (!in) throw InputError(source, "file", "cannot be opened for reading");
-  std::ostringstream text;
-  text << in.rdbuf();
-  Scenario s = parse_scenario(text.str(), source, overrides);
-  s.name = file->stem().string();
-  return s;
+  return load_layer(*file, overrides, 0);
 }
 
 std::string to_toml(const Scenario& scenario) {
@@ -375,18 +445,20 @@ std::string to_toml(const Scenario& scenario) {
     }
     using Field = std::decay_t<decltype(field)>;
     const std::string leaf = leaf_of(key);
+    std::string line;
     if constexpr (std::is_same_v<Field, std::optional<double>>) {
-      if (field) out += fmt::format("{} = {}\n", leaf, toml_number(*field));
-      else out += fmt::format("# {} = {}\n", leaf, derived(key));
+      if (field) line = fmt::format("{} = {}", leaf, toml_number(*field));
+      else line = fmt::format("# {} = {}", leaf, derived(key));
     } else if constexpr (std::is_same_v<Field, double>) {
-      out += fmt::format("{} = {}\n", leaf, toml_number(field));
+      line = fmt::format("{} = {}", leaf, toml_number(field));
     } else if constexpr (std::is_same_v<Field, bool>) {
-      out += fmt::format("{} = {}\n", leaf, field ? "true" : "false");
+      line = fmt::format("{} = {}", leaf, field ? "true" : "false");
     } else if constexpr (std::is_same_v<Field, std::string>) {
-      out += fmt::format("{} = {:?}\n", leaf, field);
+      line = fmt::format("{} = {:?}", leaf, field);
     } else {
-      out += fmt::format("{} = {}\n", leaf, field);
+      line = fmt::format("{} = {}", leaf, field);
     }
+    out += fmt::format("{:<31} # {}\n", line, unit_comment(key));
   });
   return out;
 }

@@ -1,6 +1,8 @@
 #include "supercav/sweep.hpp"
 #include "supercav/closed_loop.hpp"
 
+#include "supercav/input_checks.hpp"
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
@@ -183,11 +185,27 @@ std::vector<Entry> entries_of(const toml::table& table, std::initializer_list<st
   return entries;
 }
 
+// What a value in each section may be, for a table that is none of them.
+std::string_view expected_value(std::string_view section) {
+  if (section == "grid") return "a list of values or { from, to, count }";
+  if (section == "monte_carlo") return "\"per-run\", { uniform = [low, high] } or { normal = [mean, standard_deviation] }";
+  return "a number or boolean";
+}
+
 void require_scenario_key(std::string_view source, std::string_view section, const std::string& key) {
   const std::vector<std::string> keys = scenario_keys();
-  if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
-    fail(source, key, fmt::format("unknown key in [{}]: not a scenario key", section));
+  if (std::find(keys.begin(), keys.end(), key) != keys.end()) return;
+  // A table under a scenario key whose words the section does not know, e.g.
+  // { gaussian = [0.1, 0.02] }, arrives as the dotted key "...amplitude.gaussian".
+  for (auto dot = key.rfind('.'); dot != std::string::npos; dot = key.rfind('.', dot - 1)) {
+    const std::string parent = key.substr(0, dot);
+    if (std::find(keys.begin(), keys.end(), parent) != keys.end()) {
+      fail(source, parent, fmt::format("unknown '{}' in [{}]: expected {}", key.substr(dot + 1), section,
+                                       expected_value(section)));
+    }
+    if (dot == 0) break;
   }
+  fail(source, key, fmt::format("unknown key in [{}]: not a scenario key; {}", section, key_suggestion(key)));
 }
 
 const toml::table& require_table(const toml::node& node, std::string_view source, std::string_view key) {
@@ -534,8 +552,8 @@ SweepPlan parse_sweep(std::string_view toml_text, std::string_view source, const
   KeyOrigins origin;
   if (const auto* base = table.get("base")) {
     const auto* path = base->as_string();
-    if (!path) fail(source, "base", "expected a file name");
-    plan.base = load_scenario(base_dir / fs::path(path->get()));
+    if (!path) fail(source, "base", "expected \"paper\", \"defaults\" or a scenario file name");
+    plan.base = base_scenario(path->get(), base_dir, source);
   } else {
     plan.base = paper_scenario();
   }

@@ -22,6 +22,9 @@ set(SUPERCAV_TESTS
   analysis_test
   sweep_test
   boundary_test
+  quantities_test
+  input_checks_test
+  export_test
 )
 foreach(name IN LISTS SUPERCAV_TESTS)
   add_executable(${name} ${name}.cpp)

@@ -68,6 +68,43 @@ expect_bad_input "profile out of range" "--set: vehicle.sigma: conflicts with ca
 expect_bad_input "too many steps" "--set: simulation.dt: gives 4e+09 steps" --set simulation.dt=1e-9
 expect_bad_input "sample time" "--set: controller.sample_time: must be a positive multiple of simulation.dt" --set controller.sample_time=1.5e-4
 
+# What a new user meets (the commands of the newcomer issue, exactly).
+printf '[cavity.noise]\namplitude = 0.2\n' > s.toml
+"$SUPERCAV" simulate s.toml --out own >out.txt 2>&1
+check "a one-key file starts from the paper scenario" grep -qF "planing 28.6 % of the time" out.txt
+check "a one-key file changes one key" test "$(grep -c . own/scenario.toml)" -gt 30
+printf 'base = "defaults"\n[cavity.noise]\namplitude = 0.2\n' > d.toml
+"$SUPERCAV" simulate d.toml --out defaults >out.txt 2>&1
+check "base = defaults starts from the model defaults" grep -qF "planing 0.0 % of the time" out.txt
+printf 'base = "s.toml"\n[maneuver]\namplitude = 10.0\n' > chained.toml
+"$SUPERCAV" simulate chained.toml --out chained >/dev/null 2>&1
+check "base = a file, relative to the file" grep -qx 'amplitude = 0.2 *# wall-noise amplitude' chained/scenario.toml
+printf 'base = "loop.toml"\n' > loop.toml
+expect_bad_input "a base naming itself" "loop.toml: base: more than 16 bases in a chain" loop.toml
+printf 'base = 3\n' > bad.toml
+expect_bad_input "base of the wrong type" 'bad.toml: base: expected "paper", "defaults" or a scenario file name' bad.toml
+rm -rf own defaults chained
+check "units are comments in scenario.toml" grep -qx 'bandwidth = 200.0 *# rad/s, actuator bandwidth' run/scenario.toml
+expect_bad_input "degrees for radians" \
+  "--set: actuator.max_deflection: 20 rad is 1146 degrees; angles are in radians and at most pi/2 = 1.571 here. If you meant 20 degrees, write 0.3491" \
+  --set actuator.max_deflection=20
+"$SUPERCAV" simulate --set actuator.bandwidth=30 --set simulation.duration=0.1 --out hz >/dev/null 2>err.txt
+check "hertz for rad/s warns" grep -qF "supercav: warning: actuator.bandwidth: 30 rad/s (4.77 Hz) is far slower than the tracking poles (slowest 200 rad/s) and will likely lose the vehicle; the unit is rad/s, not Hz: 30 Hz would be 188.5" err.txt
+rm -rf hz
+expect_bad_input "did you mean, spelling" "--set: actuator.bandwith: unknown key; did you mean actuator.bandwidth?" --set actuator.bandwith=100
+expect_bad_input "did you mean, section" "--set: noise.amplitude: unknown key; did you mean cavity.noise.amplitude?" --set noise.amplitude=0.2
+expect_bad_input "sweep file given to simulate" \
+  "actuator_bandwidth.toml: grid: [grid] belongs to a sweep file, not a scenario: run this file with \`supercav sweep\`" \
+  "$SOURCE_DIR/studies/actuator_bandwidth.toml"
+printf '[monte_carlo]\nruns = 2\n"cavity.noise.amplitude" = { gaussian = [0.1, 0.02] }\n' > gauss.toml
+"$SUPERCAV" sweep gauss.toml --out gauss >/dev/null 2>err.txt
+check "gaussian in a sweep: exit 2" test $? -eq 2
+check "gaussian in a sweep: message" grep -qxF "supercav: error: gauss.toml: cavity.noise.amplitude: unknown 'gaussian' in [monte_carlo]: expected \"per-run\", { uniform = [low, high] } or { normal = [mean, standard_deviation] }" err.txt
+check "supercav --version" test "$("$SUPERCAV" --version)" = "$(sed -n 's/^project(supercav VERSION \([0-9.]*\).*/\1/p' "$SOURCE_DIR/CMakeLists.txt")"
+"$SUPERCAV" keys >keys.txt
+check "keys lists every key with unit and default" grep -qE '^actuator\.bandwidth +real +rad/s +200 +bandwidth of the first-order' keys.txt
+check "keys --json" test "$("$SUPERCAV" keys --json | /usr/bin/python3 -c 'import json,sys; k=json.load(sys.stdin); print(k[0]["key"], k[0]["unit"], k[0]["default"], k[0]["model_default"])')" = "vehicle.g m/s^2 9.81 9.81"
+
 # A trailing slash names the same folder; the current folder is not an output folder.
 "$SUPERCAV" simulate --set simulation.duration=0.01 --out "$work/slash/" >/dev/null 2>&1
 check "--out with a trailing slash" test -s "$work/slash/metrics.json"

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <string>
 #include <vector>
 
@@ -39,12 +41,36 @@ TEST(Scenario, EmbeddedPaperScenarioIsThePaperFile) {
   EXPECT_EQ(embedded.noise.seed, 1u);
 }
 
-TEST(Scenario, EmptyFileGivesTheModelDefaults) {
-  const Scenario s = parse_scenario("", "empty.toml");
+TEST(Scenario, AFileWithoutBaseStartsFromThePaperScenario) {
+  expect_same(parse_scenario("", "empty.toml"), paper_scenario());
+  const Scenario s = parse_scenario("[cavity.noise]\namplitude = 0.2\n", "s.toml");
+  Scenario expected = paper_scenario();
+  expected.noise.amplitude = 0.2;
+  expect_same(s, expected);
+  expect_same(parse_scenario("base = \"paper\"\n", "paper.toml"), paper_scenario());
+}
+
+TEST(Scenario, BaseDefaultsGivesTheModelDefaults) {
+  const Scenario s = parse_scenario("base = \"defaults\"\n", "empty.toml");
   expect_same(s, Scenario{});
   EXPECT_EQ(s.maneuver.pitch_alignment, 1.0);
   EXPECT_EQ(s.noise.amplitude, 0.0);
   EXPECT_FALSE(s.transom_radius.has_value());
+}
+
+TEST(Scenario, BaseFileIsRelativeToTheFileAndChains) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "supercav_scenario_base";
+  std::filesystem::create_directories(dir / "sub");
+  std::ofstream(dir / "slow.toml") << "base = \"defaults\"\n[actuator]\nbandwidth = 150.0\n";
+  std::ofstream(dir / "sub" / "mine.toml") << "base = \"../slow.toml\"\n[maneuver]\namplitude = 10.0\n";
+  const Scenario s = load_scenario(dir / "sub" / "mine.toml");
+  Scenario expected;
+  expected.name = "mine";
+  expected.actuator.bandwidth = 150.0;
+  expected.maneuver.amplitude = 10.0;
+  expect_same(s, expected);
+  EXPECT_EQ(s.name, "mine");
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Scenario, PaperCaseFilesDifferFromThePaperOnlyWhereNamed) {
@@ -125,9 +151,9 @@ TEST(BadInput, MalformedTomlNamesTheLine) {
 }
 
 TEST(BadInput, UnknownKeysInTheFileAndInSet) {
-  EXPECT_EQ(error_of("[vehicle]\nspeed = 75\n"), "case.toml: vehicle.speed: unknown key");
-  EXPECT_EQ(error_of("[vehicles]\nV = 75\n"), "case.toml: vehicles.V: unknown key");
-  EXPECT_EQ(error_of("", {"vehicle.speed=75"}), "--set: vehicle.speed: unknown key");
+  EXPECT_EQ(error_of("[vehicle]\nspeed = 75\n"), "case.toml: vehicle.speed: unknown key; `supercav keys` lists every key");
+  EXPECT_EQ(error_of("[vehicles]\nV = 75\n"), "case.toml: vehicles.V: unknown key; did you mean vehicle.V?");
+  EXPECT_EQ(error_of("", {"vehicle.speed=75"}), "--set: vehicle.speed: unknown key; `supercav keys` lists every key");
 }
 
 TEST(BadInput, WrongTypes) {

@@ -155,8 +155,8 @@ TEST(LoadSweep, ResolvesBaseRelativeToTheSweepFile) {
   write(dir / "studies" / "s.toml", "base = \"../slow.toml\"\n[grid]\n\"maneuver.amplitude\" = [10]\n");
   const SweepPlan plan = load_sweep(dir / "studies" / "s.toml");
   EXPECT_EQ(plan.base.actuator.bandwidth, 123.0);
-  // Keys the base file does not set keep the model defaults, not the paper's.
-  EXPECT_EQ(plan.base.noise.amplitude, Scenario{}.noise.amplitude);
+  // Keys the base file does not set come from its own base, the paper scenario.
+  EXPECT_EQ(plan.base.noise.amplitude, paper_scenario().noise.amplitude);
   EXPECT_EQ(plan.name, "s");
   fs::remove_all(dir);
 }
@@ -495,11 +495,21 @@ TEST(BadInput, UnknownTopLevelKey) {
 
 TEST(BadInput, UnknownScenarioKeys) {
   EXPECT_EQ(message_of("[grid]\n\"actuator.bandwith\" = [100, 200]\n"),
-            "study.toml: actuator.bandwith: unknown key in [grid]: not a scenario key");
+            "study.toml: actuator.bandwith: unknown key in [grid]: not a scenario key; did you mean actuator.bandwidth?");
   EXPECT_EQ(message_of("[set]\nactuator.speed = 3\n"),
-            "study.toml: actuator.speed: unknown key in [set]: not a scenario key");
+            "study.toml: actuator.speed: unknown key in [set]: not a scenario key; `supercav keys` lists every key");
   EXPECT_EQ(message_of("[monte_carlo]\nruns = 2\n\"vehicle.mass\" = { uniform = [1, 2] }\n"),
-            "study.toml: vehicle.mass: unknown key in [monte_carlo]: not a scenario key");
+            "study.toml: vehicle.mass: unknown key in [monte_carlo]: not a scenario key; did you mean vehicle.m?");
+  EXPECT_EQ(message_of("[monte_carlo]\nruns = 2\n\"cavity.noise.amplitude\" = { gaussian = [0.1, 0.02] }\n"),
+            "study.toml: cavity.noise.amplitude: unknown 'gaussian' in [monte_carlo]: expected \"per-run\", "
+            "{ uniform = [low, high] } or { normal = [mean, standard_deviation] }");
+  EXPECT_EQ(message_of("[grid]\n\"maneuver.amplitude\" = { start = 1 }\n"),
+            "study.toml: maneuver.amplitude: unknown 'start' in [grid]: expected a list of values or { from, to, count }");
+}
+
+TEST(LoadSweep, BaseNamesThePaperOrTheDefaults) {
+  EXPECT_EQ(plan_of("base = \"defaults\"\n[grid]\n\"maneuver.amplitude\" = [10]\n").base.noise.amplitude, 0.0);
+  EXPECT_EQ(plan_of("base = \"paper\"\n[grid]\n\"maneuver.amplitude\" = [10]\n").base.noise.amplitude, 0.1);
 }
 
 TEST(BadInput, EmptyAxis) {

@@ -63,6 +63,8 @@ struct BoundarySearch {
   double stable_fraction = 1.0;     ///< with seeds: share of runs that must track, in (0, 1]
   TrackingCriterion criterion;
   unsigned threads = 0;             ///< for the seeded runs of one value; 0: all cores
+  /// Called after each evaluated value (progress on a terminal, say).
+  std::function<void(const BoundaryEvaluation&)> on_evaluation;
 };
 
 /// Finds where runs of `scenario` stop tracking as `search.key` goes from

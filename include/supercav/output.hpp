@@ -1,6 +1,7 @@
 #pragma once
 /// Run outputs on disk: trajectory.csv, metrics.json, scenario.toml.
 
+#include "supercav/export.hpp"
 #include "supercav/scenario.hpp"
 #include "supercav/closed_loop.hpp"
 #include "supercav/simulator.hpp"
@@ -25,7 +26,9 @@ std::string trajectory_csv(const Trajectory& trajectory);
 void write_folder_atomically(const std::filesystem::path& dir,
                              const std::vector<std::pair<std::string, std::string>>& files);
 
-/// trajectory.csv, metrics.json and scenario.toml of one run, written atomically.
-void write_run(const std::filesystem::path& dir, const Scenario& scenario, const SimulationResult& result);
+/// The files of one run in `format` (export.hpp's run_files; by default
+/// trajectory.csv, metrics.json and scenario.toml), written atomically.
+void write_run(const std::filesystem::path& dir, const Scenario& scenario, const SimulationResult& result,
+               ExportFormat format = ExportFormat::csv);
 
 }  // namespace supercav

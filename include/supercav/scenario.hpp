@@ -170,12 +170,22 @@ Scenario paper_scenario();
 /// Reads a scenario: from `file` (or the embedded paper scenario without one),
 /// then the overrides in order, then validation. Errors name the file or
 /// "--set", the key and the reason. The name is the file's stem or "paper".
+///
+/// A file starts from its `base`: "paper" (the default: the embedded paper
+/// scenario), "defaults" (the model's defaults, `Scenario{}`) or another
+/// scenario file, relative to this one; then its own keys apply. A file with
+/// a sweep's [grid], [set] or [monte_carlo] is refused with a pointer to `sweep`.
 Scenario load_scenario(const std::optional<std::filesystem::path>& file,
                        std::span<const Override> overrides = {});
 
-/// Parses TOML text; `source` names it in errors.
+/// Parses TOML text as load_scenario does a file; `source` names it in errors
+/// and `base_dir` resolves a relative `base`.
 Scenario parse_scenario(std::string_view toml_text, std::string_view source,
-                        std::span<const Override> overrides = {});
+                        std::span<const Override> overrides = {}, const std::filesystem::path& base_dir = {});
+
+/// The scenario a `base` names ("paper", "defaults" or a file relative to
+/// `base_dir`); `source` names the file that asked, in errors.
+Scenario base_scenario(std::string_view base, const std::filesystem::path& base_dir, std::string_view source);
 
 /// The scenario as TOML, every key written; derived values of unset optional
 /// keys appear as comments. Parsing the result gives back the same scenario.

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from numbers import Integral, Real
@@ -80,13 +81,24 @@ def _source(scenario) -> tuple[str | None, str | None, str]:
 def resolve_scenario(scenario=None, **overrides) -> dict:
     """The validated scenario as a nested dict of every key (None: unset).
 
-    `scenario` is a TOML path, a nested dict like a scenario file (absent keys
-    take the model's defaults) or None for the paper scenario; `overrides` use
+    `scenario` is a TOML path, a nested dict like a scenario file or None for
+    the paper scenario. Files and dicts start from their ``base`` ("paper", the
+    default; "defaults" for the model's defaults; or a scenario file), so
+    ``simulate({"cavity": {"noise": {"amplitude": 0.2}}})`` and
+    ``simulate(cavity={"noise": {"amplitude": 0.2}})`` are the same run. `overrides` use
     the ``--set`` keys, dotted (``**{"vehicle.V": 70}``) or nested
     (``vehicle={"V": 70}``). Raises ValueError for bad input.
     """
     text, file, source = _source(scenario)
-    return _supercav.resolve_scenario(text, file, source, _overrides(overrides))[1]
+    _name, resolved, _toml, unit_warnings = _supercav.resolve_scenario(text, file, source, _overrides(overrides))
+    _warn(unit_warnings)
+    return resolved
+
+
+def _warn(unit_warnings: list[str]) -> None:
+    """The engine's unit warnings (an actuator bandwidth that reads as Hz, say) as UserWarnings."""
+    for message in unit_warnings:
+        warnings.warn(message, UserWarning, stacklevel=3)
 
 
 @dataclass(frozen=True)
@@ -105,6 +117,54 @@ class Result:
         import pandas as pd
 
         return pd.DataFrame(self.trajectory)
+
+    def export_tree(self) -> dict:
+        """The run as the tree of ``supercav simulate --format mat|hdf5``: name,
+        trajectory (columns), metrics (diverged_at NaN for a run that did not
+        diverge), scenario (nested, unset keys absent), scenario_toml, units of
+        every column and metric, supercav_version."""
+        from .quantities import all_quantities
+
+        def kept(tree):
+            """Without unset keys, and without sections left empty (as the engine writes it)."""
+            pruned = {k: kept(v) if isinstance(v, Mapping) else v for k, v in tree.items() if v is not None}
+            return {k: v for k, v in pruned.items() if v != {}}
+
+        metrics = {k: math.nan if v is None else v for k, v in self.metrics.items()}
+        units = {"trajectory": {}, "metrics": {}}
+        for q in all_quantities():
+            if q.kind in ("column", "metric"):
+                units["trajectory" if q.kind == "column" else "metrics"][q.name] = q.unit
+        return {"name": self.name, "trajectory": dict(self.trajectory), "metrics": metrics,
+                "scenario": kept(self.scenario), "scenario_toml": self.scenario_toml, "units": units,
+                "supercav_version": _supercav.version()}
+
+    def to_mat(self, path: str | PathLike) -> Path:
+        """Writes the run as a MATLAB/Octave .mat file (level 5, scipy.io.savemat)
+        with the tree of `export_tree`; returns the path. In MATLAB:
+        ``r = load("run.mat"); plot(r.trajectory.t, r.trajectory.z)``."""
+        from scipy.io import savemat
+
+        tree = self.export_tree()
+        tree["metrics"] = {k: np.bool_(v) if isinstance(v, bool) else v for k, v in tree["metrics"].items()}
+        savemat(path, tree, oned_as="column")
+        return Path(path)
+
+    def to_hdf5(self, path: str | PathLike) -> Path:
+        """Writes the run as an HDF5 file (h5py) with the tree of `export_tree`:
+        groups for the mappings, datasets for the values; returns the path."""
+        import h5py
+
+        def write(group, tree):
+            for key, value in tree.items():
+                if isinstance(value, Mapping):
+                    write(group.create_group(key), value)
+                else:
+                    group[key] = value
+
+        with h5py.File(path, "w") as file:
+            write(file, self.export_tree())
+        return Path(path)
 
 
 def simulate(scenario=None, controller=None, **overrides) -> Result:
@@ -125,8 +185,9 @@ def simulate(scenario=None, controller=None, **overrides) -> Result:
     reaches the caller unchanged.
     """
     text, file, source = _source(scenario)
-    trajectory, metrics, name, resolved, resolved_toml = _supercav.simulate(
+    trajectory, metrics, name, resolved, resolved_toml, unit_warnings = _supercav.simulate(
         text, file, source, _overrides(overrides), controller)
+    _warn(unit_warnings)
     return Result(trajectory, metrics, name, resolved, resolved_toml)
 
 

@@ -1,9 +1,13 @@
 """Figures of single runs, in the manner of the paper's Figs. 5 and 6.
 
-Every function takes a run: a ``supercav.Result`` or any mapping from the
-trajectory.csv column names to arrays (a dict or a pandas DataFrame), and
-returns a matplotlib Figure. ``python3 -m supercav.plot FOLDER`` draws the run
-written by ``supercav simulate`` into that folder.
+Every function takes a run: a ``supercav.Result``, a ``RunFolder`` read from
+what ``supercav simulate`` wrote, or any mapping from the trajectory.csv column
+names to arrays (a dict or a pandas DataFrame), and returns a matplotlib Figure.
+
+    python3 -m supercav.plot FOLDER [--format png|pdf|svg] [--dpi N]
+
+draws the run written by ``supercav simulate`` into that folder. Axis labels
+come from the engine's table of symbols and units (``supercav.quantities``).
 
 The figures of studies are here too: ``metric_panels`` (metrics against a
 swept key), ``trajectory_overlay`` (several runs, as the paper's Fig. 9),
@@ -13,109 +17,281 @@ swept key), ``trajectory_overlay`` (several runs, as the paper's Fig. 9),
 
 from __future__ import annotations
 
+import argparse
+import json
 import sys
+import tomllib
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
 
+from . import _supercav
+from .api import flatten
+from .quantities import axis_label
+
 PLANING_COLOURS = {1: ("tab:red", "bottom planing"), 2: ("tab:purple", "top planing")}
+FORMATS = ("png", "pdf", "svg")
+#: Share of the valid data's range added above and below it when a diverged run's axes are scaled.
+_MARGIN = 0.1
+
+
+@dataclass
+class RunFolder:
+    """A run as ``supercav simulate`` leaves it on disk: trajectory columns, the
+    metrics and the resolved scenario (nested dict), with the planing episodes
+    when the folder has them."""
+
+    trajectory: dict[str, np.ndarray]
+    metrics: dict[str, Any] = field(default_factory=dict)
+    scenario: dict[str, Any] = field(default_factory=dict)
+    name: str = ""
+    episodes: dict[str, np.ndarray] | None = None
+
+    @classmethod
+    def read(cls, folder: str | Path) -> RunFolder:
+        folder = Path(folder)
+        metrics_file, scenario_file = folder / "metrics.json", folder / "scenario.toml"
+        metrics = json.loads(metrics_file.read_text()) if metrics_file.is_file() else {}
+        scenario, name = {}, folder.name
+        if scenario_file.is_file():
+            text = scenario_file.read_text()
+            scenario = tomllib.loads(text)
+            first = text.splitlines()[0] if text else ""
+            if first.startswith("# supercav scenario '"):
+                name = first.split("'")[1]
+        episodes_file = folder / "episodes.csv"
+        episodes = read_trajectory(episodes_file) if episodes_file.is_file() else None
+        return cls(read_trajectory(folder / "trajectory.csv"), metrics, scenario, name, episodes)
 
 
 def read_trajectory(path: str | Path) -> dict[str, np.ndarray]:
     """Columns of a trajectory.csv file as float arrays, keyed by header name."""
-    table = np.genfromtxt(path, delimiter=",", names=True)
-    return {name: np.asarray(table[name], dtype=float) for name in table.dtype.names}
+    table = np.genfromtxt(path, delimiter=",", names=True, ndmin=1)
+    return {name: np.atleast_1d(np.asarray(table[name], dtype=float)) for name in table.dtype.names}
 
 
 def _columns(run):
-    """The trajectory mapping of a Result, or the mapping itself."""
+    """The trajectory mapping of a Result or RunFolder, or the mapping itself."""
     return getattr(run, "trajectory", run)
 
 
-def _shade_planing(ax, t: np.ndarray, mode: np.ndarray) -> None:
-    """Marks the time spans spent in each planing mode."""
-    for value, (colour, label) in PLANING_COLOURS.items():
+def planing_spans(run) -> list[tuple[float, float, int]]:
+    """(start, end, mode) of every planing episode, s. Exact times when the run
+    recorded its episodes; otherwise from the trajectory rows, each row standing
+    for the time until the next one, so that one-row episodes keep a width."""
+    episodes = getattr(run, "episodes", None)
+    if episodes is not None:
+        return [(float(s), float(e), int(m)) for s, e, m in zip(episodes["start"], episodes["end"], episodes["mode"])]
+    trajectory = _columns(run)
+    t, mode = np.asarray(trajectory["t"], dtype=float), np.asarray(trajectory["mode"])
+    spans = []
+    for value in PLANING_COLOURS:
         inside = np.concatenate(([False], mode == value, [False]))
         edges = np.flatnonzero(np.diff(inside.astype(int)))
-        for n, (start, stop) in enumerate(zip(edges[::2], edges[1::2])):
-            ax.axvspan(t[start], t[stop - 1], color=colour, alpha=0.15, lw=0, label=label if n == 0 else None)
+        for start, stop in zip(edges[::2], edges[1::2]):
+            spans.append((float(t[start]), float(t[min(stop, len(t) - 1)]), value))
+    return sorted(spans)
+
+
+def _shade_planing(ax, spans: list[tuple[float, float, int]]) -> None:
+    """Marks the time spans spent in each planing mode (one legend entry per mode)."""
+    labelled = set()
+    for start, end, mode in spans:
+        colour, label = PLANING_COLOURS[mode]
+        ax.axvspan(start, end, color=colour, alpha=0.15, lw=0, label=None if mode in labelled else label)
+        labelled.add(mode)
+
+
+def _metrics(run) -> dict:
+    return getattr(run, "metrics", None) or {}
+
+
+def _scenario(run) -> dict:
+    return getattr(run, "scenario", None) or {}
+
+
+def _setting(run, key: str):
+    """A dotted key of the run's scenario, or None when unset or unknown."""
+    return dict(flatten(_scenario(run))).get(key)
+
+
+def valid_until(run) -> float | None:
+    """For a diverged run, the last time its record is still physical, s: before
+    |z - z_ref| reaches the engine's tracking limit and before any deflection,
+    actual or commanded, passes a quarter turn (pi/2 rad). The axes are scaled to
+    the data before it. None for a run that did not diverge."""
+    if not _metrics(run).get("diverged"):
+        return None
+    trajectory = _columns(run)
+    t = np.asarray(trajectory["t"], dtype=float)
+    error = np.abs(np.asarray(trajectory["z"]) - np.asarray(trajectory["z_ref"]))
+    fine = error < _supercav.default_tracking_limit
+    for name in ("delta_f", "delta_c", "delta_f_cmd", "delta_c_cmd"):
+        fine &= np.abs(np.asarray(trajectory[name])) <= np.pi / 2
+    lost = np.flatnonzero(~fine)
+    return float(t[lost[0]]) if lost.size else float(t[-1])
+
+
+def _scale_to_valid(ax, t: np.ndarray, curves: list[np.ndarray], until: float | None) -> None:
+    """Limits the y axis to the curves before `until`, so that the blow-up of a
+    diverged run does not dwarf everything before it."""
+    if until is None:
+        return
+    keep = t <= until
+    values = np.concatenate([np.asarray(c)[keep] for c in curves])
+    values = values[np.isfinite(values)]
+    if values.size == 0:
+        return
+    low, high = values.min(), values.max()
+    pad = _MARGIN * (high - low) or 1e-3 * max(abs(high), 1.0)
+    ax.set_ylim(low - pad, high + pad)
+
+
+def _mark_divergence(axes, run) -> None:
+    metrics = _metrics(run)
+    if not metrics.get("diverged"):
+        return
+    at = metrics["diverged_at"]
+    for n, ax in enumerate(axes):
+        ax.axvline(at, color="black", lw=1.0, ls=":", label=f"diverged at {at:.3f} s" if n == 0 else None)
+
+
+def figure_title(run, what: str) -> str:
+    """'what: name' and, on a second line, the keys that differ from the paper scenario."""
+    name = getattr(run, "name", "") or ""
+    title = f"{what}: {name}" if name else what
+    scenario = _scenario(run)
+    if scenario:
+        paper = dict(flatten(_paper_scenario()))
+        changed = [f"{key} = {value:g}" if isinstance(value, float) else f"{key} = {value}"
+                   for key, value in flatten(scenario) if key in paper and paper[key] != value]
+        if changed:
+            title += "\n" + ", ".join(changed)
+    return title
+
+
+def _paper_scenario() -> dict:
+    return _supercav.resolve_scenario(None, None, "<paper scenario>", [])[1]
 
 
 def trajectory_figure(run) -> plt.Figure:
-    """Depth against its reference with planing marked, and the immersion depth."""
+    """Height against its reference, the tracking error z - z_ref and the
+    immersion depth, planing episodes shaded, a diverged run marked."""
     trajectory = _columns(run)
-    t = np.asarray(trajectory["t"])
-    mode = np.asarray(trajectory["mode"])
-    fig, (depth, immersion) = plt.subplots(2, 1, sharex=True, figsize=(8, 6), height_ratios=(2, 1))
-    depth.plot(t, -np.asarray(trajectory["z_ref"]), "k--", lw=1, label="reference")
-    depth.plot(t, -np.asarray(trajectory["z"]), "tab:blue", lw=1.5, label="nose height −z")
-    _shade_planing(depth, t, mode)
-    depth.set_ylabel("height −z [m]")
-    depth.legend(loc="upper right", fontsize="small")
-    depth.grid(alpha=0.3)
-    immersion.plot(t, 1000 * np.asarray(trajectory["immersion"]), "tab:red", lw=1)
-    _shade_planing(immersion, t, mode)
-    immersion.set_ylabel("immersion h [mm]")
-    immersion.set_xlabel("time [s]")
-    immersion.grid(alpha=0.3)
-    fig.suptitle("Trajectory and planing")
+    t = np.asarray(trajectory["t"], dtype=float)
+    z, z_ref = np.asarray(trajectory["z"]), np.asarray(trajectory["z_ref"])
+    until = valid_until(run)
+    spans = planing_spans(run)
+    fig, (height, error, immersion) = plt.subplots(3, 1, sharex=True, figsize=(8, 7), height_ratios=(2, 1, 1))
+    height.plot(t, -z_ref, "k--", lw=1, label="reference $-z_{ref}$")
+    height.plot(t, -z, "tab:blue", lw=1.5, label="height $-z$")
+    height.set_ylabel("height $-z$ [m]")
+    _scale_to_valid(height, t, [-z, -z_ref], until)
+    error_mm = 1e3 * (z - z_ref)
+    error.plot(t, error_mm, "tab:blue", lw=1)
+    error.axhline(0.0, color="0.5", lw=0.6)
+    error.set_ylabel("tracking error\n$z - z_{ref}$ [mm]")
+    _scale_to_valid(error, t, [error_mm], until)
+    immersion_mm = 1e3 * np.asarray(trajectory["immersion"])
+    immersion.plot(t, immersion_mm, "tab:red", lw=1)
+    immersion.set_ylabel(axis_label("immersion", unit="mm"))
+    _scale_to_valid(immersion, t, [immersion_mm], until)
+    immersion.set_xlabel(axis_label("t"))
+    for ax in (height, error, immersion):
+        _shade_planing(ax, spans)
+        ax.grid(alpha=0.3)
+    _mark_divergence((height, error, immersion), run)
+    height.legend(loc="upper right", fontsize="small")
+    fig.suptitle(figure_title(run, "Trajectory and planing"), fontsize="medium")
     fig.tight_layout()
     return fig
+
+
+def deflection_limit(run, channel: str) -> float | None:
+    """The deflection limit of 'fin' or 'cavitator', rad: the channel's own key
+    when the scenario has one, else actuator.max_deflection; None without a limit."""
+    own = _setting(run, f"actuator.{channel}.max_deflection")
+    return own if own is not None else _setting(run, "actuator.max_deflection")
 
 
 def controls_figure(run) -> plt.Figure:
-    """Fin and cavitator deflections (actual and commanded) and the pitch rate."""
+    """Fin and cavitator deflections (actual and commanded) with their limits,
+    and the pitch rate; planing shaded, a diverged run marked."""
     trajectory = _columns(run)
-    t = np.asarray(trajectory["t"])
+    t = np.asarray(trajectory["t"], dtype=float)
+    until = valid_until(run)
+    spans = planing_spans(run)
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
-    for ax, name, label in zip(axes[:2], ("delta_f", "delta_c"), ("fin δf", "cavitator δc")):
-        ax.plot(t, np.asarray(trajectory[f"{name}_cmd"]), color="0.6", lw=0.8, label="commanded")
-        ax.plot(t, np.asarray(trajectory[name]), "tab:blue", lw=1.2, label="actual")
-        ax.set_ylabel(f"{label} [rad]")
+    for ax, name, channel in zip(axes[:2], ("delta_f", "delta_c"), ("fin", "cavitator")):
+        commanded, actual = np.asarray(trajectory[f"{name}_cmd"]), np.asarray(trajectory[name])
+        ax.plot(t, commanded, color="0.6", lw=0.8, label="commanded")
+        ax.plot(t, actual, "tab:blue", lw=1.2, label="actual")
+        curves = [commanded, actual]
+        limit = deflection_limit(run, channel)
+        if limit is not None:
+            for sign in (1, -1):
+                ax.axhline(sign * limit, color="tab:orange", lw=1, ls="--",
+                           label=f"limit $\\pm${limit:g} rad" if sign > 0 else None)
+            curves += [np.full_like(t, limit), np.full_like(t, -limit)]  # keep the limit lines in view
+        ax.set_ylabel(axis_label(name))
+        _scale_to_valid(ax, t, curves, until)
         ax.legend(loc="upper right", fontsize="small")
-        ax.grid(alpha=0.3)
-    axes[2].plot(t, np.asarray(trajectory["q"]), "tab:green", lw=1.2)
-    axes[2].set_ylabel("pitch rate q [rad/s]")
-    axes[2].set_xlabel("time [s]")
-    axes[2].grid(alpha=0.3)
+    q = np.asarray(trajectory["q"])
+    axes[2].plot(t, q, "tab:green", lw=1.2)
+    axes[2].set_ylabel(axis_label("q"))
+    _scale_to_valid(axes[2], t, [q], until)
+    axes[2].set_xlabel(axis_label("t"))
     for ax in axes:
-        _shade_planing(ax, t, np.asarray(trajectory["mode"]))
-    fig.suptitle("Control deflections and pitch rate")
+        _shade_planing(ax, spans)
+        ax.grid(alpha=0.3)
+    _mark_divergence(axes, run)
+    fig.suptitle(figure_title(run, "Control deflections and pitch rate"), fontsize="medium")
     fig.tight_layout()
     return fig
 
 
-def save_run_figures(run, folder: str | Path) -> list[Path]:
-    """Writes trajectory.png and controls.png into `folder`; returns their paths."""
+def save_figure(fig: plt.Figure, path: Path, dpi: int) -> Path:
+    """Saves without metadata, so the same data give the same bytes; closes the figure."""
+    metadata = {".png": {"Software": None}, ".svg": {"Creator": None, "Date": None},
+                ".pdf": {"Creator": None, "Producer": None, "CreationDate": None}}[path.suffix]
+    fig.savefig(path, dpi=dpi, metadata=metadata)
+    plt.close(fig)
+    return path
+
+
+def save_run_figures(run, folder: str | Path, format: str = "png", dpi: int = 200) -> list[Path]:
+    """Writes trajectory.FORMAT and controls.FORMAT into `folder`; returns their paths."""
+    if format not in FORMATS:
+        raise ValueError(f"format: expected one of {', '.join(FORMATS)}, got {format!r}")
     folder = Path(folder)
-    paths = []
-    for name, make in (("trajectory.png", trajectory_figure), ("controls.png", controls_figure)):
-        fig = make(run)
-        paths.append(folder / name)
-        fig.savefig(paths[-1], dpi=120)
-        plt.close(fig)
-    return paths
+    return [save_figure(make(run), folder / f"{name}.{format}", dpi)
+            for name, make in (("trajectory", trajectory_figure), ("controls", controls_figure))]
 
 
-def main(argv: list[str]) -> int:
-    if len(argv) != 1:
-        print("usage: python3 -m supercav.plot RUN_FOLDER", file=sys.stderr)
-        return 2
-    folder = Path(argv[0])
-    csv = folder / "trajectory.csv"
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python3 -m supercav.plot",
+        description="Draws trajectory and controls figures of a run written by `supercav simulate`.")
+    parser.add_argument("folder", type=Path, help="run folder with trajectory.csv (and metrics.json, scenario.toml)")
+    parser.add_argument("--format", choices=FORMATS, default="png", help="image format (default: png)")
+    parser.add_argument("--dpi", type=int, default=200, help="resolution of raster formats (default: 200)")
+    args = parser.parse_args(argv)
+    csv = args.folder / "trajectory.csv"
     if not csv.is_file():
-        print(f"supercav.plot: error: {csv}: no such file", file=sys.stderr)
-        return 2
-    for path in save_run_figures(read_trajectory(csv), folder):
+        parser.exit(2, f"supercav.plot: error: {csv}: no such file\n")
+    if args.dpi <= 0:
+        parser.exit(2, f"supercav.plot: error: --dpi: must be > 0, got {args.dpi}\n")
+    for path in save_run_figures(RunFolder.read(args.folder), args.folder, args.format, args.dpi):
         print(path)
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
 
 
 # The study figures (sweeps, Monte Carlo, boundary searches) live with the
 # report generator; they are part of this module's public set.
 from .study_plots import boundary_evaluations, metric_distributions, metric_panels, trajectory_overlay  # noqa: E402,F401
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -3,8 +3,9 @@
 Each function takes data (a results.csv as a pandas DataFrame, trajectory.csv
 frames, a boundary JSON object) and returns a matplotlib Figure; saving it is
 the caller's business. Statistics over the runs at one parameter value are the
-median (line) and the min-max range (band), because a few noisy runs should not
-move the line; the diverged share is a mean.
+median (line) and the min-max range (band) over the runs that did not diverge,
+because a few noisy runs should not move the line and a diverged run's metrics
+cover only the time before it diverged; the diverged share is its own panel.
 """
 
 from __future__ import annotations
@@ -17,36 +18,24 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-#: Display name and unit of every metric of metrics.json / results.csv.
-METRIC_LABELS: dict[str, tuple[str, str]] = {
-    "diverged": ("share of runs diverged", ""),
-    "diverged_at": ("divergence time", "s"),
-    "simulated_time": ("simulated time", "s"),
-    "rms_z_error": ("rms |z - z_ref|", "m"),
-    "max_abs_z_error": ("max |z - z_ref|", "m"),
-    "max_abs_theta_error": ("max |theta - theta_ref|", "rad"),
-    "max_immersion": ("max immersion", "m"),
-    "planing_fraction": ("share of time planing", ""),
-    "top_planing_fraction": ("share of time planing on top", ""),
-    "planing_episodes": ("planing episodes", ""),
-    "max_abs_planing_force": ("max |planing force|", "N"),
-    "max_abs_delta_f": ("max |fin deflection|", "rad"),
-    "max_abs_delta_c": ("max |cavitator deflection|", "rad"),
-    "max_abs_q": ("max |pitch rate|", "rad/s"),
-}
+from .quantities import all_quantities, axis_label
 
-#: Metrics shown by default: everything but the divergence time, which exists
-#: only for diverged runs (the diverged share is shown instead).
-DEFAULT_METRICS: tuple[str, ...] = tuple(m for m in METRIC_LABELS if m != "diverged_at")
+#: Metrics shown by default: every number but the divergence time, which exists
+#: only for diverged runs (the diverged share is shown instead); the stop reason is text.
+DEFAULT_METRICS: tuple[str, ...] = tuple(
+    q.name for q in all_quantities() if q.kind == "metric" and q.name not in ("diverged_at", "stop_reason"))
 
 # Ratio of largest to smallest positive value above which an axis is logarithmic.
 _LOG_SPAN = 20.0
 
 
-def metric_label(metric: str) -> str:
-    """'max |z - z_ref| [m]' for 'max_abs_z_error'; unknown names are returned as they are."""
-    name, unit = METRIC_LABELS.get(metric, (metric, ""))
-    return f"{name} [{unit}]" if unit else name
+def metric_label(name: str) -> str:
+    """Axis label of a metric or scenario key with symbol and unit, from the
+    engine's table; the diverged flag reads as a share. Unknown names are
+    returned as they are."""
+    if name == "diverged":
+        return "share of runs diverged"
+    return axis_label(name)
 
 
 def _wants_log(values: np.ndarray) -> bool:
@@ -71,9 +60,10 @@ def metric_panels(
     columns: int = 4,
 ) -> Figure:
     """One panel per metric against the swept parameter ``key``: median over the
-    runs at each value with their min-max band; with ``hue`` (another swept
-    column), one line per value of it. Axes turn logarithmic when the values span
-    more than a factor of 20."""
+    runs at each value that did not diverge, with their min-max band (a value
+    where every run diverged has no point); the ``diverged`` panel shows the
+    diverged share of all runs. With ``hue`` (another swept column), one line per
+    value of it. Axes turn logarithmic when the values span more than a factor of 20."""
     groups = [(None, results)] if hue is None else list(results.groupby(hue, sort=True))
     fig, axes = _panel_grid(len(metrics), columns, 3.6, 2.7, sharex=True)
     log_x = _wants_log(results[key].to_numpy(dtype=float))
@@ -87,9 +77,10 @@ def metric_panels(
                 share = by_value.mean().to_numpy(dtype=float)
                 ax.plot(values, share, marker="o", markersize=3, color=f"C{index}", label=line_label)
                 continue
-            median = by_value.median().to_numpy(dtype=float)
-            low = by_value.min().to_numpy(dtype=float)
-            high = by_value.max().to_numpy(dtype=float)
+            kept = frame[~frame["diverged"].astype(bool)].groupby(key)[metric]
+            median = kept.median().reindex(values).to_numpy(dtype=float)
+            low = kept.min().reindex(values).to_numpy(dtype=float)
+            high = kept.max().reindex(values).to_numpy(dtype=float)
             ax.plot(values, median, marker="o", markersize=3, color=f"C{index}", label=line_label)
             ax.fill_between(values, low, high, color=f"C{index}", alpha=0.2, linewidth=0)
             spans.append(np.concatenate([low, high]))
@@ -101,11 +92,11 @@ def metric_panels(
         ax.tick_params(labelsize=7)
         ax.grid(True, alpha=0.3)
     for ax in axes[-columns:]:
-        ax.set_xlabel(key, fontsize=8)
+        ax.set_xlabel(metric_label(key), fontsize=8)
         ax.tick_params(labelbottom=True)
     if hue is not None:
         axes[0].legend(fontsize=7)
-    fig.suptitle(title or f"metrics against {key} (median, min-max band)")
+    fig.suptitle(title or f"metrics against {key} (median and min-max over runs that did not diverge)")
     fig.tight_layout()
     return fig
 
@@ -121,10 +112,10 @@ def trajectory_overlay(
     in that order (put the noisiest first so it does not hide the others);
     ``window`` limits the time axis, s."""
     panels = [
-        ("height -z [m]", lambda t: -t["z"]),
-        ("immersion [m]", lambda t: t["immersion"]),
-        ("fin deflection [rad]", lambda t: t["delta_f"]),
-        ("cavitator deflection [rad]", lambda t: t["delta_c"]),
+        ("height $-z$ [m]", lambda t: -t["z"]),
+        (axis_label("immersion", unit="mm"), lambda t: 1e3 * t["immersion"]),
+        (axis_label("delta_f"), lambda t: t["delta_f"]),
+        (axis_label("delta_c"), lambda t: t["delta_c"]),
     ]
     fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.2 * len(panels)), sharex=True)
     for index, (label, trajectory) in enumerate(trajectories.items()):
@@ -138,7 +129,7 @@ def trajectory_overlay(
         ax.set_ylabel(name, fontsize=8)
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=8, title="dashed: reference", title_fontsize=7)
-    axes[-1].set_xlabel("t [s]")
+    axes[-1].set_xlabel(axis_label("t"))
     fig.suptitle(title or "trajectories")
     fig.tight_layout()
     return fig
@@ -154,7 +145,7 @@ def metric_distributions(
     constant = [m for m in metrics if m != "diverged" and results[m].nunique(dropna=True) == 1]
     fig, axes = _panel_grid(len(varying), columns, 3.4, 2.5)
     for ax, metric in zip(axes, varying):
-        values = results[metric].to_numpy(dtype=float)
+        values = results.loc[~results["diverged"].astype(bool), metric].to_numpy(dtype=float)
         values = values[np.isfinite(values)]
         ax.hist(values, bins=40)
         if values.size:
@@ -163,7 +154,7 @@ def metric_distributions(
         ax.tick_params(labelsize=7)
     diverged = int(results["diverged"].sum()) if "diverged" in results else 0
     same = ", ".join(f"{metric_label(m)} = {results[m].dropna().iloc[0]:g}" for m in constant)
-    heading = title or f"distributions over {len(results)} runs ({diverged} diverged; dashed: median)"
+    heading = title or f"distributions over the {len(results) - diverged} of {len(results)} runs that did not diverge (dashed: median)"
     fig.suptitle(heading + (f"\nthe same in every run: {same}" if same else ""))
     fig.tight_layout()
     return fig
@@ -172,17 +163,18 @@ def metric_distributions(
 def boundary_evaluations(boundary: Mapping, title: str | None = None) -> Figure:
     """The evaluations of a boundary search (``supercav boundary --json``): share
     of tracking runs and median max |z - z_ref| at every evaluated value, with
-    the tracking limit and the final bracket."""
+    the tracking limit and the final bracket. A value "tracks" when its share
+    of tracking runs reaches the search's required fraction."""
     evaluations = boundary["evaluations"]
     values = np.array([e["value"] for e in evaluations])
     fractions = np.array([e["tracking_fraction"] for e in evaluations])
     errors = np.array([np.median([m["max_abs_z_error"] for m in e["metrics"]]) for e in evaluations])
-    stable = np.array([e["stable"] for e in evaluations])
+    tracking = np.array([e["stable"] for e in evaluations])
     limit = boundary["criterion"]["max_z_error"]
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
     for ax, ys in ((top, fractions), (bottom, errors)):
-        ax.scatter(values[stable], ys[stable], color="tab:green", label="stable", zorder=3)
-        ax.scatter(values[~stable], ys[~stable], color="tab:red", marker="x", label="unstable", zorder=3)
+        ax.scatter(values[tracking], ys[tracking], color="tab:green", label="tracks", zorder=3)
+        ax.scatter(values[~tracking], ys[~tracking], color="tab:red", marker="x", label="does not track", zorder=3)
         ax.axvspan(min(boundary["bracket"]), max(boundary["bracket"]), color="grey", alpha=0.3)
         ax.grid(True, alpha=0.3)
     top.axhline(boundary["criterion"]["stable_fraction"], color="black", linewidth=0.8, linestyle="--")
@@ -190,8 +182,9 @@ def boundary_evaluations(boundary: Mapping, title: str | None = None) -> Figure:
     top.legend(fontsize=8)
     bottom.axhline(limit, color="black", linewidth=0.8, linestyle="--")
     bottom.set_yscale("log")
-    bottom.set_ylabel("median max |z - z_ref| [m]")
-    bottom.set_xlabel(boundary["key"])
-    fig.suptitle(title or f"boundary search on {boundary['key']}: {boundary['boundary']:.4g}")
+    bottom.set_ylabel("median " + axis_label("max_abs_z_error"))
+    bottom.set_xlabel(metric_label(boundary["key"]))
+    fig.suptitle(title or f"tracking boundary of {boundary['key']}: {boundary['boundary']:.4g} "
+                          f"(tracks: no divergence, max |z - z_ref| < {limit:g} m)")
     fig.tight_layout()
     return fig

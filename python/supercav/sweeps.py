@@ -51,7 +51,15 @@ def run_chunk(text: str, source: str, base_dir: str, sets: list, first: int, cou
     return _supercav.run_batch(text, source, base_dir, sets, first, count, threads)[1]
 
 
-def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, **overrides) -> pd.DataFrame:
+def _progress_bar(total: int, progress: bool | None):
+    """A tqdm bar (a widget in a notebook); None shows it only on a terminal."""
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, unit="run", desc="sweep", disable=None if progress is None else not progress)
+
+
+def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, progress: bool | None = None,
+          **overrides) -> pd.DataFrame:
     """Runs a sweep and returns its results, one row per run.
 
     `spec` is a sweep file's path or the same content as a dict. `overrides`
@@ -60,20 +68,36 @@ def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, **
     ``dask.distributed.Client`` they go to its workers in chunks of
     `chunk_size` runs. The columns are those of ``supercav sweep``'s
     results.csv: run, seed, the swept and sampled keys, then every metric.
+    `progress` shows a tqdm bar: True always, False never, None (the default)
+    on a terminal or in a notebook.
     """
     text, source, base_dir = _read_spec(spec)
     sets = _overrides(overrides)
     columns, total = _supercav.sweep_plan(text, source, base_dir, sets)
     if client is None:
-        rows = _supercav.run_batch(text, source, base_dir, sets, 0, total, jobs)[1]
+        threads = jobs or os.cpu_count() or 1
+        size = chunk_size or max(16 * threads, -(-total // 100))
+        calls = [(first, min(size, total - first), threads) for first in range(0, total, size)]
+        rows = []
+        with _progress_bar(total, progress) as bar:
+            for first, count, threads in calls:
+                rows += _supercav.run_batch(text, source, base_dir, sets, first, count, threads)[1]
+                bar.update(count)
     else:
+        from distributed import as_completed
+
         workers = max(1, len(client.scheduler_info()["workers"]))
         size = chunk_size or max(1, -(-total // (4 * workers)))
         firsts = list(range(0, total, size))
         counts = [min(size, total - first) for first in firsts]
         futures = client.map(run_chunk, [text] * len(firsts), [source] * len(firsts), [base_dir] * len(firsts),
                              [sets] * len(firsts), firsts, counts, pure=False)
-        rows = [row for chunk in client.gather(futures) for row in chunk]
+        chunks = {}
+        with _progress_bar(total, progress) as bar:
+            for future, chunk in as_completed(futures, with_results=True):
+                chunks[future.key] = chunk
+                bar.update(len(chunk))
+        rows = [row for future in futures for row in chunks[future.key]]
     # diverged_at and stop_reason are empty for runs that finished: NaN, as pandas
     # reads results.csv.
     frame = pd.DataFrame(rows, columns=columns).astype({"diverged_at": float})

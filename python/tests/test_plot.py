@@ -1,6 +1,12 @@
-"""Figures render to PNG without a display."""
+"""Run figures: what they draw (line data, shaded spans, limits, divergence), and the command line."""
+
+import json
+import subprocess
+import sys
 
 import matplotlib
+import numpy as np
+import pytest
 
 import supercav
 from supercav import plot
@@ -8,29 +14,95 @@ from supercav import plot
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.fixture(scope="module")
+def paper_run():
+    return supercav.simulate(**{"simulation.duration": 1.5})
+
+
+def lines_by_label(ax):
+    return {line.get_label(): line for line in ax.get_lines()}
+
+
+def span_extent(patch):
+    """(start, end) in data x of an axvspan rectangle."""
+    xs = patch.get_xy()[:, 0] if hasattr(patch, "get_xy") else None
+    return float(np.min(xs)), float(np.max(xs))
+
+
 def test_backend_needs_no_display():
     assert matplotlib.get_backend().lower() == "agg"
 
 
-def test_run_figures_render_from_a_result_and_from_a_csv(tmp_path):
-    run = supercav.simulate(**{"simulation.duration": 1.5})
-    for make in (plot.trajectory_figure, plot.controls_figure):
-        fig = make(run)
-        path = tmp_path / f"{make.__name__}.png"
-        fig.savefig(path)
-        assert path.read_bytes()[:8] == PNG_SIGNATURE
-        assert path.stat().st_size > 10_000
-    # The CLI's figure step reads trajectory.csv and uses the same functions.
-    csv = tmp_path / "trajectory.csv"
-    csv.write_text(",".join(run.trajectory) + "\n" + "\n".join(
-        ",".join(repr(float(run.trajectory[c][i])) for c in run.trajectory) for i in range(len(run.trajectory["t"]))))
-    assert plot.main([str(tmp_path)]) == 0
-    assert (tmp_path / "trajectory.png").read_bytes()[:8] == PNG_SIGNATURE
+def test_trajectory_figure_draws_height_reference_error_and_immersion(paper_run):
+    fig = plot.trajectory_figure(paper_run)
+    height, error, immersion = fig.axes
+    lines = lines_by_label(height)
+    np.testing.assert_array_equal(lines["height $-z$"].get_ydata(), -paper_run.trajectory["z"])
+    np.testing.assert_array_equal(lines["reference $-z_{ref}$"].get_ydata(), -paper_run.trajectory["z_ref"])
+    np.testing.assert_array_equal(error.get_lines()[0].get_ydata(),
+                                  1e3 * (paper_run.trajectory["z"] - paper_run.trajectory["z_ref"]))
+    np.testing.assert_array_equal(immersion.get_lines()[0].get_ydata(), 1e3 * paper_run.trajectory["immersion"])
+    assert "[mm]" in error.get_ylabel() and "[mm]" in immersion.get_ylabel()
+    assert immersion.get_xlabel() == "time $t$ [s]"
+    assert fig._suptitle.get_text() == "Trajectory and planing: paper\nsimulation.duration = 1.5"
 
 
-def test_planing_episodes_are_shaded():
-    run = supercav.simulate(**{"cavity.noise.amplitude": 0.0})
+def test_planing_shading_covers_one_row_episodes():
+    # Rows of a hand-made trajectory: an episode of one row keeps the width of its row (the last row has none after it).
+    t = np.array([0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7])
+    mode = np.array([0, 1, 0, 0, 2, 2, 0, 1])
+    run = {c: np.zeros_like(t) for c in ("z", "z_ref", "immersion")} | {"t": t, "mode": mode}
+    assert plot.planing_spans(run) == [(0.1, 0.2, 1), (0.4, 0.6, 2), (0.7, 0.7, 1)]
     fig = plot.trajectory_figure(run)
-    depth_axes = fig.axes[0]
-    labels = {patch.get_label() for patch in depth_axes.patches}
-    assert {"bottom planing", "top planing"} <= labels
+    spans = sorted(span_extent(p) for p in fig.axes[0].patches)
+    np.testing.assert_allclose(spans, [(0.1, 0.2), (0.4, 0.6), (0.7, 0.7)])
+
+
+def test_deflection_limits_are_drawn(paper_run):
+    limited = supercav.simulate(**{"simulation.duration": 0.5, "actuator.max_deflection": 0.5})
+    fig = plot.controls_figure(limited)
+    for ax in fig.axes[:2]:
+        levels = sorted(line.get_ydata()[0] for line in ax.get_lines() if line.get_linestyle() == "--")
+        assert levels == [-0.5, 0.5]
+    unlimited = plot.controls_figure(paper_run)
+    assert not [line for line in unlimited.axes[0].get_lines() if line.get_linestyle() == "--"]
+
+
+def test_a_diverged_run_is_marked_and_scaled_to_its_valid_part():
+    run = supercav.simulate(**{"actuator.bandwidth": 60})
+    assert run.metrics["diverged"]
+    until = plot.valid_until(run)
+    assert 0 < until < run.metrics["diverged_at"]
+    fig = plot.controls_figure(run)
+    fin = fig.axes[0]
+    markers = [line for line in fin.get_lines() if line.get_label().startswith("diverged at")]
+    assert len(markers) == 1 and markers[0].get_xdata()[0] == run.metrics["diverged_at"]
+    t = run.trajectory["t"]
+    valid = run.trajectory["delta_f_cmd"][t <= until]
+    low, high = fin.get_ylim()
+    assert low <= valid.min() and valid.max() <= high
+    assert np.abs(run.trajectory["delta_f_cmd"]).max() > 10 * max(abs(low), abs(high))
+
+
+def test_figures_of_a_folder_written_by_the_cli(cli, tmp_path):
+    folder = tmp_path / "run"
+    subprocess.run([cli, "simulate", "--set", "simulation.duration=0.5", "--set", "maneuver.amplitude=10",
+                    "--out", str(folder)], check=True, capture_output=True)
+    run = plot.RunFolder.read(folder)
+    assert run.name == "paper" and run.metrics == json.loads((folder / "metrics.json").read_text())
+    assert plot.figure_title(run, "x") == "x: paper\nmaneuver.amplitude = 10, simulation.duration = 0.5"
+    assert plot.main([str(folder), "--format", "svg", "--dpi", "90"]) == 0
+    assert (folder / "trajectory.svg").read_text().lstrip().startswith("<?xml")
+    assert plot.main([str(folder)]) == 0
+    assert (folder / "controls.png").read_bytes()[:8] == PNG_SIGNATURE
+    assert plot.main([str(folder), "--format", "pdf"]) == 0
+    assert (folder / "controls.pdf").read_bytes()[:4] == b"%PDF"
+
+
+def test_plot_module_help_and_bad_arguments(tmp_path, python_env):
+    run = [sys.executable, "-m", "supercav.plot"]
+    shown = subprocess.run([*run, "--help"], capture_output=True, text=True, env=python_env)
+    assert shown.returncode == 0 and "--format {png,pdf,svg}" in shown.stdout and "--dpi" in shown.stdout
+    missing = subprocess.run([*run, str(tmp_path)], capture_output=True, text=True, env=python_env)
+    assert missing.returncode == 2
+    assert missing.stderr == f"supercav.plot: error: {tmp_path}/trajectory.csv: no such file\n"

@@ -50,11 +50,30 @@ def test_dotted_and_nested_overrides_are_the_same(source_dir):
     assert dotted.scenario != supercav.simulate(**SHORT).scenario
 
 
-def test_a_dict_scenario_starts_from_the_model_defaults():
-    run = supercav.simulate({"simulation": {"duration": 0.2}, "cavity": {"noise": {"amplitude": 0.0}}})
-    assert run.scenario["maneuver"]["pitch_alignment"] == 1.0
-    assert run.scenario["cavity"]["Rc"] is None
+def test_a_dict_and_keyword_arguments_are_the_same_run():
+    # The trap of a dict that silently started from the model's defaults.
+    as_dict = supercav.simulate({"cavity": {"noise": {"amplitude": 0.2}}})
+    as_keywords = supercav.simulate(cavity={"noise": {"amplitude": 0.2}})
+    assert as_dict.scenario == as_keywords.scenario
+    assert as_dict.metrics == as_keywords.metrics
+    assert as_dict.metrics["planing_fraction"] == pytest.approx(0.286, abs=1e-3)
+    assert supercav.simulate(**{"cavity": {"noise": {"amplitude": 0.2}}}).metrics == as_dict.metrics
+
+
+def test_base_defaults_starts_from_the_model_defaults(tmp_path):
+    run = supercav.resolve_scenario({"base": "defaults", "simulation": {"duration": 0.2}})
+    assert run["maneuver"]["pitch_alignment"] == 1.0 and run["cavity"]["noise"]["amplitude"] == 0.0
     assert supercav.resolve_scenario()["maneuver"]["pitch_alignment"] == 0.9
+    (tmp_path / "slow.toml").write_text('base = "defaults"\n[actuator]\nbandwidth = 150.0\n')
+    (tmp_path / "slower.toml").write_text('base = "slow.toml"\n[maneuver]\namplitude = 10.0\n')
+    chained = supercav.resolve_scenario(tmp_path / "slower.toml")
+    assert chained["actuator"]["bandwidth"] == 150.0 and chained["maneuver"]["amplitude"] == 10.0
+    assert chained["maneuver"]["pitch_alignment"] == 1.0
+
+
+def test_a_bandwidth_that_reads_as_hertz_warns():
+    with pytest.warns(UserWarning, match=r"actuator\.bandwidth: 30 rad/s \(4\.77 Hz\).*30 Hz would be 188\.5"):
+        supercav.resolve_scenario(**{"actuator.bandwidth": 30})
 
 
 def test_trajectory_arrays_are_numpy_columns_without_extra_copies():
@@ -70,7 +89,9 @@ def test_trajectory_arrays_are_numpy_columns_without_extra_copies():
     "overrides, message",
     [
         ({"vehicle.V": -75}, "--set: vehicle.V: must be > 0, got -75"),
-        ({"vehicle.speed": 3}, "--set: vehicle.speed: unknown key"),
+        ({"vehicle.speed": 3}, "--set: vehicle.speed: unknown key; `supercav keys` lists every key"),
+        ({"actuator.bandwith": 3}, "--set: actuator.bandwith: unknown key; did you mean actuator.bandwidth?"),
+        ({"noise.amplitude": 0.2}, "--set: noise.amplitude: unknown key; did you mean cavity.noise.amplitude?"),
         ({"controller.planing_compensation": 1}, "--set: controller.planing_compensation: expected true or false, got 1"),
         ({"vehicle.L": float("nan")}, "--set: vehicle.L: must be finite, got nan"),
         ({"vehicle.L": "long"}, "--set: vehicle.L: expected a number, got \"long\""),
@@ -90,7 +111,7 @@ def test_bad_files_and_dicts_name_their_source(tmp_path):
     bad.write_text("[vehicle]\nV = = 1\n")
     with pytest.raises(ValueError, match=r"bad\.toml: line 2: "):
         supercav.simulate(bad)
-    with pytest.raises(ValueError, match=r"^<dict>: vehicle\.speed: unknown key$"):
+    with pytest.raises(ValueError, match=r"^<dict>: vehicle\.speed: unknown key; "):
         supercav.simulate({"vehicle": {"speed": 1}})
 
 

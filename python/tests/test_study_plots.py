@@ -3,6 +3,8 @@
 import json
 import subprocess
 
+import numpy as np
+
 import supercav
 from supercav import plot
 
@@ -24,8 +26,25 @@ def render(fig, path):
 def test_metric_panels_and_distributions(tmp_path):
     rows = supercav.sweep(SWEEP)
     fig = render(plot.metric_panels(rows, "maneuver.amplitude"), tmp_path / "panels.png")
-    assert any("maneuver.amplitude" in ax.get_xlabel() for ax in fig.axes)
+    assert [ax for ax in fig.axes if ax.get_visible()][-1].get_xlabel() == "manoeuvre amplitude $A$ [m]"
     render(plot.metric_distributions(rows), tmp_path / "distributions.png")
+
+
+def test_medians_leave_out_diverged_runs_and_the_share_is_shown_apart():
+    # Actuators drawn between 90 and 140 rad/s diverge on some runs: their
+    # truncated metrics must not enter the median.
+    rows = supercav.sweep({"set": {"simulation.duration": 1.2},
+                           "grid": {"maneuver.amplitude": [15.0, 20.0]},
+                           "monte_carlo": {"runs": 8, "seed": 3, "actuator.bandwidth": {"uniform": [90, 140]}}})
+    fig = plot.metric_panels(rows, "maneuver.amplitude", metrics=("diverged", "max_abs_delta_f"))
+    share, deflection = fig.axes[0].get_lines()[0], fig.axes[1].get_lines()[0]
+    expected_share = rows.groupby("maneuver.amplitude")["diverged"].mean().to_numpy()
+    np.testing.assert_array_equal(share.get_ydata(), expected_share)
+    assert ((0 < expected_share) & (expected_share < 1)).all()
+    tracked = rows[~rows["diverged"]]
+    np.testing.assert_array_equal(deflection.get_ydata(),
+                                  tracked.groupby("maneuver.amplitude")["max_abs_delta_f"].median().to_numpy())
+    assert fig.axes[1].get_ylabel() == "max fin deflection $\\max|\\delta_f|$ [rad]"
 
 
 def test_trajectory_overlay_draws_every_run(tmp_path):
@@ -41,4 +60,7 @@ def test_boundary_evaluations_from_the_cli_json(cli, tmp_path):
                           "--tol", "20", "--set", "cavity.noise.amplitude=0", "--json"],
                          check=True, capture_output=True, text=True).stdout
     boundary = json.loads(out)
-    render(plot.boundary_evaluations(boundary), tmp_path / "boundary.png")
+    fig = render(plot.boundary_evaluations(boundary), tmp_path / "boundary.png")
+    labels = {handle.get_label() for handle in fig.axes[0].collections}
+    assert labels == {"tracks", "does not track"}
+    assert fig._suptitle.get_text().startswith("tracking boundary of actuator.bandwidth")

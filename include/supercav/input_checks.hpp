@@ -1,0 +1,35 @@
+#pragma once
+/// Checks that catch what a new user gets wrong most: misspelt or misplaced keys,
+/// degrees where radians are meant, hertz where rad/s are meant.
+
+#include "supercav/scenario.hpp"
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace supercav {
+
+/// Levenshtein distance between `a` and `b` (insertions, deletions, substitutions).
+std::size_t edit_distance(std::string_view a, std::string_view b);
+
+/// The likeliest intended keys for an unknown scenario key: "did you mean
+/// actuator.bandwidth?". Candidates are the keys within two edits (or a quarter
+/// of its length), else the keys that end with it ("noise.amplitude" ->
+/// cavity.noise.amplitude), else the keys with its last part ("amplitude" ->
+/// cavity.noise.amplitude or maneuver.amplitude); without any, a pointer to
+/// `supercav keys`.
+std::string key_suggestion(std::string_view key);
+
+/// An angle in radians beyond pi/2: almost certainly degrees. The reason names
+/// the degree value the number would be and the radians it probably meant.
+std::optional<FieldProblem> find_unit_problem(const Scenario& scenario);
+
+/// Values that are valid but look like a unit mix-up, as one-line warnings
+/// "key: reason": an actuator bandwidth that reads as hertz, slower than half
+/// the slowest tracking pole while 2 pi times it would not be.
+std::vector<std::string> unit_warnings(const Scenario& scenario);
+
+}  // namespace supercav

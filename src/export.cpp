@@ -1,0 +1,294 @@
+#include "supercav/export.hpp"
+
+#include "supercav/output.hpp"
+#include "supercav/quantities.hpp"
+#include "supercav/version.hpp"
+
+#include <fmt/format.h>
+#include <hdf5.h>
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+
+namespace supercav {
+
+static_assert(std::endian::native == std::endian::little, "the MAT writer writes the host's byte order as little-endian");
+
+ExportFormat parse_export_format(std::string_view text) {
+  if (text == "csv") return ExportFormat::csv;
+  if (text == "mat") return ExportFormat::mat;
+  if (text == "hdf5") return ExportFormat::hdf5;
+  throw InputError("--format", std::string(text), "expected csv, mat or hdf5");
+}
+
+ExportNode& ExportNode::child(std::string_view name) {
+  for (auto& [key, node] : children) {
+    if (key == name) return node;
+  }
+  return children.emplace_back(std::string(name), ExportNode{}).second;
+}
+
+namespace {
+
+template <class T>
+ExportNode::Value export_value(const T& v) {
+  if constexpr (std::is_same_v<T, bool>) return v;
+  else if constexpr (std::is_integral_v<T>) return static_cast<std::int64_t>(v);
+  else if constexpr (std::is_floating_point_v<T>) return static_cast<double>(v);
+  else return std::string(v);
+}
+
+ExportNode leaf(ExportNode::Value value) { return ExportNode{std::move(value), {}}; }
+
+}  // namespace
+
+ExportNode run_tree(const Scenario& scenario, const SimulationResult& result) {
+  ExportNode root;
+  root.child("name") = leaf(scenario.name);
+  ExportNode& trajectory = root.child("trajectory");
+  for (std::size_t c = 0; c < trajectory_columns.size(); ++c) {
+    trajectory.child(trajectory_columns[c]) = leaf(result.trajectory.columns[c]);
+  }
+  ExportNode& metrics = root.child("metrics");
+  for_each_metric(result.metrics, [&](std::string_view name, const auto& value) {
+    metrics.child(name) = leaf(export_value(value));
+  });
+  if (!result.metrics.diverged) metrics.child("diverged_at") = leaf(std::numeric_limits<double>::quiet_NaN());
+  ExportNode& tree = root.child("scenario");
+  for (const std::string& key : scenario_keys()) {
+    const std::optional<FieldValue> value = get_field(scenario, key);
+    if (!value) continue;
+    ExportNode* node = &tree;
+    std::string_view rest = key;
+    for (auto dot = rest.find('.'); dot != std::string_view::npos; dot = rest.find('.')) {
+      node = &node->child(rest.substr(0, dot));
+      rest.remove_prefix(dot + 1);
+    }
+    node->child(rest) = leaf(std::visit([](const auto& v) { return export_value(v); }, *value));
+  }
+  root.child("scenario_toml") = leaf(to_toml(scenario));
+  ExportNode& units = root.child("units");
+  for (const Quantity& q : trajectory_quantities) units.child("trajectory").child(q.name) = leaf(std::string(q.unit));
+  for (const Quantity& q : metric_quantities) units.child("metrics").child(q.name) = leaf(std::string(q.unit));
+  root.child("supercav_version") = leaf(std::string(version()));
+  return root;
+}
+
+// ---- MAT-file level 5 (MathWorks, "MAT-File Format", level 5 section) --------------
+
+namespace {
+
+enum MatType : std::uint32_t { mi_int8 = 1, mi_uint8 = 2, mi_uint16 = 4, mi_int32 = 5, mi_uint32 = 6,
+                               mi_double = 9, mi_int64 = 12, mi_matrix = 14 };
+enum MatClass : std::uint32_t { mx_struct = 2, mx_char = 4, mx_double = 6, mx_uint8 = 9, mx_int64 = 14 };
+constexpr std::uint32_t logical_flag = 0x0200;
+constexpr std::uint32_t field_name_length = 32;  // 31 characters and the terminating zero
+
+template <class T>
+void append_raw(std::string& out, const T& value) {
+  out.append(reinterpret_cast<const char*>(&value), sizeof value);
+}
+
+// A data element: type, byte count, the data, padding to 8 bytes.
+std::string element(std::uint32_t type, const void* data, std::size_t bytes) {
+  std::string out;
+  append_raw(out, type);
+  append_raw(out, static_cast<std::uint32_t>(bytes));
+  out.append(static_cast<const char*>(data), bytes);
+  out.append((8 - bytes % 8) % 8, '\0');
+  return out;
+}
+
+// Text as UTF-16 code units, as MATLAB stores char arrays.
+std::vector<std::uint16_t> utf16(std::string_view text) {
+  std::vector<std::uint16_t> units;
+  for (std::size_t i = 0; i < text.size();) {
+    const auto byte = static_cast<unsigned char>(text[i]);
+    const int length = byte < 0x80 ? 1 : byte >> 5 == 0x6 ? 2 : byte >> 4 == 0xe ? 3 : byte >> 3 == 0x1e ? 4 : 1;
+    std::uint32_t code = length == 1 ? byte : byte & (0x7f >> length);
+    for (int k = 1; k < length && i + k < text.size(); ++k) code = code << 6 | (text[i + k] & 0x3f);
+    i += length;
+    if (code < 0x10000) {
+      units.push_back(static_cast<std::uint16_t>(code));
+    } else {
+      code -= 0x10000;
+      units.push_back(static_cast<std::uint16_t>(0xd800 + (code >> 10)));
+      units.push_back(static_cast<std::uint16_t>(0xdc00 + (code & 0x3ff)));
+    }
+  }
+  return units;
+}
+
+std::string matrix(std::string_view name, const ExportNode& node);
+
+std::string matrix_header(std::uint32_t flags_and_class, std::int32_t rows, std::int32_t columns, std::string_view name) {
+  const std::uint32_t flags[2] = {flags_and_class, 0};
+  const std::int32_t dims[2] = {rows, columns};
+  return element(mi_uint32, flags, sizeof flags) + element(mi_int32, dims, sizeof dims) +
+         element(mi_int8, name.data(), name.size());
+}
+
+std::string struct_body(std::string_view name, const ExportNode& node) {
+  std::string body = matrix_header(mx_struct, 1, 1, name);
+  // The field name length in the small data element format (bytes << 16 | type), which Octave requires.
+  append_raw(body, std::uint32_t{sizeof field_name_length << 16 | mi_int32});
+  append_raw(body, field_name_length);
+  std::string names(node.children.size() * field_name_length, '\0');
+  for (std::size_t i = 0; i < node.children.size(); ++i) {
+    const std::string& field = node.children[i].first;
+    if (field.size() >= field_name_length) {
+      throw std::invalid_argument(fmt::format("mat: field name '{}' is longer than 31 characters", field));
+    }
+    names.replace(i * field_name_length, field.size(), field);
+  }
+  body += element(mi_int8, names.data(), names.size());
+  for (const auto& [field, child] : node.children) body += matrix("", child);
+  return body;
+}
+
+std::string matrix(std::string_view name, const ExportNode& node) {
+  const std::string body = std::visit(
+      [&](const auto& v) -> std::string {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, std::monostate>) {
+          return struct_body(name, node);
+        } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+          return matrix_header(mx_double, static_cast<std::int32_t>(v.size()), 1, name) +
+                 element(mi_double, v.data(), v.size() * sizeof(double));
+        } else if constexpr (std::is_same_v<T, double>) {
+          return matrix_header(mx_double, 1, 1, name) + element(mi_double, &v, sizeof v);
+        } else if constexpr (std::is_same_v<T, bool>) {
+          const std::uint8_t byte = v ? 1 : 0;
+          return matrix_header(mx_uint8 | logical_flag, 1, 1, name) + element(mi_uint8, &byte, 1);
+        } else if constexpr (std::is_same_v<T, std::int64_t>) {
+          return matrix_header(mx_int64, 1, 1, name) + element(mi_int64, &v, sizeof v);
+        } else {
+          const std::vector<std::uint16_t> units = utf16(v);
+          const auto length = static_cast<std::int32_t>(units.size());
+          return matrix_header(mx_char, length ? 1 : 0, length, name) +
+                 element(mi_uint16, units.data(), units.size() * sizeof(std::uint16_t));
+        }
+      },
+      node.value);
+  return element(mi_matrix, body.data(), body.size());
+}
+
+}  // namespace
+
+std::string mat_file(const ExportNode& root) {
+  std::string text = fmt::format("MATLAB 5.0 MAT-file, Platform: supercav, Created by: supercav {}", version());
+  text.resize(116, ' ');
+  std::string out = text;
+  out.append(8, '\0');             // no subsystem data
+  append_raw(out, std::uint16_t{0x0100});  // version
+  out += "IM";                     // 'MI' as a little-endian 16-bit value
+  for (const auto& [name, node] : root.children) out += matrix(name, node);
+  return out;
+}
+
+// ---- HDF5 ----------------------------------------------------------------------------
+
+namespace {
+
+// Closes an HDF5 identifier on scope exit with the matching H5*close.
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t), std::string_view what) : id_(id), close_(close) {
+    if (id_ < 0) throw std::runtime_error(fmt::format("hdf5: cannot create {}", what));
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { close_(id_); }
+  operator hid_t() const { return id_; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+void check(herr_t status, std::string_view what) {
+  if (status < 0) throw std::runtime_error(fmt::format("hdf5: cannot write {}", what));
+}
+
+void write_dataset(hid_t parent, const std::string& name, hid_t type, hid_t space, const void* data) {
+  const Handle set(H5Dcreate2(parent, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose,
+                   name);
+  check(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
+}
+
+void write_node(hid_t parent, const std::string& name, const ExportNode& node) {
+  std::visit(
+      [&](const auto& v) {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, std::monostate>) {
+          const Handle group(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, name);
+          for (const auto& [child_name, child] : node.children) write_node(group, child_name, child);
+        } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+          const hsize_t size = v.size();
+          const Handle space(H5Screate_simple(1, &size, nullptr), H5Sclose, name);
+          write_dataset(parent, name, H5T_NATIVE_DOUBLE, space, v.data());
+        } else {
+          const Handle space(H5Screate(H5S_SCALAR), H5Sclose, name);
+          if constexpr (std::is_same_v<T, double>) {
+            write_dataset(parent, name, H5T_NATIVE_DOUBLE, space, &v);
+          } else if constexpr (std::is_same_v<T, std::int64_t>) {
+            write_dataset(parent, name, H5T_NATIVE_INT64, space, &v);
+          } else if constexpr (std::is_same_v<T, bool>) {
+            // h5py's boolean: an int8 enum FALSE = 0, TRUE = 1.
+            const Handle type(H5Tenum_create(H5T_NATIVE_INT8), H5Tclose, name);
+            const std::int8_t no = 0, yes = 1;
+            check(H5Tenum_insert(type, "FALSE", &no), name);
+            check(H5Tenum_insert(type, "TRUE", &yes), name);
+            const std::int8_t value = v ? 1 : 0;
+            write_dataset(parent, name, type, space, &value);
+          } else {
+            const Handle type(H5Tcopy(H5T_C_S1), H5Tclose, name);
+            check(H5Tset_size(type, H5T_VARIABLE), name);
+            check(H5Tset_cset(type, H5T_CSET_UTF8), name);
+            const char* text = v.c_str();
+            write_dataset(parent, name, type, space, &text);
+          }
+        }
+      },
+      node.value);
+}
+
+}  // namespace
+
+std::string hdf5_file(const ExportNode& root) {
+  const Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access list");
+  check(H5Pset_fapl_core(access, 1 << 20, /*backing_store=*/0), "in-memory file");
+  std::string image;
+  {
+    const Handle file(H5Fcreate("supercav-export.h5", H5F_ACC_TRUNC, H5P_DEFAULT, access), H5Fclose, "file");
+    for (const auto& [name, node] : root.children) write_node(file, name, node);
+    check(H5Fflush(file, H5F_SCOPE_GLOBAL), "file");
+    const ssize_t size = H5Fget_file_image(file, nullptr, 0);
+    if (size < 0) throw std::runtime_error("hdf5: cannot read back the file image");
+    image.resize(static_cast<std::size_t>(size));
+    if (H5Fget_file_image(file, image.data(), image.size()) != size) {
+      throw std::runtime_error("hdf5: cannot read back the file image");
+    }
+  }
+  return image;
+}
+
+std::vector<std::pair<std::string, std::string>> run_files(const Scenario& scenario, const SimulationResult& result,
+                                                           ExportFormat format) {
+  switch (format) {
+    case ExportFormat::csv:
+      return {{"trajectory.csv", trajectory_csv(result.trajectory)},
+              {"metrics.json", metrics_json(result.metrics).dump(2) + "\n"},
+              {"scenario.toml", to_toml(scenario)}};
+    case ExportFormat::mat:
+      return {{"run.mat", mat_file(run_tree(scenario, result))}, {"scenario.toml", to_toml(scenario)}};
+    case ExportFormat::hdf5:
+      return {{"run.h5", hdf5_file(run_tree(scenario, result))}, {"scenario.toml", to_toml(scenario)}};
+  }
+  throw std::logic_error("run_files: unknown format");
+}
+
+}  // namespace supercav

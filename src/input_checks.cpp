@@ -1,0 +1,100 @@
+#include "supercav/input_checks.hpp"
+
+#include "supercav/analysis.hpp"
+#include "supercav/quantities.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace supercav {
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+namespace {
+
+std::string_view leaf_of(std::string_view key) { return key.substr(key.rfind('.') + 1); }
+
+std::string one_of(const std::vector<std::string>& keys) {
+  std::string text;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    text += i == 0 ? "" : i + 1 == keys.size() ? " or " : ", ";
+    text += keys[i];
+  }
+  return text;
+}
+
+}  // namespace
+
+std::string key_suggestion(std::string_view key) {
+  const std::vector<std::string> keys = scenario_keys();
+  std::vector<std::string> close, ending, same_leaf;
+  std::size_t best = std::max<std::size_t>(2, key.size() / 4);
+  for (const std::string& candidate : keys) {
+    const std::size_t distance = edit_distance(key, candidate);
+    if (distance < best) close.clear(), best = distance;
+    if (distance == best) close.push_back(candidate);
+    if (candidate.size() > key.size() && candidate.ends_with(key) && candidate[candidate.size() - key.size() - 1] == '.') {
+      ending.push_back(candidate);
+    }
+    if (leaf_of(candidate) == leaf_of(key)) same_leaf.push_back(candidate);
+  }
+  const std::vector<std::string>& guesses = !close.empty() ? close : !ending.empty() ? ending : same_leaf;
+  if (guesses.empty()) return "`supercav keys` lists every key";
+  return fmt::format("did you mean {}?", one_of(guesses));
+}
+
+std::optional<FieldProblem> find_unit_problem(const Scenario& scenario) {
+  constexpr double quarter_turn = std::numbers::pi / 2.0;
+  for (const Quantity& q : scenario_key_quantities) {
+    if (q.unit != "rad") continue;
+    const std::optional<FieldValue> value = get_field(scenario, q.name);
+    const double* angle = value ? std::get_if<double>(&*value) : nullptr;
+    if (!angle || std::abs(*angle) <= quarter_turn) continue;
+    return FieldProblem{std::string(q.name),
+                        fmt::format("{} rad is {:.0f} degrees; angles are in radians and at most pi/2 = 1.571 here. "
+                                    "If you meant {} degrees, write {:.4g}",
+                                    *angle, *angle * 180.0 / std::numbers::pi, *angle,
+                                    *angle * std::numbers::pi / 180.0)};
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string> unit_warnings(const Scenario& scenario) {
+  std::vector<std::string> warnings;
+  const std::vector<std::complex<double>> poles = tracking_poles(scenario.controller.gains);
+  if (poles.empty()) return warnings;
+  double slowest = std::abs(poles.front().real());
+  for (const auto& p : poles) slowest = std::min(slowest, std::abs(p.real()));
+  for (const Quantity& q : scenario_key_quantities) {
+    if (!q.name.starts_with("actuator.") || !q.name.ends_with("bandwidth")) continue;
+    const std::optional<FieldValue> value = get_field(scenario, q.name);
+    const double* bandwidth = value ? std::get_if<double>(&*value) : nullptr;
+    if (!bandwidth) continue;
+    const double as_hertz = 2.0 * std::numbers::pi * *bandwidth;
+    if (*bandwidth < slowest / 2.0 && as_hertz >= slowest / 2.0) {
+      warnings.push_back(fmt::format(
+          "{}: {} rad/s ({:.3g} Hz) is far slower than the tracking poles (slowest {:g} rad/s) and will likely lose "
+          "the vehicle; the unit is rad/s, not Hz: {} Hz would be {:.4g}",
+          q.name, *bandwidth, *bandwidth / (2.0 * std::numbers::pi), slowest, *bandwidth, as_hertz));
+    }
+  }
+  return warnings;
+}
+
+}  // namespace supercav

@@ -1,0 +1,52 @@
+// Misspelt keys, degrees for radians and hertz for rad/s: the hints a new user gets.
+
+#include "supercav/input_checks.hpp"
+
+#include <gtest/gtest.h>
+
+namespace supercav {
+namespace {
+
+TEST(EditDistance, HandWorkedCases) {
+  EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
+  EXPECT_EQ(edit_distance("", "abc"), 3u);
+  EXPECT_EQ(edit_distance("abc", "abc"), 0u);
+  EXPECT_EQ(edit_distance("actuator.bandwith", "actuator.bandwidth"), 1u);
+}
+
+TEST(KeySuggestion, SpellingSectionAndLeaf) {
+  EXPECT_EQ(key_suggestion("actuator.bandwith"), "did you mean actuator.bandwidth?");
+  EXPECT_EQ(key_suggestion("noise.amplitude"), "did you mean cavity.noise.amplitude?");
+  EXPECT_EQ(key_suggestion("vehicle.amplitude"), "did you mean cavity.noise.amplitude or maneuver.amplitude?");
+  EXPECT_EQ(key_suggestion("vehicle.speed"), "`supercav keys` lists every key");
+}
+
+TEST(UnitProblem, RadiansAboveAQuarterTurnAreRefused) {
+  Scenario s = paper_scenario();
+  s.actuator.max_deflection = 1.5;
+  EXPECT_FALSE(find_unit_problem(s));
+  s.actuator.max_deflection = 20.0;
+  const auto problem = find_unit_problem(s);
+  ASSERT_TRUE(problem);
+  EXPECT_EQ(problem->key, "actuator.max_deflection");
+  EXPECT_EQ(problem->reason,
+            "20 rad is 1146 degrees; angles are in radians and at most pi/2 = 1.571 here. If you meant 20 degrees, "
+            "write 0.3491");
+}
+
+TEST(UnitWarnings, ABandwidthThatReadsAsHertz) {
+  Scenario s = paper_scenario();
+  EXPECT_TRUE(unit_warnings(s).empty());
+  s.actuator.bandwidth = 30.0;  // 30 Hz meant: 188 rad/s
+  ASSERT_EQ(unit_warnings(s).size(), 1u);
+  EXPECT_EQ(unit_warnings(s)[0],
+            "actuator.bandwidth: 30 rad/s (4.77 Hz) is far slower than the tracking poles (slowest 200 rad/s) and "
+            "will likely lose the vehicle; the unit is rad/s, not Hz: 30 Hz would be 188.5");
+  s.actuator.bandwidth = 10.0;  // 63 rad/s would still be too slow: not a unit mix-up
+  EXPECT_TRUE(unit_warnings(s).empty());
+  s.actuator.bandwidth = 150.0;
+  EXPECT_TRUE(unit_warnings(s).empty());
+}
+
+}  // namespace
+}  // namespace supercav
