@@ -35,6 +35,7 @@ import numpy as np
 import pandas as pd
 
 from supercav import study_plots
+from supercav.quantities import quantity
 
 #: Relative difference below which two medians count as the same.
 SAME_WITHIN = 0.10
@@ -241,7 +242,7 @@ def finding_delay_degrades(d: Data) -> Finding:
             Part(
                 claim,
                 grows(exact, minus) and grows(exact, plus),
-                f"{study_plots.METRIC_LABELS[m][0]}: {shown(exact)} with the exact delay, "
+                f"{quantity(m).label}: {shown(exact)} with the exact delay, "
                 f"{shown(minus)} at -20 %, {shown(plus)} at +20 %",
             )
         )
