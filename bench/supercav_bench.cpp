@@ -3,6 +3,7 @@
 
 #include "supercav/scenario.hpp"
 #include "supercav/closed_loop.hpp"
+#include "supercav/output.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -37,6 +38,13 @@ void BM_Step(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Step)->Unit(benchmark::kNanosecond);
+
+// trajectory.csv of the paper run (4001 rows, about 1 MB) into memory.
+void BM_TrajectoryCsv(benchmark::State& state) {
+  const Trajectory trajectory = simulate(paper_scenario()).trajectory;
+  for (auto _ : state) benchmark::DoNotOptimize(trajectory_csv(trajectory));
+}
+BENCHMARK(BM_TrajectoryCsv)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

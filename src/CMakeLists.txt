@@ -20,6 +20,7 @@ add_library(supercav_core STATIC
   closed_loop.cpp
   scenario.cpp
   output.cpp
+  number_text.cpp
   linear_systems.cpp
   analysis.cpp
   analysis_claims.cpp

@@ -1,5 +1,6 @@
 #include "supercav/output.hpp"
 #include "supercav/closed_loop.hpp"
+#include "supercav/number_text.hpp"
 
 #include "supercav/export.hpp"
 
@@ -29,13 +30,14 @@ std::string trajectory_csv(const Trajectory& trajectory) {
   out += '\n';
   constexpr std::size_t mode_column = 11;
   static_assert(trajectory_columns[mode_column] == "mode");
-  auto sink = std::back_inserter(out);
+  // One reservation for the whole text: every cell fits max_number_chars and its separator.
+  out.reserve(out.size() + trajectory.rows() * trajectory_columns.size() * (max_number_chars + 1));
   for (std::size_t r = 0; r < trajectory.rows(); ++r) {
     for (std::size_t c = 0; c < trajectory_columns.size(); ++c) {
       const double v = trajectory.columns[c][r];
       if (c) out += ',';
-      if (c == mode_column) fmt::format_to(sink, "{}", static_cast<int>(v));
-      else fmt::format_to(sink, "{}", v);
+      if (c == mode_column) append_integer(out, static_cast<long long>(v));
+      else append_number(out, v);
     }
     out += '\n';
   }

@@ -4,6 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdlib>
+#include <random>
 #include <fstream>
 #include <unistd.h>
 #include <sstream>
@@ -63,6 +67,51 @@ TEST_F(OutputTest, CsvNumbersReadBackExactlyAndModeIsAnInteger) {
   EXPECT_EQ(std::stod(cell), 0.1 + 1e-17);
   for (int i = 0; i < 11; ++i) std::getline(rows, cell, ',');
   EXPECT_EQ(cell, "1");
+}
+
+// Every cell of a trajectory with awkward doubles (extremes, subnormals, -0,
+// random bit patterns) parses back to the identical double (strtod, bit for bit).
+TEST_F(OutputTest, TrajectoryCellsParseBackToTheSameDoubles) {
+  std::vector<double> values = {0.0, -0.0, 1.0, -1.0, 0.1, 1.0 / 3.0, 1e-300, -4.9e-324, 2.2250738585072014e-308,
+                                1.7976931348623157e308, 123456789012345678.0, 1e21, 1e-7, 5e-324};
+  std::mt19937_64 bits(7);
+  while (values.size() < 2000) {
+    const double v = std::bit_cast<double>(bits());
+    if (std::isfinite(v)) values.push_back(v);
+  }
+  Trajectory t;
+  for (auto& c : t.columns) c = values;
+  t.columns[11].assign(values.size(), 2.0);
+  const std::string csv = trajectory_csv(t);
+  std::stringstream text(csv.substr(csv.find('\n') + 1));
+  std::string line;
+  for (std::size_t r = 0; std::getline(text, line); ++r) {
+    std::stringstream cells(line);
+    std::string cell;
+    for (std::size_t c = 0; std::getline(cells, cell, ','); ++c) {
+      const double expected = c == 11 ? 2.0 : values[r];
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(std::strtod(cell.c_str(), nullptr)), std::bit_cast<std::uint64_t>(expected))
+          << "row " << r << " column " << c << ": " << cell;
+    }
+  }
+}
+
+TEST_F(OutputTest, PaperTrajectoryCellsReadBackAsTheRecordedDoubles) {
+  Scenario s = paper_scenario();
+  s.simulation.duration = 0.5;
+  const Trajectory t = simulate(s).trajectory;
+  const std::string csv = trajectory_csv(t);
+  std::stringstream text(csv.substr(csv.find('\n') + 1));
+  std::string line;
+  std::size_t rows = 0;
+  for (; std::getline(text, line); ++rows) {
+    std::stringstream cells(line);
+    std::string cell;
+    for (std::size_t c = 0; std::getline(cells, cell, ','); ++c) {
+      ASSERT_EQ(std::strtod(cell.c_str(), nullptr), t.columns[c][rows]) << "row " << rows << " column " << c;
+    }
+  }
+  EXPECT_EQ(rows, t.rows());
 }
 
 TEST_F(OutputTest, ReplacingAFolderKeepsNoTemporaryBehind) {
