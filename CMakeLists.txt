@@ -29,6 +29,7 @@ find_package(nlohmann_json REQUIRED)
 # FindHDF5 probes its C library with a C compiler.
 enable_language(C)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(xsimd REQUIRED)
 
 add_subdirectory(src)
 add_subdirectory(apps)

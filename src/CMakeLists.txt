@@ -6,7 +6,6 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 add_library(supercav_core STATIC
   field_problem.cpp
   vehicle.cpp
-  planing.cpp
   dynamics.cpp
   plant.cpp
   reference.cpp
@@ -17,6 +16,7 @@ add_library(supercav_core STATIC
   controller_factory.cpp
   recorder.cpp
   simulator.cpp
+  batch_simulator.cpp
   closed_loop.cpp
   scenario.cpp
   output.cpp
@@ -40,3 +40,10 @@ target_link_libraries(supercav_core
   PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5)
 target_compile_options(supercav_core PRIVATE -Wall -Wextra -Wpedantic)
 set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS SUPERCAV_VERSION="${PROJECT_VERSION}")
+# Batched runs equal single runs bit for bit only if every lane rounds as the
+# scalar code does: no fused multiply-add contraction (nor -ffast-math) anywhere
+# the physics is instantiated, which is every target that links the core.
+target_compile_options(supercav_core PUBLIC -ffp-contract=off)
+# xsimd is header-only; Debian's package config also names libxtl, which it
+# does not need for this use, so only its include folder is taken.
+target_include_directories(supercav_core SYSTEM PUBLIC ${xsimd_INCLUDE_DIRS})

@@ -4,31 +4,10 @@
 
 namespace supercav {
 
-PlantState plant_derivative(const LinearModel& linear, const PlantState& x,
-                            const Deflection& delta, double planing_force) {
-  const Vector2 wq = x.tail<2>();
-  const Vector2 accel = linear.a * wq + linear.b * delta + linear.gv + linear.pv * planing_force;
-  return PlantState(x[2] - linear.V * x[1], x[3], accel[0], accel[1]);
-}
-
 PlantState plant_derivative(const Vehicle& vehicle, const PlantState& x,
                             const PlantState& x_delayed, const Deflection& delta, double gap) {
   const double force = planing_contact(vehicle.params, x, x_delayed, gap).force;
-  return plant_derivative(vehicle.linear, x, delta, force);
-}
-
-double clip(double value, std::optional<double> limit) {
-  if (!limit) return value;
-  return std::min(std::max(value, -*limit), *limit);
-}
-
-double actuator_rate(const ActuatorChannel& channel, double delta, double command) {
-  return clip(channel.bandwidth * (clip(command, channel.max_deflection) - delta), channel.max_rate);
-}
-
-Deflection actuator_rates(const ActuatorParams& actuator, const Deflection& delta, const Deflection& command) {
-  return Deflection(actuator_rate(actuator.fin, delta[0], command[0]),
-                    actuator_rate(actuator.cavitator, delta[1], command[1]));
+  return plant_derivative<double>(vehicle.linear, x, delta, force);
 }
 
 bool actuator_clips(const ActuatorChannel& channel, double delta, double command) {

@@ -7,7 +7,8 @@
 
 namespace supercav {
 
-StateHistory::StateHistory(double spacing, double horizon, const PlantState& initial)
+template <class T>
+BasicStateHistory<T>::BasicStateHistory(double spacing, double horizon, const State& initial)
     : spacing_(spacing), inverse_spacing_(1.0 / spacing), initial_(initial) {
   // Two extra slots: the bracket's upper end and the sample being written. A
   // power of two turns the ring index into a mask.
@@ -18,14 +19,16 @@ StateHistory::StateHistory(double spacing, double horizon, const PlantState& ini
   rates_.resize(capacity);
 }
 
-void StateHistory::push(const PlantState& x, const PlantState& x_dot) {
+template <class T>
+void BasicStateHistory<T>::push(const State& x, const State& x_dot) {
   const std::size_t slot = count_ & mask_;
   states_[slot] = x;
   rates_[slot] = x_dot;
   ++count_;
 }
 
-StateHistory::Bracket StateHistory::bracket(double t) const {
+template <class T>
+typename BasicStateHistory<T>::Bracket BasicStateHistory<T>::bracket(double t) const {
   assert(count_ >= 2);
   const double position = t * inverse_spacing_;
   assert(position > 0.0 && position <= static_cast<double>(count_ - 1) + 1e-9);
@@ -36,21 +39,27 @@ StateHistory::Bracket StateHistory::bracket(double t) const {
   return {k & mask_, (k + 1) & mask_, std::min(position - static_cast<double>(k), 1.0)};
 }
 
-PlantState StateHistory::hermite(double t) const {
+template <class T>
+typename BasicStateHistory<T>::State BasicStateHistory<T>::hermite(double t) const {
   if (t <= 0.0 || count_ < 2) return t <= 0.0 ? initial_ : states_[0];
   const auto [lo, hi, s] = bracket(t);
   const double s2 = s * s, s3 = s2 * s;
-  const double h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-  const double h10 = s3 - 2.0 * s2 + s;
-  const double h01 = -2.0 * s3 + 3.0 * s2;
-  const double h11 = s3 - s2;
-  return h00 * states_[lo] + h01 * states_[hi] + spacing_ * (h10 * rates_[lo] + h11 * rates_[hi]);
+  // The weights are the same for every lane, so a Batch broadcasts them.
+  const T h00(2.0 * s3 - 3.0 * s2 + 1.0);
+  const T h10(s3 - 2.0 * s2 + s);
+  const T h01(-2.0 * s3 + 3.0 * s2);
+  const T h11(s3 - s2);
+  return h00 * states_[lo] + h01 * states_[hi] + T(spacing_) * (h10 * rates_[lo] + h11 * rates_[hi]);
 }
 
-PlantState StateHistory::linear(double t) const {
+template <class T>
+typename BasicStateHistory<T>::State BasicStateHistory<T>::linear(double t) const {
   if (t <= 0.0 || count_ < 2) return t <= 0.0 ? initial_ : states_[0];
   const auto [lo, hi, s] = bracket(t);
-  return (1.0 - s) * states_[lo] + s * states_[hi];
+  return T(1.0 - s) * states_[lo] + T(s) * states_[hi];
 }
+
+template class BasicStateHistory<double>;
+template class BasicStateHistory<Batch>;
 
 }  // namespace supercav

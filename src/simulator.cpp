@@ -35,6 +35,19 @@ std::optional<FieldProblem> SimulationOptions::validate() const {
   return std::nullopt;
 }
 
+std::string divergence_reason(const Plant::State& y, double z_ref, double max_depth_error) {
+  if (!y.allFinite()) return "the state is not finite";
+  const double depth_error = std::abs(y[0] - z_ref);
+  if (depth_error > max_depth_error) {
+    return fmt::format("|z - z_ref| = {:.4g} m exceeds simulation.max_depth_error = {:g} m", depth_error,
+                       max_depth_error);
+  }
+  if (std::abs(y[1]) > divergence_pitch) {
+    return fmt::format("|theta| = {:.4g} rad exceeds {:g} rad", std::abs(y[1]), divergence_pitch);
+  }
+  return {};
+}
+
 Simulator::Simulator(const Plant& plant, Controller& controller, const NoiseParams& noise,
                      const ManeuverParams& maneuver, const SimulationOptions& options, double sample_time)
     : plant_(plant),
@@ -68,19 +81,6 @@ Deflection Simulator::sample_controller(double t, const State& y) {
   recorder_.record_sample(actuator_clips(actuator.fin, y[4], command[0]) ||
                           actuator_clips(actuator.cavitator, y[5], command[1]));
   return command;
-}
-
-std::string Simulator::divergence() const {
-  if (!y_.allFinite()) return "the state is not finite";
-  const double depth_error = std::abs(y_[0] - reference_.z);
-  if (depth_error > options_.max_depth_error) {
-    return fmt::format("|z - z_ref| = {:.4g} m exceeds simulation.max_depth_error = {:g} m", depth_error,
-                       options_.max_depth_error);
-  }
-  if (std::abs(y_[1]) > divergence_pitch) {
-    return fmt::format("|theta| = {:.4g} rad exceeds {:g} rad", std::abs(y_[1]), divergence_pitch);
-  }
-  return {};
 }
 
 bool Simulator::step() {
@@ -119,7 +119,7 @@ bool Simulator::step() {
   ++step_index_;
 
   reference_ = reference_at(maneuver_, plant_.vehicle().linear.V, time());
-  if (std::string reason = divergence(); !reason.empty()) {
+  if (std::string reason = divergence_reason(y_, reference_.z, options_.max_depth_error); !reason.empty()) {
     done_ = true;
     recorder_.finish(time(), std::move(reason));
     return false;

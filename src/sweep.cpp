@@ -1,4 +1,6 @@
 #include "supercav/sweep.hpp"
+
+#include "supercav/batch_simulator.hpp"
 #include "supercav/closed_loop.hpp"
 
 #include "supercav/input_checks.hpp"
@@ -662,17 +664,39 @@ std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::s
   std::atomic<std::size_t> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
-  // Workers pull run indices one at a time, so uneven runs (early divergence)
-  // do not leave a thread idle; each row lands in its own slot, in run order.
+  // Workers pull Batch::size consecutive runs at a time, so uneven runs (early
+  // divergence) do not leave a thread idle; runs of one batch shape among them
+  // advance together in the lanes of the batch engine, the others one by one
+  // (simulate_batch equals simulate bit for bit). Each row lands in its own slot.
+  const std::size_t lanes = Batch::size;
+  const auto simulate_group = [&](std::size_t begin, std::size_t end) {
+    std::vector<SweepRun> runs;
+    std::vector<Scenario> scenarios;
+    for (std::size_t i = begin; i < end; ++i) {
+      runs.push_back(sweep_run(plan, first + i));
+      // Rows keep metrics only, which the simulator accumulates on every step
+      // whatever the decimation; a sparse record saves allocating and faulting
+      // in half a megabyte per run (a fifth of a run's time on a busy machine).
+      runs.back().scenario.simulation.decimate = std::numeric_limits<int>::max();
+      scenarios.push_back(runs.back().scenario);
+    }
+    const bool together = scenarios.size() > 1 && std::all_of(scenarios.begin(), scenarios.end(), [&](const Scenario& s) {
+      return batchable(s) && batch_shape(s) == batch_shape(scenarios[0]);
+    });
+    std::vector<SimulationResult> results;
+    if (together) {
+      results = simulate_batch(scenarios);
+    } else {
+      for (const Scenario& s : scenarios) results.push_back(simulate(s));
+    }
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      rows[begin + k] = {runs[k].index, runs[k].seed, std::move(runs[k].parameters), results[k].metrics};
+    }
+  };
   const auto work = [&] {
-    for (std::size_t i = next++; i < count; i = next++) {
+    for (std::size_t i = next.fetch_add(lanes); i < count; i = next.fetch_add(lanes)) {
       try {
-        SweepRun run = sweep_run(plan, first + i);
-        // Rows keep metrics only, which the simulator accumulates on every step
-        // whatever the decimation; a sparse record saves allocating and faulting
-        // in half a megabyte per run (a fifth of a run's time on a busy machine).
-        run.scenario.simulation.decimate = std::numeric_limits<int>::max();
-        rows[i] = {run.index, run.seed, std::move(run.parameters), simulate(run.scenario).metrics};
+        simulate_group(i, std::min(count, i + lanes));
       } catch (...) {
         const std::lock_guard lock(error_mutex);
         if (!error) error = std::current_exception();
@@ -680,7 +704,7 @@ std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::s
       }
     }
   };
-  const unsigned workers = static_cast<unsigned>(std::min<std::size_t>(thread_count(threads), count));
+  const unsigned workers = static_cast<unsigned>(std::min<std::size_t>(thread_count(threads), (count + lanes - 1) / lanes));
   if (workers <= 1) {
     work();
   } else {

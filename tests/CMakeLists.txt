@@ -15,6 +15,7 @@ set(SUPERCAV_TESTS
   integrator_test
   recorder_test
   simulator_test
+  batch_simulator_test
   closed_loop_test
   scenario_test
   output_test

@@ -1,6 +1,7 @@
 #pragma once
 /// Right-hand sides of the vehicle and actuator equations (docs/model.md 3, 4, 6).
 
+#include "supercav/lanes.hpp"
 #include "supercav/planing.hpp"
 #include "supercav/vehicle.hpp"
 
@@ -16,9 +17,17 @@ namespace supercav {
 PlantState plant_derivative(const Vehicle& vehicle, const PlantState& x,
                             const PlantState& x_delayed, const Deflection& delta, double gap);
 
-/// Same, for a planing force already evaluated (per unit rho pi R^2 L).
-PlantState plant_derivative(const LinearModel& linear, const PlantState& x,
-                            const Deflection& delta, double planing_force);
+/// Same, for a planing force already evaluated (per unit rho pi R^2 L); per lane
+/// for a Batch. Written out in the order Eigen evaluates a * wq + b * delta + gv + pv F_p.
+template <class T>
+Vec4<T> plant_derivative(const LinearModel& linear, const Vec4<T>& x, const Vec2<T>& delta, const T& planing_force) {
+  const T &w = x[2], &q = x[3];
+  const auto row = [&](int i) {
+    return linear.a(i, 0) * w + linear.a(i, 1) * q + (linear.b(i, 0) * delta[0] + linear.b(i, 1) * delta[1]) +
+           linear.gv[i] + linear.pv[i] * planing_force;
+  };
+  return Vec4<T>(w - linear.V * x[1], q, row(0), row(1));
+}
 
 /// One first-order actuator (fin or cavitator) and its limits.
 struct ActuatorChannel {
@@ -33,15 +42,26 @@ struct ActuatorParams {
   ActuatorChannel cavitator;
 };
 
-/// `value` clipped to +-limit (unchanged without a limit).
-double clip(double value, std::optional<double> limit);
+/// `value` clipped to +-limit (unchanged without a limit), as std::min(std::max(value, -limit), limit).
+template <class T>
+T clip(const T& value, std::optional<double> limit) {
+  if (!limit) return value;
+  return min_of(max_of(value, T(-*limit)), T(*limit));
+}
 
 /// Rate of one actuator, rad/s:
 ///   delta' = clip(bandwidth (clip(command, +-max_deflection) - delta), +-max_rate).
-double actuator_rate(const ActuatorChannel& channel, double delta, double command);
+template <class T>
+T actuator_rate(const ActuatorChannel& channel, const T& delta, const T& command) {
+  return clip(T(channel.bandwidth * (clip(command, channel.max_deflection) - delta)), channel.max_rate);
+}
 
 /// Rates of both actuators, [delta_f', delta_c'].
-Deflection actuator_rates(const ActuatorParams& actuator, const Deflection& delta, const Deflection& command);
+template <class T>
+Vec2<T> actuator_rates(const ActuatorParams& actuator, const Vec2<T>& delta, const Vec2<T>& command) {
+  return Vec2<T>(actuator_rate(actuator.fin, delta[0], command[0]),
+                 actuator_rate(actuator.cavitator, delta[1], command[1]));
+}
 
 /// Whether either clip of `actuator_rate` changes the command at this instant.
 bool actuator_clips(const ActuatorChannel& channel, double delta, double command);

@@ -4,6 +4,7 @@
 
 #include "supercav/controller.hpp"
 #include "supercav/history.hpp"
+#include "supercav/lanes.hpp"
 
 namespace supercav {
 
@@ -17,17 +18,22 @@ namespace supercav {
 /// measurements at t - tau_hat (linear interpolation) with the nominal gap, since
 /// the wall noise is invisible to it. It ignores the actuator lag, the actuator
 /// positions and the limits.
-class FeedbackLinearizingController final : public Controller {
+///
+/// The law and its memory for T = double (one run) or Batch (one run per lane;
+/// the lanes share the setup except the nominal gap).
+template <class T>
+class FeedbackLinearizingLaw {
  public:
+  /// `nominal_gap` (m) per lane; the setup's vehicle gives it for one run.
   /// Throws std::invalid_argument when the decoupling matrix b is singular.
-  explicit FeedbackLinearizingController(const ControllerSetup& setup);
+  FeedbackLinearizingLaw(const ControllerSetup& setup, const T& nominal_gap);
 
-  /// Stores the measurement, then inverts the model for the demanded accelerations.
-  Deflection compute(double t, const Measurement& measured) override;
+  /// Stores the measurement x taken at t, then inverts the model for the demanded accelerations.
+  Vec2<T> compute(double t, const Vec4<T>& x);
   /// Empties the measurement memory.
-  void reset() override { memory_.clear(); }
+  void reset() { memory_.clear(); }
 
-  /// The controller's assumed delay tau_hat, s.
+  /// The assumed delay tau_hat, s.
   double assumed_delay() const { return assumed_delay_; }
 
  private:
@@ -36,8 +42,29 @@ class FeedbackLinearizingController final : public Controller {
   bool planing_compensation_;
   TrackingGains gains_;
   double assumed_delay_;
+  T nominal_gap_;
   Matrix2 b_inverse_;
-  StateHistory memory_;
+  BasicStateHistory<T> memory_;
+};
+
+extern template class FeedbackLinearizingLaw<double>;
+extern template class FeedbackLinearizingLaw<Batch>;
+
+/// The law for one run behind the Controller interface (controller.type = "feedback_linearizing").
+class FeedbackLinearizingController final : public Controller {
+ public:
+  /// Throws std::invalid_argument when the decoupling matrix b is singular.
+  explicit FeedbackLinearizingController(const ControllerSetup& setup)
+      : law_(setup, setup.vehicle.cavity.nominal_gap) {}
+
+  Deflection compute(double t, const Measurement& measured) override { return law_.compute(t, measured.x); }
+  void reset() override { law_.reset(); }
+
+  /// The controller's assumed delay tau_hat, s.
+  double assumed_delay() const { return law_.assumed_delay(); }
+
+ private:
+  FeedbackLinearizingLaw<double> law_;
 };
 
 }  // namespace supercav

@@ -3,6 +3,7 @@
 /// Used for the plant's cavity memory (Hermite) and the controller's sampled
 /// measurements (linear). Storage is allocated once; push and reads never allocate.
 
+#include "supercav/lanes.hpp"
 #include "supercav/vehicle.hpp"
 
 #include <cstddef>
@@ -10,22 +11,27 @@
 
 namespace supercav {
 
-class StateHistory {
+/// T = double for one run; T = Batch holds one state per lane (all lanes share
+/// the time grid, so one bracket serves every lane).
+template <class T>
+class BasicStateHistory {
  public:
+  using State = Vec4<T>;
+
   /// `spacing` (s, > 0) between samples; `horizon` (s) the longest look-back
   /// needed; `initial` the state for all t <= 0 (the past before the run).
-  StateHistory(double spacing, double horizon, const PlantState& initial);
+  BasicStateHistory(double spacing, double horizon, const State& initial);
 
   /// Appends the sample for the next grid time, with its time derivative
   /// (the derivative is used only by `hermite`).
-  void push(const PlantState& x, const PlantState& x_dot = PlantState::Zero());
+  void push(const State& x, const State& x_dot = State::Constant(T(0.0)));
 
   /// Cubic Hermite interpolation of stored states and derivatives at time t;
   /// exact for cubic signals. Requires t <= the latest sample time.
-  PlantState hermite(double t) const;
+  State hermite(double t) const;
 
   /// Linear interpolation of stored states at time t. Requires t <= latest.
-  PlantState linear(double t) const;
+  State linear(double t) const;
 
   /// Number of samples pushed so far.
   std::size_t size() const { return count_; }
@@ -42,11 +48,15 @@ class StateHistory {
 
   double spacing_;
   double inverse_spacing_;
-  PlantState initial_;
+  State initial_;
   std::size_t mask_;
-  std::vector<PlantState> states_;
-  std::vector<PlantState> rates_;
+  std::vector<State> states_;
+  std::vector<State> rates_;
   std::size_t count_ = 0;
 };
+
+using StateHistory = BasicStateHistory<double>;
+extern template class BasicStateHistory<double>;
+extern template class BasicStateHistory<Batch>;
 
 }  // namespace supercav

@@ -9,12 +9,15 @@ namespace supercav {
 ///
 ///   k2 = f(1/2, y + dt/2 k1),  k3 = f(1/2, y + dt/2 k2),  k4 = f(1, y + dt k3),
 ///   y_next = y + dt/6 (k1 + 2 k2 + 2 k3 + k4).
+/// State is an Eigen vector of double or of Batch (every lane the same operations).
 template <class State, class Derivative>
 State rk4_step(const State& y, const State& k1, double dt, Derivative&& f) {
-  const State k2 = f(0.5, State(y + 0.5 * dt * k1));
-  const State k3 = f(0.5, State(y + 0.5 * dt * k2));
-  const State k4 = f(1.0, State(y + dt * k3));
-  return y + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  using Number = typename State::Scalar;
+  const Number half_step(0.5 * dt), step(dt), two(2.0), sixth_step(dt / 6.0);
+  const State k2 = f(0.5, State(y + half_step * k1));
+  const State k3 = f(0.5, State(y + half_step * k2));
+  const State k4 = f(1.0, State(y + step * k3));
+  return y + sixth_step * (k1 + two * k2 + two * k3 + k4);
 }
 
 }  // namespace supercav

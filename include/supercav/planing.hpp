@@ -2,7 +2,10 @@
 /// Planing of the afterbody on the cavity wall: the switched, delayed part of the
 /// model (docs/model.md section 4; paper eqs. 1-4).
 
+#include "supercav/lanes.hpp"
 #include "supercav/vehicle.hpp"
+
+#include <type_traits>
 
 namespace supercav {
 
@@ -15,20 +18,33 @@ enum class PlaningMode : int {
 
 /// Transom offset from the cavity centre, m: e = z + L theta - z(t - tau).
 /// The cavity centre at the transom lies on the nose's path tau seconds ago.
-double transom_offset(double L, const PlantState& x, const PlantState& x_delayed);
+template <class T>
+T transom_offset(double L, const Vec4<T>& x, const Vec4<T>& x_delayed) {
+  return x[0] + L * x[1] - x_delayed[0];
+}
 
 /// Angle between body axis and cavity axis at the transom, rad:
 /// alpha_g = theta - theta(t - tau) + w(t - tau) / V.
-double cavity_axis_angle(double V, const PlantState& x, const PlantState& x_delayed);
+template <class T>
+T cavity_axis_angle(double V, const Vec4<T>& x, const Vec4<T>& x_delayed) {
+  return x[1] - x_delayed[1] + x_delayed[2] / V;
+}
 
-/// Contact of the transom with the wall for one instant.
-struct PlaningContact {
-  PlaningMode mode = PlaningMode::free_flight;
-  double offset = 0.0;     ///< e, m
-  double immersion = 0.0;  ///< h = s e - gap, m (0 in free flight)
-  double angle = 0.0;      ///< alpha = s alpha_g, rad (0 in free flight)
-  double force = 0.0;      ///< F_p per unit rho pi R^2 L, m/s^2, positive down
+/// The flight mode as T holds it: the enum for one run, the mode numbers per lane
+/// for a Batch.
+template <class T>
+using ModeOf = std::conditional_t<std::is_same_v<T, double>, PlaningMode, T>;
+
+/// Contact of the transom with the wall for one instant (per lane for a Batch).
+template <class T>
+struct BasicPlaningContact {
+  ModeOf<T> mode = ModeOf<T>(0);  ///< PlaningMode::free_flight
+  T offset = T(0.0);     ///< e, m
+  T immersion = T(0.0);  ///< h = s e - gap, m (0 in free flight)
+  T angle = T(0.0);      ///< alpha = s alpha_g, rad (0 in free flight)
+  T force = T(0.0);      ///< F_p per unit rho pi R^2 L, m/s^2, positive down
 };
+using PlaningContact = BasicPlaningContact<double>;
 
 /// Mode, immersion and planing force for a gap `gap` (m, > 0):
 ///
@@ -36,8 +52,34 @@ struct PlaningContact {
 ///   F_p = -s (V^2/L) [1 - (R'/(h'+R'))^2] (1+h')/(1+2h') alpha.
 ///
 /// The bracket vanishes at h = 0, so the force is continuous across the switch.
-/// A steady cavity is assumed (dRc/dt = 0).
-PlaningContact planing_contact(const VehicleParams& p, const PlantState& x,
-                               const PlantState& x_delayed, double gap);
+/// A steady cavity is assumed (dRc/dt = 0). Lanes in free flight keep zeros; the
+/// formula is skipped when no lane planes.
+template <class T>
+BasicPlaningContact<T> planing_contact(const VehicleParams& p, const Vec4<T>& x, const Vec4<T>& x_delayed,
+                                       const T& gap) {
+  BasicPlaningContact<T> c;
+  c.offset = transom_offset(p.L, x, x_delayed);
+  const auto bottom = c.offset > gap;
+  const auto top = c.offset < -gap;
+  const auto planing = bottom || top;
+  if (!any(planing)) return c;
+  const T s = select(bottom, T(1.0), T(-1.0));
+  const T immersion = s * c.offset - gap;
+  const T angle = s * cavity_axis_angle(p.V, x, x_delayed);
+  // With h' = h/R and R' = gap/R: R'/(h'+R') = gap/(s e) and
+  // (1+h')/(1+2h') = (R+h)/(R+2h), which saves two divisions in the hot path.
+  const T ratio = gap / (s * c.offset);
+  const T depth_factor = (p.R + immersion) / (p.R + 2.0 * immersion);
+  const T force = -s * (p.V * p.V / p.L) * (1.0 - ratio * ratio) * depth_factor * angle;
+  if constexpr (std::is_same_v<T, double>) {
+    c.mode = bottom ? PlaningMode::bottom_planing : PlaningMode::top_planing;
+  } else {
+    c.mode = select(bottom, T(1.0), select(top, T(2.0), T(0.0)));
+  }
+  c.immersion = select(planing, immersion, T(0.0));
+  c.angle = select(planing, angle, T(0.0));
+  c.force = select(planing, force, T(0.0));
+  return c;
+}
 
 }  // namespace supercav

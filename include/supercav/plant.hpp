@@ -26,20 +26,29 @@ class Plant {
   State initial_state() const;
 
   /// The transom's contact with the wall for state y, delayed plant state
-  /// x(t - tau) and gap (m).
-  PlaningContact contact(const State& y, const PlantState& x_delayed, double gap) const {
-    return planing_contact(vehicle_.params, y.head<4>(), x_delayed, gap);
+  /// x(t - tau) and gap (m); per lane for T = Batch.
+  template <class T>
+  BasicPlaningContact<T> contact(const Vec6<T>& y, const Vec4<T>& x_delayed, const T& gap) const {
+    return planing_contact<T>(vehicle_.params, y.template head<4>(), x_delayed, gap);
   }
 
   /// y' for a planing force already evaluated (per unit rho pi R^2 L) and the
-  /// command held over the controller sample.
-  State rates(const State& y, double planing_force, const Deflection& command) const;
+  /// command held over the controller sample; per lane for T = Batch.
+  template <class T>
+  Vec6<T> rates(const Vec6<T>& y, const T& planing_force, const Vec2<T>& command) const {
+    const Vec2<T> delta = y.template tail<2>();
+    Vec6<T> dy;
+    dy.template head<4>() = plant_derivative<T>(vehicle_.linear, y.template head<4>(), delta, planing_force);
+    dy.template tail<2>() = actuator_rates<T>(actuator_, delta, command);
+    return dy;
+  }
 
   /// y'(t) for the delayed plant state x(t - tau), the gap (m) and the held command.
   /// The plant is time-invariant; t is part of the signature for plants that are not.
-  State derivative(double /*t*/, const State& y, const PlantState& x_delayed, double gap,
-                   const Deflection& command) const {
-    return rates(y, contact(y, x_delayed, gap).force, command);
+  template <class T>
+  Vec6<T> derivative(double /*t*/, const Vec6<T>& y, const Vec4<T>& x_delayed, const T& gap,
+                     const Vec2<T>& command) const {
+    return rates<T>(y, contact<T>(y, x_delayed, gap).force, command);
   }
 
  private:

@@ -33,6 +33,11 @@ struct SimulationResult {
   Trajectory trajectory;
 };
 
+/// The divergence rule's verdict on the state y at a step start against the
+/// reference depth z_ref (m): why the run must stop (a non-finite state,
+/// |z - z_ref| > max_depth_error, |theta| > 1 rad), or empty when it may go on.
+std::string divergence_reason(const Plant::State& y, double z_ref, double max_depth_error);
+
 /// Fixed-step RK4 of plant and actuators together. Delayed plant states at stage
 /// times come from cubic Hermite interpolation of stored step-start states and
 /// derivatives. The wall gap is drawn at the start of each step and held over it;
@@ -57,13 +62,14 @@ class Simulator {
 
   /// Time of the current step start, s.
   double time() const { return static_cast<double>(step_index_) * options_.dt; }
+  /// Steps between controller samples, and the index of the last step.
+  std::size_t steps_per_sample() const { return steps_per_sample_; }
+  std::size_t total_steps() const { return total_steps_; }
   /// Metrics so far; complete once step() has returned false.
   const Metrics& metrics() const { return recorder_.metrics(); }
 
  private:
   using State = Plant::State;
-  // The divergence rule's verdict on the state at the current step start (empty: fine).
-  std::string divergence() const;
   Deflection sample_controller(double t, const State& y);
 
   const Plant& plant_;

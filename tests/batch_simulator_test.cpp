@@ -1,0 +1,125 @@
+#include "supercav/batch_simulator.hpp"
+
+#include "supercav/closed_loop.hpp"
+#include "supercav/sweep.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace supercav;
+
+// Doubles compared by their bits: -0 differs from +0, and a NaN equals itself.
+::testing::AssertionResult same_bits(double a, double b) {
+  if (std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b)) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << a << " vs " << b;
+}
+
+void expect_identical(const SimulationResult& batched, const SimulationResult& single, const std::string& what) {
+  std::vector<double> numbers;
+  std::vector<std::string> texts;
+  for_each_metric(single.metrics, [&](std::string_view, auto value) {
+    if constexpr (std::is_same_v<decltype(value), std::string>) texts.push_back(value);
+    else numbers.push_back(static_cast<double>(value));
+  });
+  std::size_t number = 0, text = 0;
+  for_each_metric(batched.metrics, [&](std::string_view name, auto value) {
+    if constexpr (std::is_same_v<decltype(value), std::string>) {
+      EXPECT_EQ(value, texts[text++]) << what << ": " << name;
+    } else {
+      EXPECT_TRUE(same_bits(static_cast<double>(value), numbers[number++])) << what << ": " << name;
+    }
+  });
+  ASSERT_EQ(batched.trajectory.rows(), single.trajectory.rows()) << what;
+  for (std::size_t c = 0; c < single.trajectory.columns.size(); ++c) {
+    for (std::size_t r = 0; r < single.trajectory.rows(); ++r) {
+      ASSERT_TRUE(same_bits(batched.trajectory.columns[c][r], single.trajectory.columns[c][r]))
+          << what << ": " << trajectory_columns[c] << " row " << r;
+    }
+  }
+}
+
+// Paper-scenario runs that differ only in the keys a lane may vary.
+Scenario lane(double noise_amplitude, double noise_bandwidth, std::uint64_t seed, std::optional<double> rc,
+              double max_depth_error) {
+  Scenario s = paper_scenario();
+  s.simulation.duration = 1.2;
+  s.noise.amplitude = noise_amplitude;
+  s.noise.bandwidth = noise_bandwidth;
+  s.noise.seed = seed;
+  s.transom_radius = rc;
+  s.simulation.max_depth_error = max_depth_error;
+  return s;
+}
+
+TEST(BatchSimulator, MixedLanesEqualTheirSingleRunsBitForBit) {
+  // Diverging (depth-error limits of 0.1 and 0.2 mm), planing (the paper's gap
+  // or a nearly closed one, with noise) and free runs (a cavity wide enough never
+  // to touch), interleaved so that every batch of two or four holds more than
+  // one kind, and an odd count so that the last batch is partly filled.
+  const std::vector<Scenario> runs = {
+      lane(0.1, 600.0, 1, std::nullopt, 2e-4), lane(0.1, 600.0, 2, std::nullopt, 5.0),
+      lane(0.0, 600.0, 3, 0.3, 5.0),           lane(0.9, 60.0, 4, 0.0525, 1e-4),
+      lane(0.5, 600.0, 5, std::nullopt, 5.0),  lane(0.1, 60.0, 6, 0.3, 5.0),
+      lane(0.9, 60.0, 7, 0.0525, 5.0)};
+  const std::vector<SimulationResult> batched = simulate_batch(runs);
+  ASSERT_EQ(batched.size(), runs.size());
+  int diverged = 0, planing = 0, free = 0;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const SimulationResult single = simulate(runs[i]);
+    expect_identical(batched[i], single, "run " + std::to_string(i));
+    const Metrics& m = single.metrics;
+    diverged += m.diverged ? 1 : 0;
+    planing += !m.diverged && m.planing_fraction > 0.0 ? 1 : 0;
+    free += !m.diverged && m.planing_fraction == 0.0 ? 1 : 0;
+  }
+  EXPECT_GE(diverged, 2);
+  EXPECT_GE(planing, 2);
+  EXPECT_GE(free, 2);
+}
+
+TEST(BatchSimulator, ShapeIgnoresOnlyTheLaneKeys) {
+  const Scenario a = lane(0.1, 600.0, 1, std::nullopt, 5.0);
+  EXPECT_EQ(batch_shape(a), batch_shape(lane(0.5, 60.0, 9, 0.2, 1.0)));
+  Scenario other_dt = a;
+  other_dt.simulation.dt = 5e-5;
+  EXPECT_NE(batch_shape(a), batch_shape(other_dt));
+  Scenario other_gain = a;
+  other_gain.controller.gains.k110 = 1.0;
+  EXPECT_NE(batch_shape(a), batch_shape(other_gain));
+  EXPECT_TRUE(batchable(a));
+  EXPECT_THROW(simulate_batch(std::vector<Scenario>{a, other_dt}), std::invalid_argument);
+}
+
+// run_batch sends same-shape neighbours through the batch engine and the rest
+// through single runs; either way each row is its run's single simulation.
+TEST(BatchSimulator, SweepRowsEqualSingleRunsWhateverTheGrouping) {
+  const SweepPlan plan = parse_sweep(R"(
+[set]
+"simulation.duration" = 0.6
+[grid]
+"actuator.bandwidth" = [200.0, 60.0]
+"cavity.noise.amplitude" = [0.1, 0.9]
+[monte_carlo]
+runs = 3
+seed = 5
+"cavity.noise.seed" = "per-run"
+)",
+                                     "mixed.toml", ".");
+  const std::vector<SweepRow> rows = run_batch(plan, 0, run_count(plan), 2);
+  ASSERT_EQ(rows.size(), run_count(plan));
+  for (const SweepRow& row : rows) {
+    Scenario s = sweep_run(plan, row.run).scenario;
+    s.simulation.decimate = std::numeric_limits<int>::max();
+    SimulationResult single = simulate(s);
+    SimulationResult batched{row.metrics, single.trajectory};
+    expect_identical(batched, single, "run " + std::to_string(row.run));
+  }
+}
+
+}  // namespace
