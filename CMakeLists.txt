@@ -11,15 +11,21 @@ endif()
 
 # The physics is many small functions across files; link-time optimisation
 # inlines them into the step loop (measured: see README, Speed).
+# Sanitizer and fuzzing builds turn it off (SUPERCAV_LTO=OFF): instrumented LTO
+# links are slow and the sanitizers' reports lose their line numbers.
+option(SUPERCAV_LTO "Link-time optimisation in Release builds" ON)
 include(CheckIPOSupported)
 check_ipo_supported(RESULT SUPERCAV_IPO OUTPUT SUPERCAV_IPO_MESSAGE)
-if(SUPERCAV_IPO AND CMAKE_BUILD_TYPE STREQUAL "Release")
+if(SUPERCAV_LTO AND SUPERCAV_IPO AND CMAKE_BUILD_TYPE STREQUAL "Release")
   set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
 endif()
 
 option(SUPERCAV_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SUPERCAV_BUILD_BENCH "Build the Google Benchmark executable" ON)
 option(SUPERCAV_BUILD_PYTHON "Build the pybind11 extension" ON)
+# toml++ compiled into the library with its own assertions live (when NDEBUG is
+# not set), so that sanitizer and fuzzing builds check the parser too.
+option(SUPERCAV_TOML_HEADER_ONLY "Compile toml++ from its headers instead of linking Debian's library" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)

@@ -22,7 +22,7 @@ build: configure
 	cmake --build $(BUILD)
 
 run: build
-	$(BUILD)/apps/supercav simulate --out out/paper
+	$(BUILD)/apps/supercav simulate --out out/paper --force
 	MPLBACKEND=Agg $(PYTHON) -m supercav.plot out/paper
 
 test: build

@@ -12,6 +12,13 @@
 
 namespace supercav::cli {
 
+namespace {
+
+// Each value's runs are held in memory at once: a million is some hundreds of megabytes.
+constexpr std::uint64_t max_seeds = 1'000'000;
+
+}  // namespace
+
 void add_boundary_command(CLI::App& app, Action& action) {
   struct Args {
     ScenarioArgs scenario;
@@ -29,14 +36,15 @@ void add_boundary_command(CLI::App& app, Action& action) {
   command->add_option("--to", args->search.to, "the other end; exactly one end must track")->required();
   command->add_option("--tol", args->tolerance, "stop when the bracket is this narrow (default: |to - from| / 1000)");
   CLI::Option* seeds =
-      command->add_option("--seeds", args->search.seeds, "evaluate every value on N noise seeds (default: one run)");
+      command->add_option("--seeds", args->search.seeds, "evaluate every value on N noise seeds (default: one run)")
+          ->check(count_in_range(max_seeds));
   command->add_option("--stable-fraction", args->search.stable_fraction,
                       "with --seeds: share of runs that must track (default 1)")
       ->needs(seeds);
   command->add_option("--max-z-error", args->search.criterion.max_z_error,
                       "a run tracks when it does not diverge and max |z - z_ref| stays below this, m (default 0.05)");
   command->add_option("--jobs,-j", args->search.threads, "parallel runs per value with --seeds (default: all cores)")
-      ->check(CLI::PositiveNumber);
+      ->check(count_in_range(max_jobs));
   command->add_flag("--json", args->json, "print one JSON object instead of the summary");
   command->callback([&action, args] {
     action = [args] {

@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -27,6 +28,16 @@ void add_scenario_options(CLI::App* command, ScenarioArgs& args);
 
 /// Loads and validates the scenario named by `args` (throws InputError).
 Scenario load_scenario(const ScenarioArgs& args);
+
+/// Adds the repeated --set KEY=VALUE option, one value per --set, so that a
+/// FILE after it stays the positional argument.
+CLI::Option* add_set_option(CLI::App* command, std::vector<std::string>& sets, const std::string& help);
+
+/// Most threads --jobs accepts.
+inline constexpr std::uint64_t max_jobs = 1024;
+
+/// Accepts a whole number from 1 to `max` ("--jobs 0", "-1" and "1e3" are refused).
+CLI::Validator count_in_range(std::uint64_t max);
 
 void add_simulate_command(CLI::App& app, Action& action);
 void add_analyze_command(CLI::App& app, Action& action);

@@ -2,14 +2,30 @@
 
 #include "supercav/input_checks.hpp"
 
-#include <fmt/core.h>
+#include <fmt/format.h>
+
+#include <charconv>
 
 namespace supercav::cli {
 
 void add_scenario_options(CLI::App* command, ScenarioArgs& args) {
   command->add_option("FILE", args.file, "scenario TOML file (default: the embedded paper scenario)");
-  command->add_option("--set", args.sets, "override a scenario key, e.g. --set controller.delay_error=0.2")
-      ->type_name("KEY=VALUE");
+  add_set_option(command, args.sets, "override a scenario key, e.g. --set controller.delay_error=0.2");
+}
+
+CLI::Option* add_set_option(CLI::App* command, std::vector<std::string>& sets, const std::string& help) {
+  return command->add_option("--set", sets, help)->type_name("KEY=VALUE")->allow_extra_args(false);
+}
+
+CLI::Validator count_in_range(std::uint64_t max) {
+  return CLI::Validator(
+      [max](std::string& text) -> std::string {
+        std::uint64_t value = 0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+        if (ec == std::errc() && end == text.data() + text.size() && value >= 1 && value <= max) return {};
+        return fmt::format("must be a whole number from 1 to {}, got '{}'", max, text);
+      },
+      fmt::format("1..{}", max));
 }
 
 Scenario load_scenario(const ScenarioArgs& args) {

@@ -1,5 +1,6 @@
 #include "commands.hpp"
 
+#include "supercav/io.hpp"
 #include "supercav/output.hpp"
 #include "supercav/closed_loop.hpp"
 
@@ -15,6 +16,7 @@ void add_simulate_command(CLI::App& app, Action& action) {
     ScenarioArgs scenario;
     std::optional<std::string> out;
     std::string format = "csv";
+    bool force = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* command = app.add_subcommand("simulate", "run one closed-loop simulation and write its outputs");
@@ -24,14 +26,17 @@ void add_simulate_command(CLI::App& app, Action& action) {
                       "csv: trajectory.csv, metrics.json, scenario.toml; mat: run.mat (MATLAB, Octave, scipy); "
                       "hdf5: run.h5; mat and hdf5 hold trajectory, metrics and scenario in one file")
       ->capture_default_str();
+  command->add_flag("--force", args->force, "replace the run folder of an earlier run at --out");
   command->callback([&action, args] {
     action = [args] {
       const ExportFormat format = parse_export_format(args->format);
       const Scenario scenario = load_scenario(args->scenario);
-      const SimulationResult result = simulate(scenario);
       const std::filesystem::path dir = args->out ? std::filesystem::path(*args->out)
                                                   : std::filesystem::path("out") / scenario.name;
-      write_run(dir, scenario, result, format);
+      // Refused before the run, not after it.
+      checked_output_path(dir, run_folder_kind(), args->force);
+      const SimulationResult result = simulate(scenario);
+      write_run(dir, scenario, result, format, args->force);
       const Metrics& m = result.metrics;
       if (m.diverged) {
         fmt::print(stderr, "supercav: warning: run '{}' diverged at t = {:.4f} s\n", scenario.name, m.diverged_at);

@@ -4,8 +4,10 @@
 
 #include <fmt/core.h>
 
+#include <csignal>
 #include <cstdio>
 #include <memory>
+#include <string_view>
 #include <unistd.h>
 
 namespace supercav::cli {
@@ -18,6 +20,45 @@ void print_progress(const SweepProgress& p) {
   const double left = rate > 0.0 ? static_cast<double>(p.total - p.done) / rate : 0.0;
   fmt::print(stderr, "\r\x1b[K{}/{} runs  {:.0f} runs/s  {:.1f} s left", p.done, p.total, rate, left);
   std::fflush(stderr);
+}
+
+// A word as the shell reads it back: quoted unless it is plainly safe.
+std::string shell_word(std::string_view word) {
+  const bool plain = !word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                             "0123456789._-+/=:,@%") == std::string_view::npos;
+  if (plain) return std::string(word);
+  std::string quoted = "'";
+  for (const char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+// A signal handler reaches only static storage: the hint is composed once,
+// before the sweep starts, and written with the async-signal-safe write().
+std::string& interrupt_hint() {
+  static std::string hint;
+  return hint;
+}
+
+extern "C" void on_interrupt(int signal) {
+  const std::string& hint = interrupt_hint();
+  [[maybe_unused]] const ssize_t ignored = ::write(STDERR_FILENO, hint.data(), hint.size());
+  // Then end as the signal would have, so callers still see the interruption.
+  std::signal(signal, SIG_DFL);
+  std::raise(signal);
+}
+
+// On Ctrl-C (or a plain kill), says how to finish the sweep from where it stopped.
+void print_resume_on_interrupt(const std::string& file, const std::vector<std::string>& sets,
+                               const std::filesystem::path& dir) {
+  std::string command = "supercav sweep " + shell_word(file);
+  for (const std::string& set : sets) command += " --set " + shell_word(set);
+  command += " --out " + shell_word(dir.string()) + " --resume";
+  interrupt_hint() = fmt::format("\nsupercav: sweep interrupted; every finished chunk is kept. Continue with:\n  {}\n",
+                                 command);
+  for (const int signal : {SIGINT, SIGTERM}) {
+    // A signal ignored at start (a background job) stays ignored.
+    if (std::signal(signal, on_interrupt) == SIG_IGN) std::signal(signal, SIG_IGN);
+  }
 }
 
 }  // namespace
@@ -33,9 +74,8 @@ void add_sweep_command(CLI::App& app, Action& action) {
   auto args = std::make_shared<Args>();
   CLI::App* command = app.add_subcommand("sweep", "run a parameter sweep or Monte Carlo study in parallel");
   command->add_option("FILE", args->file, "sweep TOML file (docs/studies.md)")->required();
-  command->add_option("--set", args->sets, "override a key of the base scenario, e.g. --set cavity.noise.amplitude=0.2")
-      ->type_name("KEY=VALUE");
-  command->add_option("--jobs,-j", args->jobs, "parallel runs (default: all cores)")->check(CLI::PositiveNumber);
+  add_set_option(command, args->sets, "override a key of the base scenario, e.g. --set cavity.noise.amplitude=0.2");
+  command->add_option("--jobs,-j", args->jobs, "parallel runs (default: all cores)")->check(count_in_range(max_jobs));
   command->add_option("--out", args->out, "output folder (default: out/<sweep file stem>)");
   command->add_flag("--resume", args->resume, "finish the interrupted sweep in the output folder");
   command->callback([&action, args] {
@@ -46,6 +86,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
       const std::filesystem::path dir =
           args->out ? std::filesystem::path(*args->out) : std::filesystem::path("out") / plan.name;
       const bool interactive = ::isatty(::fileno(stderr)) != 0;
+      print_resume_on_interrupt(args->file, args->sets, dir);
       SweepOptions options;
       options.threads = args->jobs;
       options.resume = args->resume;

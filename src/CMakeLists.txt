@@ -26,7 +26,12 @@ add_library(supercav_core STATIC
   analysis_claims.cpp
   analysis_report.cpp
   analysis_text.cpp
-  sweep.cpp
+  sweep_plan.cpp
+  sweep_pool.cpp
+  sweep_results.cpp
+  sweep_summary.cpp
+  io.cpp
+  toml_input.cpp
   boundary.cpp
   version.cpp
   input_checks.cpp
@@ -37,7 +42,14 @@ target_include_directories(supercav_core
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(supercav_core
   PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5)
+  PRIVATE HDF5::HDF5)
+if(SUPERCAV_TOML_HEADER_ONLY)
+  get_target_property(SUPERCAV_TOML_INCLUDE tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+  target_include_directories(supercav_core SYSTEM PRIVATE ${SUPERCAV_TOML_INCLUDE})
+  target_compile_definitions(supercav_core PRIVATE TOML_HEADER_ONLY=1)
+else()
+  target_link_libraries(supercav_core PRIVATE tomlplusplus::tomlplusplus)
+endif()
 target_compile_options(supercav_core PRIVATE -Wall -Wextra -Wpedantic)
 set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS SUPERCAV_VERSION="${PROJECT_VERSION}")
 # Batched runs equal single runs bit for bit only if every lane rounds as the

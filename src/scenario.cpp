@@ -2,7 +2,9 @@
 
 #include "supercav/dynamics.hpp"
 #include "supercav/input_checks.hpp"
+#include "supercav/io.hpp"
 #include "supercav/quantities.hpp"
+#include "toml_input.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -10,10 +12,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <map>
-#include <sstream>
 #include <type_traits>
 
 namespace supercav {
@@ -27,24 +27,6 @@ constexpr std::string_view embedded_paper_toml =
 template <class T>
 constexpr bool is_one_of_doubles = std::is_same_v<T, double> || std::is_same_v<T, std::optional<double>>;
 
-std::string describe(const FieldValue& value) {
-  return std::visit(
-      [](const auto& v) -> std::string {
-        using T = std::decay_t<decltype(v)>;
-        if constexpr (std::is_same_v<T, bool>) return v ? "true" : "false";
-        else if constexpr (std::is_same_v<T, std::string>) return fmt::format("{:?}", v);
-        else return fmt::format("{}", v);
-      },
-      value);
-}
-
-// Shortest text that reads back as the same double and as a TOML float.
-std::string toml_number(double v) {
-  std::string text = fmt::format("{}", v);
-  if (text.find_first_of(".en") == std::string::npos) text += ".0";
-  return text;
-}
-
 template <class Field>
 void assign(Field& field, const FieldValue& value, std::string_view source, std::string_view key) {
   const auto fail = [&](std::string reason) {
@@ -54,64 +36,34 @@ void assign(Field& field, const FieldValue& value, std::string_view source, std:
     double number = 0.0;
     if (const auto* d = std::get_if<double>(&value)) number = *d;
     else if (const auto* i = std::get_if<std::int64_t>(&value)) number = static_cast<double>(*i);
-    else fail("expected a number, got " + describe(value));
-    if (!std::isfinite(number)) fail("must be finite, got " + describe(value));
+    else fail("expected a number, got " + value_text(value));
+    if (!std::isfinite(number)) fail("must be finite, got " + value_text(value));
     field = number;
   } else if constexpr (std::is_same_v<Field, bool>) {
     if (const auto* b = std::get_if<bool>(&value)) field = *b;
-    else fail("expected true or false, got " + describe(value));
+    else fail("expected true or false, got " + value_text(value));
   } else if constexpr (std::is_same_v<Field, std::string>) {
     if (const auto* text = std::get_if<std::string>(&value)) field = *text;
-    else fail("expected a name, got " + describe(value));
+    else fail("expected a name, got " + value_text(value));
   } else {
     const auto* i = std::get_if<std::int64_t>(&value);
-    if (!i) fail("expected an integer, got " + describe(value));
+    if (!i) fail("expected an integer, got " + value_text(value));
     if constexpr (std::is_same_v<Field, std::uint64_t>) {
-      if (*i < 0) fail("must be >= 0, got " + describe(value));
+      if (*i < 0) fail("must be >= 0, got " + value_text(value));
       field = static_cast<std::uint64_t>(*i);
     } else {
       if (*i < std::numeric_limits<Field>::min() || *i > std::numeric_limits<Field>::max()) {
-        fail("out of range, got " + describe(value));
+        fail("out of range, got " + value_text(value));
       }
       field = static_cast<Field>(*i);
     }
   }
 }
 
-FieldValue from_node(const toml::node& node, std::string_view source, std::string_view key) {
-  if (const auto* b = node.as_boolean()) return b->get();
-  if (const auto* i = node.as_integer()) return i->get();
-  if (const auto* d = node.as_floating_point()) return d->get();
-  if (const auto* text = node.as_string()) return text->get();
-  const std::string_view kind = node.is_array() ? "array" : "date or time";
-  throw InputError(std::string(source), std::string(key),
-                   fmt::format("expected a number, boolean or name, got a {}", kind));
-}
-
 // A name such as receding_horizon, which --set accepts without TOML's quotes.
 bool is_bare_word(std::string_view text) {
   const auto word_char = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; };
   return !text.empty() && std::isalpha(static_cast<unsigned char>(text[0])) && std::all_of(text.begin(), text.end(), word_char);
-}
-
-// Leaves of a TOML table as dotted keys (toml++ orders them by name; each key
-// is set once, so the order does not matter).
-void collect_leaves(const toml::table& table, const std::string& prefix,
-                    std::vector<std::pair<std::string, const toml::node*>>& leaves) {
-  for (const auto& [name, node] : table) {
-    std::string key = prefix.empty() ? std::string(name.str()) : prefix + "." + std::string(name.str());
-    if (const auto* sub = node.as_table()) collect_leaves(*sub, key, leaves);
-    else leaves.emplace_back(std::move(key), &node);
-  }
-}
-
-toml::table parse_toml(std::string_view text, std::string_view source) {
-  try {
-    return toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw InputError(std::string(source), fmt::format("line {}", e.source().begin.line),
-                     std::string(e.description()));
-  }
 }
 
 // "rad/s, actuator bandwidth" (or the label alone for a pure number) for the
@@ -135,6 +87,23 @@ bool is_multiple(double span, double step) {
 }
 
 }  // namespace
+
+std::string value_text(const FieldValue& value) {
+  return std::visit(
+      [](const auto& v) -> std::string {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, bool>) return v ? "true" : "false";
+        else if constexpr (std::is_same_v<T, std::string>) return fmt::format("{:?}", v);
+        else return fmt::format("{}", v);
+      },
+      value);
+}
+
+std::string toml_value_text(const FieldValue& value) {
+  std::string text = value_text(value);
+  if (std::holds_alternative<double>(value) && text.find_first_of(".en") == std::string::npos) text += ".0";
+  return text;
+}
 
 InputError::InputError(std::string source, std::string key, std::string reason)
     : std::runtime_error(source + ": " + key + ": " + reason),
@@ -180,15 +149,25 @@ std::optional<FieldValue> get_field(const Scenario& scenario, std::string_view k
 }
 
 FieldValue parse_value(std::string_view literal, std::string_view source, std::string_view key) {
+  const auto refuse = [&] {
+    // A long literal is cut: the message stays one readable line.
+    const std::string shown = literal.size() <= 40 ? std::string(literal) : fmt::format("{}...", literal.substr(0, 40));
+    throw InputError(std::string(source), std::string(key),
+                     fmt::format("'{}' is not a number, boolean or name", shown));
+  };
+  // One line, one value: "2\nvehicle.V=3" would otherwise set a second key unseen.
+  if (literal.find_first_of("\n\r") != std::string_view::npos) {
+    throw InputError(std::string(source), std::string(key), "the value must be one line (it holds a line break)");
+  }
   toml::table table;
   try {
-    table = toml::parse("value = " + std::string(literal));
-  } catch (const toml::parse_error&) {
+    table = parse_toml("value = " + std::string(literal), source);
+  } catch (const InputError&) {
     if (is_bare_word(literal)) return std::string(literal);
-    throw InputError(std::string(source), std::string(key),
-                     fmt::format("'{}' is not a number, boolean or name", literal));
+    refuse();
   }
-  return from_node(*table.get("value"), source, key);
+  if (table.size() != 1) refuse();
+  return scalar_value(*table.get("value"), source, key);
 }
 
 Override parse_override(std::string_view text) {
@@ -338,12 +317,7 @@ Scenario parse_layer(std::string_view toml_text, std::string_view source, std::s
                      const std::filesystem::path& base_dir, int depth);
 
 Scenario load_layer(const std::filesystem::path& file, std::span<const Override> overrides, int depth) {
-  const std::string source = file.string();
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(source, "file", "cannot be opened for reading");
-  std::ostringstream text;
-  text << in.rdbuf();
-  Scenario s = parse_layer(text.str(), source, overrides, file.parent_path(), depth);
+  Scenario s = parse_layer(read_input_file(file), file.string(), overrides, file.parent_path(), depth);
   s.name = file.stem().string();
   return s;
 }
@@ -382,12 +356,10 @@ Scenario parse_layer(std::string_view toml_text, std::string_view source, std::s
     table.erase("base");
   }
   Scenario scenario = base_layer(base, base_dir, source, depth);
-  std::vector<std::pair<std::string, const toml::node*>> leaves;
-  collect_leaves(table, "", leaves);
   KeyOrigins origin;
-  for (const auto& [key, node] : leaves) {
-    set_field(scenario, key, from_node(*node, source, key), source);
-    origin[key] = std::string(source);
+  for (const TomlEntry& entry : dotted_entries(table, source)) {
+    set_field(scenario, entry.key, scalar_value(*entry.node, source, entry.key), source);
+    origin[entry.key] = std::string(source);
   }
   for (const Override& o : overrides) {
     set_field(scenario, o.key, parse_value(o.value, "--set", o.key), "--set");
@@ -428,9 +400,9 @@ Scenario load_scenario(const std::optional<std::filesystem::path>& file, std::sp
 std::string to_toml(const Scenario& scenario) {
   const CavityGeometry cavity = cavity_geometry(scenario.vehicle, scenario.transom_radius);
   const auto derived = [&](std::string_view key) -> std::string {
-    if (key == "cavity.Rc") return fmt::format("{} (Logvinovich profile)", toml_number(cavity.transom_radius));
-    if (key == "controller.sample_time") return fmt::format("{} (= simulation.dt)", toml_number(scenario.simulation.dt));
-    if (key == "discrete.T") return fmt::format("{} (= tau = L/V)", toml_number(cavity_delay(scenario.vehicle)));
+    if (key == "cavity.Rc") return fmt::format("{} (Logvinovich profile)", toml_value_text(cavity.transom_radius));
+    if (key == "controller.sample_time") return fmt::format("{} (= simulation.dt)", toml_value_text(scenario.simulation.dt));
+    if (key == "discrete.T") return fmt::format("{} (= tau = L/V)", toml_value_text(cavity_delay(scenario.vehicle)));
     if (key.starts_with("actuator.fin.") || key.starts_with("actuator.cavitator.")) {
       return fmt::format("unset (= actuator.{})", leaf_of(key));
     }
@@ -447,10 +419,10 @@ std::string to_toml(const Scenario& scenario) {
     const std::string leaf = leaf_of(key);
     std::string line;
     if constexpr (std::is_same_v<Field, std::optional<double>>) {
-      if (field) line = fmt::format("{} = {}", leaf, toml_number(*field));
+      if (field) line = fmt::format("{} = {}", leaf, toml_value_text(*field));
       else line = fmt::format("# {} = {}", leaf, derived(key));
     } else if constexpr (std::is_same_v<Field, double>) {
-      line = fmt::format("{} = {}", leaf, toml_number(field));
+      line = fmt::format("{} = {}", leaf, toml_value_text(field));
     } else if constexpr (std::is_same_v<Field, bool>) {
       line = fmt::format("{} = {}", leaf, field ? "true" : "false");
     } else if constexpr (std::is_same_v<Field, std::string>) {

@@ -26,6 +26,7 @@ set(SUPERCAV_TESTS
   quantities_test
   input_checks_test
   export_test
+  io_test
 )
 foreach(name IN LISTS SUPERCAV_TESTS)
   add_executable(${name} ${name}.cpp)
@@ -42,3 +43,6 @@ add_test(NAME cli_test
 # supercav analyze end to end: --json keys, undefined steps, exit code 2 for bad input.
 add_test(NAME analyze_cli COMMAND ${CMAKE_COMMAND} -DSUPERCAV=$<TARGET_FILE:supercav> -P ${CMAKE_CURRENT_SOURCE_DIR}/analyze_cli_test.cmake)
 add_test(NAME studies_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies_cli_test.sh $<TARGET_FILE:supercav>)
+# Adversarial input through the command line (docs/robustness.md).
+add_test(NAME robustness_cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_cli_test.sh $<TARGET_FILE:supercav> ${PROJECT_SOURCE_DIR})

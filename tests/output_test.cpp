@@ -31,14 +31,18 @@ class OutputTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir); }
 };
 
-TEST_F(OutputTest, RunFolderHoldsTheThreeFilesAndNothingElse) {
+TEST_F(OutputTest, RunFolderHoldsTheThreeFilesAndTheMarker) {
   Scenario s = paper_scenario();
   s.simulation.duration = 0.05;
   const SimulationResult r = simulate(s);
-  write_run(dir / "run", s, r);
+  write_run(dir / "run", s, r, ExportFormat::csv, false);
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
   EXPECT_EQ(names, std::vector<std::string>{"run"});
+  names.clear();
+  for (const auto& e : fs::directory_iterator(dir / "run")) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{".supercav", "metrics.json", "scenario.toml", "trajectory.csv"}));
   const std::string csv = read(dir / "run/trajectory.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "t,z,theta,w,q,delta_f,delta_c,delta_f_cmd,delta_c_cmd,z_ref,theta_ref,mode,immersion,offset,gap,"
@@ -114,38 +118,31 @@ TEST_F(OutputTest, PaperTrajectoryCellsReadBackAsTheRecordedDoubles) {
   EXPECT_EQ(rows, t.rows());
 }
 
-TEST_F(OutputTest, ReplacingAFolderKeepsNoTemporaryBehind) {
-  write_folder_atomically(dir / "x", {{"a.txt", "one"}});
-  write_folder_atomically(dir / "x", {{"b.txt", "two"}});
-  EXPECT_FALSE(fs::exists(dir / "x/a.txt"));
-  EXPECT_EQ(read(dir / "x/b.txt"), "two");
-  int entries = 0;
-  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
-  EXPECT_EQ(entries, 1);
+TEST_F(OutputTest, RowsInBlocksJoinToTheWholeCsv) {
+  Trajectory t;
+  for (auto& c : t.columns) c = {0.5, 0.25, 0.125};
+  EXPECT_EQ(trajectory_csv(t), trajectory_csv_header() + trajectory_csv_rows(t, 0, 2) + trajectory_csv_rows(t, 2, 3));
+  EXPECT_EQ(trajectory_csv_rows(t, 1, 1), "");
 }
 
-TEST_F(OutputTest, TrailingSlashNamesTheSameFolder) {
-  write_folder_atomically(dir / "x", {{"a.txt", "one"}});
-  write_folder_atomically(fs::path(dir.string() + "/x/"), {{"b.txt", "two"}});
-  EXPECT_EQ(read(dir / "x/b.txt"), "two");
-  EXPECT_FALSE(fs::exists(dir / "x/a.txt"));
-  write_folder_atomically(fs::path(dir.string() + "/y/"), {{"c.txt", "three"}});
-  EXPECT_EQ(read(dir / "y/c.txt"), "three");
+TEST_F(OutputTest, StreamedTrajectoryMatchesTheWholeCsv) {
+  Scenario s = paper_scenario();
+  s.simulation.duration = 3.0;
+  s.simulation.decimate = 1;  // more rows than one block
+  const SimulationResult r = simulate(s);
+  ASSERT_GT(r.trajectory.rows(), 8192u);
+  write_run(dir / "run", s, r, ExportFormat::csv, false);
+  EXPECT_EQ(read(dir / "run/trajectory.csv"), trajectory_csv(r.trajectory));
 }
 
-TEST_F(OutputTest, CurrentOrParentFolderIsRefused) {
-  for (const char* bad : {".", "..", "./", "a/.."}) {
-    EXPECT_THROW(write_folder_atomically(bad, {{"a.txt", "one"}}), InputError) << bad;
-  }
-}
-
-TEST_F(OutputTest, FailedWriteLeavesThePreviousFolderUntouched) {
-  write_folder_atomically(dir / "x", {{"a.txt", "one"}});
-  EXPECT_THROW(write_folder_atomically(dir / "x", {{"sub/missing/b.txt", "two"}}), std::runtime_error);
-  EXPECT_EQ(read(dir / "x/a.txt"), "one");
-  int entries = 0;
-  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
-  EXPECT_EQ(entries, 1);
+TEST_F(OutputTest, AnEarlierRunIsReplacedOnlyWithReplace) {
+  Scenario s = paper_scenario();
+  s.simulation.duration = 0.01;
+  const SimulationResult r = simulate(s);
+  write_run(dir / "run", s, r, ExportFormat::csv, false);
+  EXPECT_THROW(write_run(dir / "run", s, r, ExportFormat::csv, false), InputError);
+  write_run(dir / "run", s, r, ExportFormat::csv, true);
+  EXPECT_TRUE(fs::exists(dir / "run/metrics.json"));
 }
 
 }  // namespace

@@ -164,7 +164,7 @@ TEST(BadInput, WrongTypes) {
   EXPECT_EQ(error_of("[output]\ndecimate = 2.5\n"), "case.toml: output.decimate: expected an integer, got 2.5");
   EXPECT_EQ(error_of("[cavity.noise]\nseed = -1\n"), "case.toml: cavity.noise.seed: must be >= 0, got -1");
   EXPECT_EQ(error_of("", {"vehicle.V=fast"}), "--set: vehicle.V: expected a number, got \"fast\"");
-  EXPECT_EQ(error_of("", {"vehicle.V=[1]"}), "--set: vehicle.V: expected a number, boolean or name, got a array");
+  EXPECT_EQ(error_of("", {"vehicle.V=[1]"}), "--set: vehicle.V: expected a number, boolean or name, got an array");
   EXPECT_EQ(error_of("", {"vehicle.V=1 2"}), "--set: vehicle.V: '1 2' is not a number, boolean or name");
   EXPECT_EQ(error_of("[controller]\ntype = 3\n"), "case.toml: controller.type: expected a name, got 3");
   EXPECT_EQ(error_of("", {"controller.type=pid"}),
@@ -274,7 +274,7 @@ TEST(BadInput, MissingFile) {
     load_scenario(std::filesystem::path("no/such/file.toml"));
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "no/such/file.toml: file: cannot be opened for reading");
+    EXPECT_STREQ(e.what(), "no/such/file.toml: file: cannot be opened for reading: No such file or directory");
   }
 }
 
@@ -286,6 +286,74 @@ TEST(BadInput, OtherRanges) {
   EXPECT_EQ(error_of("", {"output.decimate=0"}), "--set: output.decimate: must be >= 1, got 0");
   EXPECT_EQ(error_of("", {"actuator.max_deflection=0"}), "--set: actuator.max_deflection: must be > 0, got 0");
   EXPECT_EQ(error_of("", {"discrete.T=0"}), "--set: discrete.T: must be > 0, got 0");
+}
+
+// ---- hostile text: refused before toml++ builds anything ------------------------------
+
+std::string deep_dotted_key(int levels) {
+  std::string key = "a";
+  for (int i = 0; i < levels; ++i) key += ".a";
+  return key;
+}
+
+TEST(HostileText, DeepDottedKeysAreRefusedBeforeParsing) {
+  // python3 -c "print('a'+'.a'*50000+' = 1')": once a stack overflow.
+  EXPECT_EQ(error_of(deep_dotted_key(50000) + " = 1\n"), "case.toml: line 1: nested more than 32 levels deep");
+  EXPECT_EQ(error_of("[" + deep_dotted_key(40) + "]\n"), "case.toml: line 1: nested more than 32 levels deep");
+  EXPECT_EQ(error_of("x = " + std::string(50000, '[') + std::string(50000, ']') + "\n"),
+            "case.toml: line 1: nested more than 32 levels deep");
+  EXPECT_EQ(error_of("x = {a = {b = " + std::string(40, '{') + "\n"),
+            "case.toml: line 1: nested more than 32 levels deep");
+  EXPECT_EQ(error_of("", {"vehicle.m={" + deep_dotted_key(50000) + "=1}"}),
+            "--set: vehicle.m: '{a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a...' is not a number, boolean or name");
+}
+
+TEST(HostileText, NestingWithinTheLimitStillParses) {
+  // Dots inside strings, comments and numbers are not nesting.
+  const std::string quoted = "\"" + deep_dotted_key(40) + "\"";
+  EXPECT_TRUE(error_of(quoted + " = 1\n").starts_with("case.toml: " + deep_dotted_key(40) + ": unknown key"));
+  EXPECT_EQ(error_of("[vehicle]\nm = 2.5 # " + deep_dotted_key(40) + "\nx = [" + std::string(40, '1') +
+                     ".5, 2.5, 3.5, 4.5, 5.5, 6.5, 7.5, 8.5, 9.5, 1.5, 2.5, 3.5, 4.5, 5.5, 6.5, 7.5, 8.5, 9.5, 1.5, "
+                     "2.5, 3.5, 4.5, 5.5, 6.5, 7.5, 8.5, 9.5, 1.5, 2.5, 3.5, 4.5, 5.5, 6.5, 7.5]\n"),
+            "case.toml: vehicle.x: expected a number, boolean or name, got an array");
+  EXPECT_TRUE(error_of("a = '''\n" + deep_dotted_key(50) + "\n'''\n").starts_with("case.toml: a: unknown key"));
+  EXPECT_TRUE(error_of("a = \"\"\"\n\\\n" + deep_dotted_key(50) + "\"\"\"\n").starts_with("case.toml: a: unknown key"));
+  EXPECT_TRUE(error_of(deep_dotted_key(30) + " = 1\n").starts_with("case.toml: " + deep_dotted_key(30) + ": unknown key"));
+}
+
+TEST(HostileText, CharactersToml33MishandlesAreRefused) {
+  // "[#" asserts and U+00A1-U+0499 outside strings reach __builtin_unreachable in toml++ 3.3.
+  EXPECT_EQ(error_of("[#\n"), "case.toml: line 1: a comment inside a table header, which supercav does not accept");
+  EXPECT_EQ(error_of("[[#]]\n"), "case.toml: line 1: a comment inside a table header, which supercav does not accept");
+  for (const char* text : {"\u00a1 = 1\n", "a = 1\n\u0499\n", "[vehicle]\nm\u0400 = 2\n"}) {
+    EXPECT_NE(error_of(text).find("a non-ASCII character outside a string or comment, which supercav does not accept"),
+              std::string::npos)
+        << error_of(text);
+  }
+  EXPECT_EQ(error_of("a = 1\n\u0499\n"),
+            "case.toml: line 2: a non-ASCII character outside a string or comment, which supercav does not accept");
+  // Inside strings and comments any UTF-8 is fine.
+  EXPECT_TRUE(error_of("# \u00a1 \u0499\n\"\u00a1\" = 1\n").starts_with("case.toml: \u00a1: unknown key"));
+}
+
+TEST(HostileText, OneKeyOnceWhicheverSpelling) {
+  EXPECT_EQ(error_of("\"vehicle.m\" = 2.0\n[vehicle]\nm = 3.0\n"),
+            "case.toml: vehicle.m: is given twice (a quoted and a dotted spelling name the same key)");
+}
+
+TEST(HostileText, ASetValueIsOneLineAndOneValue) {
+  // --set $'vehicle.m=2\nvehicle.V=3' once set m and dropped V silently.
+  EXPECT_EQ(error_of("", {"vehicle.m=2\nvehicle.V=3"}),
+            "--set: vehicle.m: the value must be one line (it holds a line break)");
+  EXPECT_EQ(error_of("", {"vehicle.m=2 # a comment"}), "no error");
+}
+
+TEST(HostileText, ValueKindsAreNamedInGoodGrammar) {
+  EXPECT_EQ(error_of("", {"vehicle.m={ value = 2 }"}), "--set: vehicle.m: expected a number, boolean or name, got a table");
+  EXPECT_EQ(error_of("[vehicle]\nm = [2]\n"), "case.toml: vehicle.m: expected a number, boolean or name, got an array");
+  EXPECT_EQ(error_of("[vehicle]\nm = 1979-05-27\n"),
+            "case.toml: vehicle.m: expected a number, boolean or name, got a date or time");
+  EXPECT_EQ(error_of("[vehicle]\nm = {}\n"), "case.toml: vehicle.m: expected a number, boolean or name, got a table");
 }
 
 }  // namespace

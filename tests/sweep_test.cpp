@@ -1,6 +1,8 @@
 #include "supercav/sweep.hpp"
 #include "supercav/closed_loop.hpp"
 
+#include "supercav/io.hpp"
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <gtest/gtest.h>
@@ -8,6 +10,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -47,6 +50,12 @@ void write(const fs::path& path, std::string_view text) {
 }
 
 // A fresh empty folder per test.
+// A folder as run_sweep leaves it before the first row: the marker only.
+void make_sweep_folder(const fs::path& dir) {
+  fs::create_directories(dir);
+  write(dir / std::string(output_marker), sweep_folder_kind().marker_text);
+}
+
 fs::path scratch(std::string_view name) {
   const fs::path dir = fs::temp_directory_path() / fmt::format("supercav_sweep_test_{}_{}", name, ::getpid());
   fs::remove_all(dir);
@@ -429,7 +438,7 @@ TEST(RunSweep, ResumeAfterAnInterruptionAtAnyByteGivesTheSameFiles) {
   for (const std::size_t cut : {std::size_t{0}, header / 2, header, third_row, third_row + 17,
                                 reference.results.size() - 1, reference.results.size()}) {
     const fs::path out = dir / fmt::format("cut_{}", cut);
-    fs::create_directories(out);
+    make_sweep_folder(out);
     write(out / "sweep.toml", reference.resolved);
     write(out / "results.csv", reference.results.substr(0, cut));
     SweepOptions options;
@@ -452,7 +461,7 @@ TEST(RunSweep, ResumeFillsHolesAndRestoresRunOrder) {
   std::istringstream in(reference.results);
   for (std::string line; std::getline(in, line);) lines.push_back(line + "\n");
   const fs::path out = dir / "partial";
-  fs::create_directories(out);
+  make_sweep_folder(out);
   write(out / "sweep.toml", reference.resolved);
   write(out / "results.csv", lines[0] + lines[6] + lines[3] + lines[10]);
   SweepOptions options;
@@ -468,7 +477,7 @@ TEST(RunSweep, ResumeRejectsForeignRows) {
   const SweepPlan plan = plan_of(driver_sweep);
   const Reference reference = uninterrupted(plan, dir / "reference");
   const fs::path out = dir / "edited";
-  fs::create_directories(out);
+  make_sweep_folder(out);
   write(out / "sweep.toml", reference.resolved);
   const std::size_t header = reference.results.find('\n') + 1;
   // Row 0 with a wrong seed.
@@ -556,6 +565,91 @@ TEST(BadInput, KeySweptTwiceOrAlsoSet) {
 TEST(BadInput, ARunThatFailsValidationNamesTheRun) {
   EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = [100, -5]\n"),
             "study.toml: actuator.bandwidth: must be > 0, got -5 (run 1: actuator.bandwidth = -5)");
+}
+
+TEST(BadInput, NothingInAGridIsDroppedOrRepeatedSilently) {
+  // An empty inline table once gave a sweep of one run.
+  EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = {}\n"),
+            "study.toml: actuator.bandwidth: a range needs from, to and count");
+  // Quoted and dotted spellings once gave two axes and a duplicate column.
+  EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = [100]\nactuator.bandwidth = [200]\n"),
+            "study.toml: actuator.bandwidth: is given twice (a quoted and a dotted spelling name the same key)");
+  EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = [10, 10, 10.0]\n"),
+            "study.toml: actuator.bandwidth: the value 10 appears twice in [grid]");
+  EXPECT_EQ(message_of("[grid]\n\"output.decimate\" = [2, 3, 2.0]\n"),
+            "study.toml: output.decimate: the value 2 appears twice in [grid]");
+}
+
+TEST(BadInput, DeepNestingIsRefusedBeforeParsing) {
+  std::string key = "a";
+  for (int i = 0; i < 50000; ++i) key += ".a";
+  EXPECT_EQ(message_of("[grid]\n" + key + " = [1]\n"), "study.toml: line 2: nested more than 32 levels deep");
+}
+
+TEST(Summary, SubnormalMetricsReadBackExactly) {
+  // [grid] "vehicle.g" = [1e-300] with no manoeuvre and no noise once failed in std::stod.
+  const SweepPlan plan = plan_of(std::string(short_runs) +
+                                 "\"maneuver.amplitude\" = 0.0\n\"cavity.noise.amplitude\" = 0.0\n"
+                                 "[grid]\n\"vehicle.g\" = [1e-300]\n");
+  const std::vector<SweepRow> rows = run_batch(plan, 0, 1, 1);
+  const std::string csv = fmt::format("{}\n", fmt::join(result_columns(plan), ",")) + csv_line(rows[0]);
+  const auto summary = nlohmann::json::parse(summary_json(plan, csv));
+  int subnormal = 0;
+  for_each_metric(rows[0].metrics, [&](std::string_view name, auto value) {
+    if constexpr (std::is_same_v<decltype(value), double>) {
+      if (name == "diverged_at") return;
+      subnormal += value != 0.0 && std::abs(value) < std::numeric_limits<double>::min();
+      EXPECT_EQ(summary["all"]["metrics"][std::string(name)]["max"].get<double>(), value) << name;
+    }
+  });
+  EXPECT_GT(subnormal, 0);
+}
+
+TEST(RunSweep, AFinishedSweepResumesWithoutWriting) {
+  const fs::path dir = scratch("finished");
+  const SweepPlan plan = plan_of(std::string(short_runs) + "[grid]\n\"actuator.bandwidth\" = [100, 200]\n");
+  run_sweep(plan, dir / "out", {});
+  const auto stamp = [&](const char* name) { return fs::last_write_time(dir / "out" / name); };
+  const auto results = stamp("results.csv"), summary = stamp("summary.json"), resolved = stamp("sweep.toml");
+  SweepOptions options;
+  options.resume = true;
+  const SweepOutcome outcome = run_sweep(plan, dir / "out", options);
+  EXPECT_EQ(outcome.resumed, 2u);
+  EXPECT_EQ(stamp("results.csv"), results);
+  EXPECT_EQ(stamp("summary.json"), summary);
+  EXPECT_EQ(stamp("sweep.toml"), resolved);
+  fs::remove_all(dir);
+}
+
+TEST(RunSweep, ASecondSweepOnALockedFolderIsRefused) {
+  const fs::path dir = scratch("locked");
+  const SweepPlan plan = plan_of(std::string(short_runs) + "[grid]\n\"actuator.bandwidth\" = [100]\n");
+  make_sweep_folder(dir / "out");
+  const FolderLock held(dir / "out");
+  try {
+    run_sweep(plan, dir / "out", {});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              fmt::format("--out: {}: is in use by process {}; wait for it to finish or choose another --out",
+                          (dir / "out").string(), ::getpid()));
+  }
+  EXPECT_FALSE(fs::exists(dir / "out/results.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(RunSweep, OnlySweepFoldersAreWrittenInto) {
+  const fs::path dir = scratch("foreign_folder");
+  const SweepPlan plan = plan_of(std::string(short_runs) + "[grid]\n\"actuator.bandwidth\" = [100]\n");
+  fs::create_directories(dir / "mine");
+  write(dir / "mine/thesis.tex", "x");
+  EXPECT_THROW(run_sweep(plan, dir / "mine", {}), InputError);
+  EXPECT_THROW(run_sweep(plan, "", {}), InputError);
+  EXPECT_THROW(run_sweep(plan, ".", {}), InputError);
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir / "mine")) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"thesis.tex"});
+  fs::remove_all(dir);
 }
 
 }  // namespace

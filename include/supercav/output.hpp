@@ -1,11 +1,12 @@
 #pragma once
-/// Run outputs on disk: trajectory.csv, metrics.json, scenario.toml.
+/// Run outputs on disk: trajectory.csv, metrics.json, scenario.toml (or an export).
 
+#include "supercav/closed_loop.hpp"
 #include "supercav/export.hpp"
 #include "supercav/scenario.hpp"
-#include "supercav/closed_loop.hpp"
 #include "supercav/simulator.hpp"
 
+#include <cstddef>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -16,19 +17,22 @@ namespace supercav {
 /// did not diverge.
 nlohmann::ordered_json metrics_json(const Metrics& metrics);
 
-/// The trajectory as CSV with a header of `trajectory_columns`; mode as an integer.
+/// The CSV header line of `trajectory_columns`, with its newline.
+std::string trajectory_csv_header();
+
+/// Rows [first, end) of the trajectory as CSV lines; mode as an integer.
+std::string trajectory_csv_rows(const Trajectory& trajectory, std::size_t first, std::size_t end);
+
+/// The whole trajectory as CSV: the header, then every row.
 std::string trajectory_csv(const Trajectory& trajectory);
 
-/// Writes `files` (name -> contents) into `dir` so that `dir` appears whole or
-/// not at all: everything goes to a sibling temporary folder first, which then
-/// replaces `dir`. A trailing slash is ignored; ".", ".." or "/" throw InputError.
-/// Throws std::runtime_error on an I/O failure, leaving `dir` as it was.
-void write_folder_atomically(const std::filesystem::path& dir,
-                             const std::vector<std::pair<std::string, std::string>>& files);
-
-/// The files of one run in `format` (export.hpp's run_files; by default
-/// trajectory.csv, metrics.json and scenario.toml), written atomically.
+/// Writes one run into the run folder `dir` (StagedFolder: it appears whole or
+/// not at all): for csv trajectory.csv (streamed in blocks of rows),
+/// metrics.json and scenario.toml; otherwise export.hpp's run_files. An earlier
+/// run folder is replaced only with `replace` (--force); anything else at `dir`
+/// is refused (InputError, nothing written). Throws std::runtime_error on an I/O
+/// failure, leaving `dir` as it was.
 void write_run(const std::filesystem::path& dir, const Scenario& scenario, const SimulationResult& result,
-               ExportFormat format = ExportFormat::csv);
+               ExportFormat format, bool replace);
 
 }  // namespace supercav

@@ -128,6 +128,13 @@ std::vector<std::string> scenario_keys();
 /// A value for one key before it is checked against the key's type.
 using FieldValue = std::variant<bool, std::int64_t, double, std::string>;
 
+/// The value as messages and results.csv spell it: true/false, integers, and
+/// doubles in their shortest form that reads back exactly.
+std::string value_text(const FieldValue& value);
+
+/// As value_text, but a double always reads back as a TOML float ("3.0", not "3").
+std::string toml_value_text(const FieldValue& value);
+
 /// Sets `key` to `value`; throws InputError(source, key, ...) for an unknown key,
 /// a wrong type or a non-finite number. Does not check ranges (see validate).
 void set_field(Scenario& scenario, std::string_view key, const FieldValue& value,

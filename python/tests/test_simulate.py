@@ -105,7 +105,7 @@ def test_bad_input_raises_value_error_with_the_cli_message(overrides, message):
 
 
 def test_bad_files_and_dicts_name_their_source(tmp_path):
-    with pytest.raises(ValueError, match=r"^no/such\.toml: file: cannot be opened for reading$"):
+    with pytest.raises(ValueError, match=r"^no/such\.toml: file: cannot be opened for reading: No such file or directory$"):
         supercav.simulate("no/such.toml")
     bad = tmp_path / "bad.toml"
     bad.write_text("[vehicle]\nV = = 1\n")

@@ -1,0 +1,303 @@
+#include "supercav/io.hpp"
+
+#include "supercav/scenario.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <stdexcept>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace supercav {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string system_reason(int error) { return std::strerror(error); }
+
+[[noreturn]] void fail_io(const fs::path& path, std::string_view what, int error) {
+  throw std::runtime_error(fmt::format("{}: {}: {}", path.string(), what, system_reason(error)));
+}
+
+[[noreturn]] void refuse_output(const fs::path& dir, std::string reason) {
+  throw InputError("--out", dir.string(), std::move(reason));
+}
+
+// Reads everything from `fd`, refusing more than `limit` bytes.
+bool read_all(int fd, std::string& text, std::size_t limit) {
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t got = ::read(fd, buffer, sizeof buffer);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) return false;
+    if (got == 0) return true;
+    if (text.size() + static_cast<std::size_t>(got) > limit) {
+      errno = EFBIG;
+      return false;
+    }
+    text.append(buffer, static_cast<std::size_t>(got));
+  }
+}
+
+// Makes a rename or a new file in `dir` durable.
+void sync_folder(const fs::path& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) fail_io(dir, "cannot be opened", errno);
+  const int result = ::fsync(fd);
+  const int error = errno;
+  ::close(fd);
+  // Some file systems cannot sync a folder; the data itself is synced already.
+  if (result != 0 && error != EINVAL) fail_io(dir, "fsync failed", error);
+}
+
+fs::path parent_of(const fs::path& target) {
+  return target.has_parent_path() ? target.parent_path() : fs::path(".");
+}
+
+bool is_known_file(const OutputFolderKind& kind, std::string_view name) {
+  if (name == output_marker) return true;
+  return std::any_of(kind.files.begin(), kind.files.end(), [&](std::string_view file) {
+    // A staged replacement left by a killed process is ours too.
+    return name == file || (name.starts_with(file) && name.substr(file.size()).starts_with(".tmp-"));
+  });
+}
+
+std::string marker_of(const fs::path& dir) {
+  const fs::path marker = dir / output_marker;
+  struct stat info {};
+  if (::lstat(marker.c_str(), &info) != 0 || !S_ISREG(info.st_mode) || info.st_size > 4096) return {};
+  try {
+    return read_file(marker);
+  } catch (const std::runtime_error&) {
+    return {};
+  }
+}
+
+}  // namespace
+
+std::string read_input_file(const fs::path& file) {
+  const auto refuse = [&](std::string reason) { throw InputError(file.string(), "file", std::move(reason)); };
+  // Non-blocking, so that opening a pipe without a writer cannot hang.
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) refuse(fmt::format("cannot be opened for reading: {}", system_reason(errno)));
+  struct stat info {};
+  std::string text;
+  std::string problem;
+  if (::fstat(fd, &info) != 0) {
+    problem = fmt::format("cannot be read: {}", system_reason(errno));
+  } else if (!S_ISREG(info.st_mode)) {
+    problem = S_ISDIR(info.st_mode) ? "is a folder, not a TOML file" : "is not a regular file";
+  } else if (static_cast<std::size_t>(info.st_size) > max_input_bytes || !read_all(fd, text, max_input_bytes)) {
+    problem = errno == EFBIG || static_cast<std::size_t>(info.st_size) > max_input_bytes
+                  ? fmt::format("is larger than {} bytes, the limit for an input file", max_input_bytes)
+                  : fmt::format("cannot be read: {}", system_reason(errno));
+  }
+  ::close(fd);
+  if (!problem.empty()) refuse(std::move(problem));
+  return text;
+}
+
+std::string read_file(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) fail_io(path, "cannot be opened for reading", errno);
+  std::string text;
+  const bool ok = read_all(fd, text, text.max_size());
+  const int error = errno;
+  ::close(fd);
+  if (!ok) fail_io(path, "cannot be read", error);
+  return text;
+}
+
+DiskFile::DiskFile(const fs::path& path, std::size_t keep_bytes) : path_(path.string()) {
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) fail("cannot be opened for writing", errno);
+  struct stat info {};
+  if (::fstat(fd_, &info) != 0) fail("cannot be opened for writing", errno);
+  // Only a regular file has a length to cut (a device such as /dev/full has none).
+  if (S_ISREG(info.st_mode) &&
+      (::ftruncate(fd_, static_cast<off_t>(keep_bytes)) != 0 || ::lseek(fd_, 0, SEEK_END) < 0)) {
+    fail("cannot be opened for writing", errno);
+  }
+}
+
+DiskFile::DiskFile(DiskFile&& other) noexcept : path_(std::move(other.path_)), fd_(other.fd_) { other.fd_ = -1; }
+
+DiskFile::~DiskFile() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void DiskFile::append(std::string_view text) {
+  while (!text.empty()) {
+    const ssize_t written = ::write(fd_, text.data(), text.size());
+    if (written < 0 && errno == EINTR) continue;
+    if (written < 0) fail("write failed", errno);
+    text.remove_prefix(static_cast<std::size_t>(written));
+  }
+}
+
+void DiskFile::sync() {
+  if (::fsync(fd_) != 0) fail("fsync failed", errno);
+}
+
+void DiskFile::fail(std::string_view what, int error) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  fail_io(path_, what, error);
+}
+
+void replace_file(const fs::path& path, std::string_view text) {
+  const fs::path staging = fs::path(path).concat(fmt::format(".tmp-{}", ::getpid()));
+  try {
+    DiskFile(staging, 0).commit(text);
+  } catch (...) {
+    ::unlink(staging.c_str());
+    throw;
+  }
+  if (::rename(staging.c_str(), path.c_str()) != 0) {
+    const int error = errno;
+    ::unlink(staging.c_str());
+    fail_io(path, "cannot be replaced", error);
+  }
+  sync_folder(parent_of(path));
+}
+
+const OutputFolderKind& run_folder_kind() {
+  static const OutputFolderKind kind{"supercav run folder (supercav simulate)\n",
+                                     {"trajectory.csv", "metrics.json", "scenario.toml", "run.mat", "run.h5"}};
+  return kind;
+}
+
+const OutputFolderKind& sweep_folder_kind() {
+  static const OutputFolderKind kind{"supercav sweep folder (supercav sweep)\n",
+                                     {"sweep.toml", "results.csv", "summary.json", FolderLock::file_name}};
+  return kind;
+}
+
+fs::path output_path(const fs::path& dir) {
+  fs::path target = dir.lexically_normal();
+  if (target.filename().empty()) target = target.parent_path();  // "runs/x/" names runs/x
+  if (target.empty() || target == "." || target == ".." || target.filename() == "..") {
+    refuse_output(dir, "must name a folder to create or replace");
+  }
+  return target;
+}
+
+OutputState check_output_folder(const fs::path& dir, const OutputFolderKind& kind) {
+  struct stat info {};
+  if (::lstat(dir.c_str(), &info) != 0) {
+    if (errno == ENOENT) return OutputState::absent;
+    refuse_output(dir, fmt::format("cannot be examined: {}", system_reason(errno)));
+  }
+  if (S_ISLNK(info.st_mode)) refuse_output(dir, "is a symbolic link; supercav writes only into folders it created");
+  if (!S_ISDIR(info.st_mode)) refuse_output(dir, "exists and is not a folder; supercav replaces only its own folders");
+  std::vector<std::string> names;
+  std::error_code error;
+  for (const auto& entry : fs::directory_iterator(dir, error)) names.push_back(entry.path().filename().string());
+  if (error) refuse_output(dir, fmt::format("cannot be listed: {}", error.message()));
+  if (names.empty()) return OutputState::empty;
+  if (marker_of(dir) != kind.marker_text) {
+    refuse_output(dir, "is not empty and is not a supercav output folder of this kind; choose another --out");
+  }
+  std::vector<std::string> foreign;
+  for (const std::string& name : names) {
+    if (!is_known_file(kind, name)) foreign.push_back(name);
+  }
+  if (!foreign.empty()) {
+    std::sort(foreign.begin(), foreign.end());
+    refuse_output(dir, fmt::format("holds files supercav did not write ({}); move them or choose another --out",
+                                   fmt::join(foreign, ", ")));
+  }
+  return OutputState::ours;
+}
+
+fs::path checked_output_path(const fs::path& dir, const OutputFolderKind& kind, bool replace) {
+  fs::path target = output_path(dir);
+  if (check_output_folder(target, kind) == OutputState::ours && !replace) {
+    refuse_output(target, "holds an earlier run; pass --force to replace it, or choose another --out");
+  }
+  return target;
+}
+
+StagedFolder::StagedFolder(const fs::path& dir, const OutputFolderKind& kind, bool replace)
+    : target_(checked_output_path(dir, kind, replace)), kind_(kind) {
+  const fs::path parent = parent_of(target_);
+  staging_ = parent / fmt::format(".{}.tmp-{}", target_.filename().string(), ::getpid());
+  std::error_code error;
+  fs::create_directories(parent, error);
+  if (error) refuse_output(target_, fmt::format("its parent folder cannot be created: {}", error.message()));
+  fs::remove_all(staging_, error);
+  if (::mkdir(staging_.c_str(), 0755) != 0) fail_io(staging_, "cannot be created", errno);
+  create(output_marker).commit(kind.marker_text);
+}
+
+StagedFolder::~StagedFolder() {
+  if (committed_) return;
+  std::error_code ignored;
+  fs::remove_all(staging_, ignored);
+}
+
+DiskFile StagedFolder::create(std::string_view name) { return DiskFile(staging_ / name, 0); }
+
+void StagedFolder::commit() {
+  sync_folder(staging_);
+  const OutputState state = check_output_folder(target_, kind_);
+  if (state == OutputState::ours) {
+    // One atomic exchange: a reader sees the earlier run or the new one, never neither.
+    if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) != 0) {
+      fail_io(target_, "cannot be replaced", errno);
+    }
+    committed_ = true;
+    // staging_ now holds the earlier run: only files supercav wrote there.
+    for (const auto& entry : fs::directory_iterator(staging_)) {
+      if (is_known_file(kind_, entry.path().filename().string())) ::unlink(entry.path().c_str());
+    }
+    if (::rmdir(staging_.c_str()) != 0) fail_io(staging_, "the earlier run cannot be removed", errno);
+  } else {
+    // An empty folder is replaced; a folder that appeared meanwhile is not.
+    if (::rename(staging_.c_str(), target_.c_str()) != 0) fail_io(target_, "cannot be created", errno);
+    committed_ = true;
+  }
+  sync_folder(parent_of(target_));
+}
+
+FolderLock::FolderLock(const fs::path& dir) {
+  const fs::path path = dir / file_name;
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0 && (errno == EROFS || errno == EACCES)) return;  // nothing can write here
+  if (fd_ < 0) fail_io(path, "cannot be opened", errno);
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    std::string holder;
+    try {
+      holder = read_file(path);
+    } catch (const std::runtime_error&) {
+    }
+    while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' ')) holder.pop_back();
+    ::close(fd_);
+    fd_ = -1;
+    if (error != EWOULDBLOCK) fail_io(path, "cannot be locked", error);
+    refuse_output(dir, fmt::format("is in use by {}; wait for it to finish or choose another --out",
+                                   holder.empty() ? std::string("another process") : "process " + holder));
+  }
+  const std::string pid = fmt::format("{}\n", ::getpid());
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+    const int error = errno;
+    ::close(fd_);
+    fd_ = -1;
+    fail_io(path, "write failed", error);
+  }
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+}  // namespace supercav

@@ -1,0 +1,217 @@
+#include "toml_input.hpp"
+
+#include "supercav/io.hpp"
+#include "supercav/scenario.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <set>
+#include <utility>
+
+namespace supercav {
+
+namespace {
+
+// A lexical pass over TOML that knows strings, comments, brackets and where
+// keys are, enough to bound the nesting toml++ would build.
+class TomlPrecheck {
+ public:
+  TomlPrecheck(std::string_view text, std::string_view source) : text_(text), source_(source) {}
+
+  void run() {
+    if (text_.size() > max_input_bytes) {
+      throw InputError(std::string(source_), "file",
+                       fmt::format("is larger than {} bytes, the limit for TOML input", max_input_bytes));
+    }
+    while (i_ < text_.size()) {
+      const char c = text_[i_];
+      if (c == '"' || c == '\'') {
+        skip_string(c);
+        key_started_ = true;
+        continue;
+      }
+      ++i_;
+      if (static_cast<unsigned char>(c) >= 0x80) refuse("a non-ASCII character outside a string or comment");
+      switch (c) {
+        case '#':
+          if (in_header_) refuse("a comment inside a table header");
+          skip_to_line_end();
+          break;
+        case '\n':
+          ++line_;
+          if (scopes_.empty()) start_key();
+          break;
+        case '=':
+          value_depth_ = container_depth() + dots_ + 1;
+          require(value_depth_);
+          in_key_ = false;
+          break;
+        case '.':
+          if (in_key_) require(container_depth() + ++dots_ + 1);
+          break;
+        case '[':
+          if (in_key_ && scopes_.empty() && !key_started_) {
+            in_header_ = true;
+            key_started_ = true;
+            if (i_ < text_.size() && text_[i_] == '[') ++i_;
+          } else {
+            open('[');
+          }
+          break;
+        case '{':
+          open('{');
+          start_key();
+          break;
+        case ',':
+          if (!scopes_.empty() && scopes_.back().first == '{') start_key();
+          break;
+        case ']':
+          if (in_header_) {
+            table_depth_ = dots_ + 1;
+            in_header_ = false;
+            in_key_ = false;
+            if (i_ < text_.size() && text_[i_] == ']') ++i_;
+          } else if (!scopes_.empty()) {
+            scopes_.pop_back();
+          }
+          break;
+        case '}':
+          if (!scopes_.empty()) scopes_.pop_back();
+          in_key_ = false;
+          break;
+        case ' ':
+        case '\t':
+        case '\r':
+          break;
+        default:
+          key_started_ = true;
+      }
+    }
+  }
+
+ private:
+  [[noreturn]] void refuse(std::string_view what) const {
+    throw InputError(std::string(source_), fmt::format("line {}", line_),
+                     fmt::format("{}, which supercav does not accept", what));
+  }
+
+  void require(int depth) const {
+    if (depth > max_toml_depth) {
+      throw InputError(std::string(source_), fmt::format("line {}", line_),
+                       fmt::format("nested more than {} levels deep", max_toml_depth));
+    }
+  }
+
+  // Depth of the table or array whose entries are being read.
+  int container_depth() const { return scopes_.empty() ? table_depth_ : scopes_.back().second; }
+
+  void start_key() {
+    in_key_ = true;
+    key_started_ = false;
+    dots_ = 0;
+  }
+
+  void open(char bracket) {
+    // An array element sits one level below the array; a value below its key.
+    const int depth = !scopes_.empty() && scopes_.back().first == '[' ? scopes_.back().second + 1 : value_depth_;
+    require(depth);
+    scopes_.emplace_back(bracket, depth);
+    value_depth_ = depth + 1;
+  }
+
+  void skip_to_line_end() {
+    while (i_ < text_.size() && text_[i_] != '\n') ++i_;
+  }
+
+  // Skips a basic or literal string, one-line or multi-line, counting lines.
+  void skip_string(char quote) {
+    const bool multi_line = text_.substr(i_, 3) == std::string(3, quote);
+    i_ += multi_line ? 3 : 1;
+    while (i_ < text_.size()) {
+      const char c = text_[i_];
+      if (c == '\n') {
+        if (!multi_line) return;  // toml++ reports the unterminated string
+        ++line_;
+      }
+      if (c == '\\' && quote == '"' && i_ + 1 < text_.size() && text_[i_ + 1] != '\n') {
+        i_ += 2;
+        continue;
+      }
+      if (c == quote && (!multi_line || text_.substr(i_, 3) == std::string(3, quote))) {
+        i_ += multi_line ? 3 : 1;
+        // Up to two more quotes may close a multi-line string ("""a"""").
+        while (multi_line && i_ < text_.size() && text_[i_] == quote) ++i_;
+        return;
+      }
+      ++i_;
+    }
+  }
+
+  std::string_view text_;
+  std::string_view source_;
+  std::size_t i_ = 0;
+  int line_ = 1;
+  std::vector<std::pair<char, int>> scopes_;  // open arrays and inline tables with their depth
+  int table_depth_ = 0;                       // depth of the last [table] header
+  int value_depth_ = 1;                       // depth of the value after the last '='
+  int dots_ = 0;                              // dots in the key being read
+  bool in_key_ = true;
+  bool key_started_ = false;
+  bool in_header_ = false;
+};
+
+}  // namespace
+
+toml::table parse_toml(std::string_view text, std::string_view source) {
+  TomlPrecheck(text, source).run();
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(std::string(source), fmt::format("line {}", e.source().begin.line),
+                     std::string(e.description()));
+  }
+}
+
+FieldValue scalar_value(const toml::node& node, std::string_view source, std::string_view key) {
+  if (const auto* b = node.as_boolean()) return b->get();
+  if (const auto* i = node.as_integer()) return i->get();
+  if (const auto* d = node.as_floating_point()) return d->get();
+  if (const auto* text = node.as_string()) return text->get();
+  const std::string_view kind = node.is_array() ? "an array" : node.is_table() ? "a table" : "a date or time";
+  throw InputError(std::string(source), std::string(key),
+                   fmt::format("expected a number, boolean or name, got {}", kind));
+}
+
+std::vector<TomlEntry> dotted_entries(const toml::table& table, std::string_view source,
+                                      std::initializer_list<std::string_view> value_words) {
+  std::vector<TomlEntry> entries;
+  // Iterative, with the tables still to walk on a stack.
+  std::vector<std::pair<std::string, const toml::table*>> pending{{"", &table}};
+  while (!pending.empty()) {
+    auto [prefix, current] = std::move(pending.back());
+    pending.pop_back();
+    for (const auto& [name, node] : *current) {
+      std::string key = prefix.empty() ? std::string(name.str()) : prefix + "." + std::string(name.str());
+      const auto* sub = node.as_table();
+      const bool is_value = sub && ((sub->empty() && sub->is_inline()) ||
+                                    std::any_of(value_words.begin(), value_words.end(),
+                                                [&](std::string_view w) { return sub->contains(w); }));
+      if (sub && !is_value) pending.emplace_back(std::move(key), sub);
+      else entries.push_back({std::move(key), &node, name.source().begin});
+    }
+  }
+  std::stable_sort(entries.begin(), entries.end(), [](const TomlEntry& a, const TomlEntry& b) {
+    return std::pair(a.position.line, a.position.column) < std::pair(b.position.line, b.position.column);
+  });
+  std::set<std::string_view> seen;
+  for (const TomlEntry& entry : entries) {
+    if (!seen.insert(entry.key).second) {
+      throw InputError(std::string(source), entry.key,
+                       "is given twice (a quoted and a dotted spelling name the same key)");
+    }
+  }
+  return entries;
+}
+
+}  // namespace supercav
