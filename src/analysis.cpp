@@ -101,6 +101,16 @@ std::vector<ModeSample> mode_sample_states(const Vehicle& vehicle, PlaningMode m
       }
     }
   }
+  // The samples sit millimetres from the wall. In a gap so wide that millimetres
+  // vanish in its rounding (cavity.Rc = 1e300) they are not where the mode needs
+  // them: that is the input's fault, not a broken invariant.
+  const bool millimetres_resolved = std::abs((gap + 0.001) - gap - 0.001) <= 1e-9;
+  for (const ModeSample& sample : samples) {
+    if (!millimetres_resolved || planing_contact(vehicle.params, sample.x, sample.x_delayed, gap).mode != mode) {
+      throw InputError("analysis", "cavity.Rc",
+                       fmt::format("the cavity gap of {:.3g} m is too wide to sample states in every flight mode", gap));
+    }
+  }
   return samples;
 }
 

@@ -160,6 +160,10 @@ wait "$pid"
 grep -qxF "  supercav sweep long.toml --out interrupted --resume" interrupt.err ||
   fail "Ctrl-C did not print the --resume command: $(cat interrupt.err)"
 
+# --- 8. a reachable assertion -----------------------------------------------------------------
+expect_refusal "analyze a huge cavity" "analysis: cavity.Rc: the cavity gap of 1e+300 m is too wide to sample states" \
+  "$supercav" analyze --set cavity.Rc=1e300
+
 # --- 9. input that toml++ 3.3 mishandles in builds with its assertions ---------------------
 printf '[#\n' >hash_header.toml
 expect_refusal "comment in a header" "hash_header.toml: line 1: a comment inside a table header" "$supercav" simulate hash_header.toml
