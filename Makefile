@@ -6,7 +6,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=$(PYTHON)
 # The build assembles the whole Python package (sources and extension) here.
 export PYTHONPATH := $(CURDIR)/$(BUILD)/python$(if $(PYTHONPATH),:$(PYTHONPATH))
 
-.PHONY: all deps configure build run test bench clean
+.PHONY: all deps configure build run test bench clean sanitize fuzz
 
 all: build
 
@@ -32,7 +32,45 @@ bench: build
 	$(BUILD)/bench/supercav_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 clean:
-	rm -rf $(BUILD) out
+	rm -rf $(BUILD) build-asan build-tsan build-fuzz out
+
+# `make sanitize`: the whole suite under AddressSanitizer + UndefinedBehaviorSanitizer,
+# then the threaded code (sweep, boundary, Python threads) under ThreadSanitizer.
+# No LTO; toml++ compiled in with its assertions; SUPERCAV_SANITIZER tells the
+# slowest CLI checks to use fewer runs (docs/robustness.md).
+SANITIZE_CMAKE = -G Ninja -DCMAKE_BUILD_TYPE=Sanitize -DSUPERCAV_LTO=OFF -DSUPERCAV_TOML_HEADER_ONLY=ON \
+	-DSUPERCAV_BUILD_BENCH=OFF -DPython_EXECUTABLE=$(PYTHON)
+ASAN_CXXFLAGS = -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
+TSAN_CXXFLAGS = -O1 -g -fsanitize=thread
+sanitize: | deps
+	cmake -S . -B build-asan $(SANITIZE_CMAKE) -DSUPERCAV_BUILD_PYTHON=OFF "-DCMAKE_CXX_FLAGS=$(ASAN_CXXFLAGS)"
+	cmake --build build-asan
+	SUPERCAV_SANITIZER=address ASAN_OPTIONS=abort_on_error=1:detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --test-dir build-asan --output-on-failure -j 2
+	cmake -S . -B build-tsan $(SANITIZE_CMAKE) "-DCMAKE_CXX_FLAGS=$(TSAN_CXXFLAGS)" \
+	  -DSUPERCAV_PYTHON_PRELOAD=$$(gcc -print-file-name=libtsan.so)
+	cmake --build build-tsan --target supercav sweep_test boundary_test supercav_python
+	SUPERCAV_SANITIZER=thread TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+	  ctest --test-dir build-tsan --output-on-failure -j 2 -L threads
+
+# `make fuzz`: libFuzzer (clang) on the scenario parser (with a parse -> to_toml ->
+# parse round trip), the sweep parser and --set, FUZZ_SECONDS each, after replaying
+# every kept regression input. New corpus entries stay in build-fuzz/corpus;
+# crashes land in build-fuzz/ (keep them in fuzz/regressions/).
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS = scenario sweep set
+fuzz: | deps
+	cmake -S . -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Sanitize -DSUPERCAV_LTO=OFF \
+	  -DSUPERCAV_TOML_HEADER_ONLY=ON -DSUPERCAV_FUZZ=ON -DSUPERCAV_BUILD_TESTS=OFF -DSUPERCAV_BUILD_BENCH=OFF \
+	  -DSUPERCAV_BUILD_PYTHON=OFF "-DCMAKE_CXX_FLAGS=-O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all"
+	cmake --build build-fuzz --target $(FUZZ_TARGETS:%=%_fuzz)
+	for target in $(FUZZ_TARGETS); do \
+	  build-fuzz/fuzz/$${target}_fuzz fuzz/regressions/$$target/* || exit 1; \
+	  mkdir -p build-fuzz/corpus/$$target; \
+	  build-fuzz/fuzz/$${target}_fuzz -max_total_time=$(FUZZ_SECONDS) -timeout=30 -rss_limit_mb=2048 \
+	    -dict=fuzz/toml.dict -artifact_prefix=build-fuzz/$${target}- -print_final_stats=1 \
+	    build-fuzz/corpus/$$target fuzz/corpus/$$target fuzz/regressions/$$target || exit 1; \
+	done
 
 # `make report`: every study in studies/, the boundary searches and the
 # trajectories for the overlays, then out/report/report.md and the committed copy

@@ -30,4 +30,16 @@ if(SUPERCAV_BUILD_TESTS)
     COMMAND ${CMAKE_COMMAND} -E env SUPERCAV_BUILD_DIR=${CMAKE_BINARY_DIR} MPLBACKEND=Agg
             SUPERCAV=$<TARGET_FILE:supercav> SUPERCAV_SOURCE_DIR=${PROJECT_SOURCE_DIR}
             ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  # A sanitizer's runtime loaded before the interpreter (`make sanitize`): the
+  # tests that call the engine from several Python threads, under ThreadSanitizer.
+  set(SUPERCAV_PYTHON_PRELOAD "" CACHE FILEPATH "sanitizer runtime to preload into Python for the thread tests")
+  if(SUPERCAV_PYTHON_PRELOAD)
+    add_test(NAME python_thread_tests
+      COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python MPLBACKEND=Agg
+              LD_PRELOAD=${SUPERCAV_PYTHON_PRELOAD} SUPERCAV=$<TARGET_FILE:supercav>
+              SUPERCAV_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+              ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider -k thread
+              ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_simulate.py)
+    set_tests_properties(python_thread_tests PROPERTIES LABELS threads)
+  endif()
 endif()

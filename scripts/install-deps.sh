@@ -5,6 +5,7 @@ packages=(
   build-essential cmake ninja-build
   libeigen3-dev libxsimd-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev libhdf5-dev
+  clang libclang-rt-14-dev
   pybind11-dev python3-dev python3-numpy python3-pandas python3-matplotlib
   python3-dask python3-distributed python3-pytest python3-tqdm python3-h5py python3-scipy
   octave

@@ -32,7 +32,12 @@ foreach(name IN LISTS SUPERCAV_TESTS)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE supercav_core GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE SUPERCAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # The label `threads` selects what `make sanitize` runs under ThreadSanitizer.
+  if(name STREQUAL "sweep_test" OR name STREQUAL "boundary_test")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS threads)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endforeach()
 
 # The command line as a user calls it: exit codes, messages, files left behind.
@@ -43,6 +48,7 @@ add_test(NAME cli_test
 # supercav analyze end to end: --json keys, undefined steps, exit code 2 for bad input.
 add_test(NAME analyze_cli COMMAND ${CMAKE_COMMAND} -DSUPERCAV=$<TARGET_FILE:supercav> -P ${CMAKE_CURRENT_SOURCE_DIR}/analyze_cli_test.cmake)
 add_test(NAME studies_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies_cli_test.sh $<TARGET_FILE:supercav>)
+set_tests_properties(studies_cli PROPERTIES LABELS threads)
 # Adversarial input through the command line (docs/robustness.md).
 add_test(NAME robustness_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_cli_test.sh $<TARGET_FILE:supercav> ${PROJECT_SOURCE_DIR})

@@ -47,16 +47,20 @@ before=$(cat "$work/j1/results.csv")
 [ "$(cat "$work/j1/results.csv")" = "$before" ] || fail "--resume changed a finished sweep"
 
 # --- resume after killing a running sweep ----------------------------------------
-cat >"$work/long.toml" <<'EOF'
+# Under a sanitizer (make sanitize) every run is many times slower: fewer runs
+# still leave several chunks on disk before the kill.
+runs=20000
+[ -n "${SUPERCAV_SANITIZER:-}" ] && runs=4000
+cat >"$work/long.toml" <<EOF
 [set]
 "simulation.duration" = 0.05
 [monte_carlo]
-runs = 20000
+runs = $runs
 seed = 11
 "cavity.noise.seed" = "per-run"
 "controller.delay_error" = { normal = [0.0, 0.1] }
 EOF
-total=20001  # header and rows
+total=$((runs + 1))  # header and rows
 "$supercav" sweep "$work/long.toml" --out "$work/reference" 2>/dev/null || fail "uninterrupted long sweep failed"
 
 for signal in KILL INT; do
