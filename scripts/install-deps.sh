@@ -8,7 +8,7 @@ packages=(
   clang libclang-rt-14-dev
   pybind11-dev python3-dev python3-numpy python3-pandas python3-matplotlib
   python3-dask python3-distributed python3-pytest python3-tqdm python3-h5py python3-scipy
-  octave
+  python3-cvxopt octave
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -15,6 +15,7 @@ add_library(supercav_core STATIC
   feedback_linearizing_controller.cpp
   controller_factory.cpp
   recorder.cpp
+  qp.cpp
   simulator.cpp
   batch_simulator.cpp
   closed_loop.cpp

@@ -27,6 +27,7 @@ set(SUPERCAV_TESTS
   input_checks_test
   export_test
   io_test
+  qp_test
 )
 foreach(name IN LISTS SUPERCAV_TESTS)
   add_executable(${name} ${name}.cpp)
@@ -52,3 +53,4 @@ set_tests_properties(studies_cli PROPERTIES LABELS threads)
 # Adversarial input through the command line (docs/robustness.md).
 add_test(NAME robustness_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_cli_test.sh $<TARGET_FILE:supercav> ${PROJECT_SOURCE_DIR})
+
