@@ -8,6 +8,7 @@ add_library(supercav_core STATIC
   vehicle.cpp
   dynamics.cpp
   plant.cpp
+  planing.cpp
   reference.cpp
   noise.cpp
   history.cpp

@@ -91,4 +91,24 @@ TEST(Planing, ForceMatchesTheFormulaByHand) {
   EXPECT_NEAR(c.force, expected, 1e-10 * std::abs(expected));
 }
 
+TEST(Planing, ForceGradientMatchesCentralDifferences) {
+  // Bottom and top planing, shallow and deep; free flight has a zero gradient.
+  for (const double offset : {gap + 0.002, gap + 0.03, -gap - 0.01, 0.5 * gap}) {
+    PlantState delayed;
+    const PlantState x = state_with(offset, offset > 0 ? 0.02 : -0.015, delayed);
+    const PlaningForceGradient g = planing_force_gradient(p, x, delayed, gap);
+    EXPECT_EQ(g.force, planing_contact(p, x, delayed, gap).force);
+    const double step = 1e-7;
+    for (int i = 0; i < 4; ++i) {
+      const PlantState e = PlantState::Unit(i) * step;
+      const double d_state = (planing_contact(p, x + e, delayed, gap).force -
+                              planing_contact(p, x - e, delayed, gap).force) / (2 * step);
+      const double d_delayed = (planing_contact(p, x, delayed + e, gap).force -
+                                planing_contact(p, x, delayed - e, gap).force) / (2 * step);
+      EXPECT_NEAR(g.d_state[i], d_state, 1e-5 * (1.0 + std::abs(d_state))) << "offset " << offset << ", x" << i;
+      EXPECT_NEAR(g.d_delayed[i], d_delayed, 1e-5 * (1.0 + std::abs(d_delayed))) << "offset " << offset << ", xd" << i;
+    }
+  }
+}
+
 }  // namespace
