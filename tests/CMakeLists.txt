@@ -54,3 +54,14 @@ set_tests_properties(studies_cli PROPERTIES LABELS threads)
 add_test(NAME robustness_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_cli_test.sh $<TARGET_FILE:supercav> ${PROJECT_SOURCE_DIR})
 
+
+# The QP solver against cvxopt's interior-point solver on problems recorded from
+# receding-horizon runs (tests/data/qp), with Debian's interpreter (python3-cvxopt).
+add_executable(qp_solve qp_solve.cpp)
+target_link_libraries(qp_solve PRIVATE supercav_core)
+if(NOT Python_EXECUTABLE)
+  find_package(Python COMPONENTS Interpreter REQUIRED)
+endif()
+add_test(NAME qp_cvxopt
+  COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/qp_cvxopt_check.py $<TARGET_FILE:qp_solve>
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/qp)
