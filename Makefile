@@ -94,6 +94,9 @@ report: build
 	  $(SUPERCAV) sweep $$study --out $(REPORT)/studies/$$(basename $$study .toml) || exit 1; done
 	for scenario in paper no_noise high_noise slow_noise; do \
 	  $(SUPERCAV) simulate scenarios/$$scenario.toml --out $(REPORT)/trajectories/$$scenario > /dev/null || exit 1; done
+	for controller in feedback_linearizing receding_horizon; do \
+	  $(SUPERCAV) simulate scenarios/constrained.toml --set controller.type=$$controller \
+	    --out $(REPORT)/trajectories/constrained_$$controller > /dev/null || exit 1; done
 	for amplitude in 15 18 20; do \
 	  $(SUPERCAV) simulate --set maneuver.amplitude=$$amplitude \
 	    --out $(REPORT)/trajectories/amplitude_$$amplitude > /dev/null || exit 1; done

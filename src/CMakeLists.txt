@@ -15,6 +15,7 @@ add_library(supercav_core STATIC
   controller.cpp
   feedback_linearizing_controller.cpp
   controller_factory.cpp
+  receding_horizon_controller.cpp
   recorder.cpp
   qp.cpp
   simulator.cpp

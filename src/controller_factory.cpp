@@ -1,6 +1,7 @@
 #include "supercav/controller_factory.hpp"
 
 #include "supercav/feedback_linearizing_controller.hpp"
+#include "supercav/receding_horizon_controller.hpp"
 
 #include <array>
 #include <stdexcept>
@@ -18,8 +19,9 @@ std::unique_ptr<Controller> build(const ControllerSetup& setup) {
 }
 
 // A new controller is its own file and one line here.
-constexpr std::array<std::pair<std::string_view, Builder>, 1> builders = {{
+constexpr std::array<std::pair<std::string_view, Builder>, 2> builders = {{
     {"feedback_linearizing", &build<FeedbackLinearizingController>},
+    {"receding_horizon", &build<RecedingHorizonController>},
 }};
 
 }  // namespace

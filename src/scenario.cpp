@@ -260,6 +260,9 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
                                     assumed_delay, max_steps),
                         {"controller.sample_time", "simulation.dt"}};
   }
+  if (s.controller.type == "receding_horizon") {
+    if (auto problem = s.controller.receding_horizon.validate(assumed_delay, controller_sample_time(s))) return problem;
+  }
   if (s.maneuver.rise < s.simulation.dt) {
     return FieldProblem{"maneuver.rise",
                         fmt::format("must be at least one step (simulation.dt = {} s), got {}", s.simulation.dt,

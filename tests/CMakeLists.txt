@@ -28,6 +28,7 @@ set(SUPERCAV_TESTS
   export_test
   io_test
   qp_test
+  receding_horizon_controller_test
 )
 foreach(name IN LISTS SUPERCAV_TESTS)
   add_executable(${name} ${name}.cpp)

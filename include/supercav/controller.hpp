@@ -48,6 +48,32 @@ struct TrackingGains {
   double k221 = 600.0;    ///< 1/s
 };
 
+/// Settings of the receding-horizon controller (scenario table
+/// [controller.receding_horizon]). The cost is an integral over the horizon,
+///
+///   J = sum_k h [w_z (z_k - z_ref)^2 + w_theta (theta_k - theta_ref)^2
+///                + w_u |u_k - u_ref|^2 + w_r |delta'_k|^2] + terminal + w_s s^2,
+///
+/// so the weights do not depend on the prediction step h.
+struct RecedingHorizonParams {
+  double horizon = 0.12;          ///< prediction horizon T, s (>= one prediction step)
+  double prediction_step = 0.003; ///< h, s: the prediction's time step (<= the assumed delay)
+  int move_steps = 4;             ///< prediction steps per free input move (move blocking)
+  double solve_interval = 0.001;  ///< s between optimisations, a multiple of the sample time
+  double depth_weight = 1e6;      ///< w_z, 1/(m^2 s)
+  double pitch_weight = 1e5;      ///< w_theta, 1/(rad^2 s)
+  double input_weight = 1.0;      ///< w_u on the deviation from the reference's feedforward, 1/(rad^2 s)
+  double rate_weight = 1e-4;      ///< w_r on the deflection rates, s/rad^2
+  double immersion_limit = 0.025; ///< h_max, m: soft limit on the predicted immersion
+  double immersion_weight = 1e9;  ///< w_s on the immersion slack, 1/m^2
+
+  /// The first setting out of range ("controller.receding_horizon.*") for the
+  /// assumed delay tau_hat and the controller's sample time, both s: positive
+  /// steps, a horizon of at least one step, h <= tau_hat, a solve interval that is
+  /// a multiple of the sample time, positive weights (rate_weight >= 0).
+  std::optional<FieldProblem> validate(double assumed_delay, double sample_time) const;
+};
+
 /// Scenario section [controller].
 struct ControllerParams {
   std::string type = "feedback_linearizing";  ///< which controller (controller_types())
@@ -55,6 +81,7 @@ struct ControllerParams {
   std::optional<double> sample_time;   ///< s, a multiple of dt; unset means dt
   bool planing_compensation = true;    ///< feedback_linearizing: false forces the planing estimate to zero
   TrackingGains gains;                 ///< feedback_linearizing: pole placement
+  RecedingHorizonParams receding_horizon;  ///< receding_horizon: docs/control.md
 
   /// The first setting out of range ("controller.*"): a known type,
   /// delay_error > -1, gains >= 0. The sample time is checked with dt.

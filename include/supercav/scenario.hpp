@@ -110,6 +110,16 @@ void for_each_field(S& s, F&& f) {
   f("controller.gains.k111", s.controller.gains.k111);
   f("controller.gains.k220", s.controller.gains.k220);
   f("controller.gains.k221", s.controller.gains.k221);
+  f("controller.receding_horizon.horizon", s.controller.receding_horizon.horizon);
+  f("controller.receding_horizon.prediction_step", s.controller.receding_horizon.prediction_step);
+  f("controller.receding_horizon.move_steps", s.controller.receding_horizon.move_steps);
+  f("controller.receding_horizon.solve_interval", s.controller.receding_horizon.solve_interval);
+  f("controller.receding_horizon.depth_weight", s.controller.receding_horizon.depth_weight);
+  f("controller.receding_horizon.pitch_weight", s.controller.receding_horizon.pitch_weight);
+  f("controller.receding_horizon.input_weight", s.controller.receding_horizon.input_weight);
+  f("controller.receding_horizon.rate_weight", s.controller.receding_horizon.rate_weight);
+  f("controller.receding_horizon.immersion_limit", s.controller.receding_horizon.immersion_limit);
+  f("controller.receding_horizon.immersion_weight", s.controller.receding_horizon.immersion_weight);
   f("maneuver.amplitude", s.maneuver.amplitude);
   f("maneuver.start", s.maneuver.start);
   f("maneuver.rise", s.maneuver.rise);

@@ -34,7 +34,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from supercav import study_plots
+from supercav import report_constraints, study_plots
 from supercav.quantities import quantity
 
 #: Relative difference below which two medians count as the same.
@@ -72,10 +72,11 @@ class Data:
     trajectories: dict[str, pd.DataFrame] = field(default_factory=dict)
     boundaries: dict[str, Boundary] = field(default_factory=dict)
     scenario: dict = field(default_factory=dict)
+    root: Path = Path(".")
 
     @classmethod
     def load(cls, root: Path, tracking_limit: float) -> Data:
-        data = cls(tracking_limit)
+        data = cls(tracking_limit, root=root)
         for folder in sorted((root / "studies").iterdir()):
             data.studies[folder.name] = pd.read_csv(folder / "results.csv")
         for folder in sorted((root / "trajectories").iterdir()):
@@ -475,6 +476,7 @@ def make_figures(d: Data) -> dict[str, plt.Figure]:
             title="15, 18 and 20 m manoeuvres (paper Fig. 9)",
         ),
     }
+    figures.update(report_constraints.constraint_figures(d.root))
     return figures
 
 
@@ -611,6 +613,8 @@ partly and {verdicts['no']} not.
 {figure("maneuver_amplitude", "Metrics against the manoeuvre amplitude.")}
 
 {figure("amplitude_trajectories", "15, 18 and 20 m manoeuvres (noise seed 1).")}
+
+{report_constraints.constraint_section(d.root, figure, 6)}
 
 ## Where the model differs from the paper
 
