@@ -67,6 +67,8 @@ expect_bad_input "combined check names the key set" "--set: vehicle.V: conflicts
 expect_bad_input "profile out of range" "--set: vehicle.sigma: conflicts with cavity.Rc: the cavity profile does not reach the transom" --set vehicle.sigma=0.3
 expect_bad_input "too many steps" "--set: simulation.dt: gives 4e+09 steps" --set simulation.dt=1e-9
 expect_bad_input "sample time" "--set: controller.sample_time: must be a positive multiple of simulation.dt" --set controller.sample_time=1.5e-4
+expect_bad_input "receding horizon shorter than a step" "--set: controller.receding_horizon.horizon: must be at least one prediction step (0.003 s), got 0.001" --set controller.type=receding_horizon --set controller.receding_horizon.horizon=0.001
+expect_bad_input "receding horizon immersion limit" "--set: controller.receding_horizon.immersion_limit: must be > 0, got 0" --set controller.type=receding_horizon --set controller.receding_horizon.immersion_limit=0
 
 # What a new user meets (the commands of the newcomer issue, exactly).
 printf '[cavity.noise]\namplitude = 0.2\n' > s.toml

@@ -1,5 +1,6 @@
 #include "supercav/receding_horizon_controller.hpp"
 
+#include "supercav/closed_loop.hpp"
 #include "supercav/dynamics.hpp"
 
 #include <gtest/gtest.h>
@@ -122,6 +123,27 @@ TEST(ReferenceFeedforward, GivesTheReferenceAccelerations) {
   // Level flight: the feedforward is the trim.
   const ReferencePoint level = reference_at(maneuver, vehicle.linear.V, 0.0);
   EXPECT_LT((reference_feedforward(vehicle.linear, level) - trim_deflection(vehicle.linear)).norm(), 1e-14);
+}
+
+TEST(RecedingHorizonRun, AnInfeasibleQpEndsTheRunAsDivergedWithTheReason) {
+  // The controller is designed for fins limited to +-0.05 rad and 1 rad/s while
+  // the plant's are free and start at the trim, 0.099 rad: the first move's
+  // bounds, max(-0.05, 0.099 - 0.005) <= u <= min(0.05, 0.099 + 0.005), contradict.
+  Scenario s = paper_scenario();
+  s.noise.amplitude = 0.0;
+  s.controller.type = "receding_horizon";
+  ClosedLoop loop(s, [](const ControllerSetup& setup) {
+    ActuatorParams tight = setup.actuator;
+    tight.fin.max_deflection = 0.05;
+    tight.fin.max_rate = 1.0;
+    const ControllerSetup designed{setup.vehicle, tight,         setup.maneuver,
+                                   setup.params,  setup.sample_time, setup.initial};
+    return std::make_unique<RecedingHorizonController>(designed);
+  });
+  const Metrics m = loop.simulator().run().metrics;
+  EXPECT_TRUE(m.diverged);
+  EXPECT_DOUBLE_EQ(m.diverged_at, 0.0);
+  EXPECT_EQ(m.stop_reason, "controller: receding horizon: the QP at t = 0.0000 s ended infeasible");
 }
 
 }  // namespace
