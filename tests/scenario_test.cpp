@@ -168,7 +168,7 @@ TEST(BadInput, WrongTypes) {
   EXPECT_EQ(error_of("", {"vehicle.V=1 2"}), "--set: vehicle.V: '1 2' is not a number, boolean or name");
   EXPECT_EQ(error_of("[controller]\ntype = 3\n"), "case.toml: controller.type: expected a name, got 3");
   EXPECT_EQ(error_of("", {"controller.type=pid"}),
-            "--set: controller.type: unknown controller type 'pid' (expected one of: feedback_linearizing)");
+            "--set: controller.type: unknown controller type 'pid' (expected one of: feedback_linearizing, receding_horizon)");
 }
 
 TEST(BadInput, NonFiniteNumbersAnywhere) {
