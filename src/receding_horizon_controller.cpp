@@ -93,8 +93,10 @@ Matrix6 discrete_riccati(const Matrix6& A, const Matrix62& B, const Matrix6& Q, 
     next = 0.5 * (next + next.transpose());
     const double change = (next - P).norm();
     P = next;
-    if (!P.allFinite()) break;
-    if (change <= 1e-13 * P.norm()) return P;
+    // A diverging P overflows its norm before its entries: stop on either.
+    const double size = P.norm();
+    if (!std::isfinite(size)) break;
+    if (change <= 1e-13 * size) return P;
   }
   throw std::invalid_argument("the terminal Riccati equation has no stabilising solution");
 }
