@@ -22,7 +22,7 @@ struct Quantity {
 };
 
 /// Every scenario key, in the order of for_each_field.
-inline constexpr std::array<Quantity, 41> scenario_key_quantities = {{
+inline constexpr std::array<Quantity, 51> scenario_key_quantities = {{
     {"vehicle.g", "gravity", "g", "m/s^2", "gravitational acceleration"},
     {"vehicle.m", "density ratio", "m", "1", "vehicle density / water density"},
     {"vehicle.n", "fin effectiveness", "n", "1", "fin lift effectiveness relative to the cavitator"},
@@ -72,6 +72,26 @@ inline constexpr std::array<Quantity, 41> scenario_key_quantities = {{
     {"controller.gains.k220", "pitch gain k220", "k_{220}", "1/s^2",
      "pitch loop s^2 + k221 s + k220 (poles -300 and -300 at the default)"},
     {"controller.gains.k221", "pitch gain k221", "k_{221}", "1/s", "pitch loop s^2 + k221 s + k220"},
+    {"controller.receding_horizon.horizon", "prediction horizon", "T_h", "s",
+     "receding_horizon: length of the predicted future (docs/control.md)"},
+    {"controller.receding_horizon.prediction_step", "prediction step", "h", "s",
+     "receding_horizon: time step of the prediction, at most the assumed delay"},
+    {"controller.receding_horizon.move_steps", "move blocking", "n_b", "1",
+     "receding_horizon: prediction steps per free input move"},
+    {"controller.receding_horizon.solve_interval", "solve interval", "T_{qp}", "s",
+     "receding_horizon: time between optimisations, a multiple of the sample time"},
+    {"controller.receding_horizon.depth_weight", "depth weight", "w_z", "1/(m^2 s)",
+     "receding_horizon: cost of depth error per second"},
+    {"controller.receding_horizon.pitch_weight", "pitch weight", "w_\\theta", "1/(rad^2 s)",
+     "receding_horizon: cost of pitch error per second"},
+    {"controller.receding_horizon.input_weight", "input weight", "w_u", "1/(rad^2 s)",
+     "receding_horizon: cost of deflection away from the reference's feedforward"},
+    {"controller.receding_horizon.rate_weight", "rate weight", "w_r", "s/rad^2",
+     "receding_horizon: cost of deflection rates"},
+    {"controller.receding_horizon.immersion_limit", "immersion limit", "h_{max}", "m",
+     "receding_horizon: soft limit on the predicted planing immersion"},
+    {"controller.receding_horizon.immersion_weight", "immersion weight", "w_s", "1/m^2",
+     "receding_horizon: cost of exceeding the immersion limit"},
     {"maneuver.amplitude", "manoeuvre amplitude", "A", "m", "height of the climb, upwards"},
     {"maneuver.start", "manoeuvre start", "t_1", "s", "time the climb begins"},
     {"maneuver.rise", "rise time", "T_r", "s", "duration of the climb and of the return"},
