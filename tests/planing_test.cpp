@@ -101,10 +101,10 @@ TEST(Planing, ForceGradientMatchesCentralDifferences) {
     const double step = 1e-7;
     for (int i = 0; i < 4; ++i) {
       const PlantState e = PlantState::Unit(i) * step;
-      const double d_state = (planing_contact(p, x + e, delayed, gap).force -
-                              planing_contact(p, x - e, delayed, gap).force) / (2 * step);
-      const double d_delayed = (planing_contact(p, x, delayed + e, gap).force -
-                                planing_contact(p, x, delayed - e, gap).force) / (2 * step);
+      const double d_state = (planing_contact<double>(p, x + e, delayed, gap).force -
+                              planing_contact<double>(p, x - e, delayed, gap).force) / (2 * step);
+      const double d_delayed = (planing_contact<double>(p, x, delayed + e, gap).force -
+                                planing_contact<double>(p, x, delayed - e, gap).force) / (2 * step);
       EXPECT_NEAR(g.d_state[i], d_state, 1e-5 * (1.0 + std::abs(d_state))) << "offset " << offset << ", x" << i;
       EXPECT_NEAR(g.d_delayed[i], d_delayed, 1e-5 * (1.0 + std::abs(d_delayed))) << "offset " << offset << ", xd" << i;
     }
