@@ -19,7 +19,7 @@ using Extended = Vector6;
 // y' of plant and lags for a held command and a held planing force.
 Extended extended_rate(const Extended& y, const Deflection& u, double force, const Vector2& bandwidth) {
   Extended dy;
-  dy.head<4>() = plant_derivative(vehicle.linear, y.head<4>(), y.tail<2>(), force);
+  dy.head<4>() = plant_derivative<double>(vehicle.linear, y.head<4>(), y.tail<2>(), force);
   dy.tail<2>() = bandwidth.cwiseProduct(u - y.tail<2>());
   return dy;
 }
