@@ -43,6 +43,8 @@ void add_boundary_command(CLI::App& app, Action& action) {
       ->needs(seeds);
   command->add_option("--max-z-error", args->search.criterion.max_z_error,
                       "a run tracks when it does not diverge and max |z - z_ref| stays below this, m (default 0.05)");
+  command->add_flag("--allow-invalid", args->search.criterion.allow_invalid,
+                    "count runs that leave the validity envelope as tracking (default: they do not track)");
   command->add_option("--jobs,-j", args->search.threads, "parallel runs per value with --seeds (default: all cores)")
       ->check(count_in_range(max_jobs));
   command->add_flag("--json", args->json, "print one JSON object instead of the summary");
@@ -76,7 +78,8 @@ void add_boundary_command(CLI::App& app, Action& action) {
                        : std::string();
       fmt::print("{}: boundary at {:.6g} (tracks at {:.6g}, does not at {:.6g}; {} evaluations)\n", search.key,
                  result.boundary, result.stable, result.unstable, result.evaluations.size());
-      fmt::print("tracking: no divergence and max |z - z_ref| < {:g} m{}\n", search.criterion.max_z_error, seeds);
+      fmt::print("tracking: no divergence, max |z - z_ref| < {:g} m{}{}\n", search.criterion.max_z_error,
+                 search.criterion.allow_invalid ? "" : " and inside the validity envelope", seeds);
       return 0;
     };
   });

@@ -38,6 +38,10 @@ void add_simulate_command(CLI::App& app, Action& action) {
       const SimulationResult result = simulate(scenario);
       write_run(dir, scenario, result, format, args->force);
       const Metrics& m = result.metrics;
+      if (!m.valid) {
+        fmt::print(stderr, "supercav: warning: run '{}' leaves the model's validity envelope at t = {:.4f} s: {}\n",
+                   scenario.name, m.invalid_at, m.invalid_reason);
+      }
       if (m.diverged) {
         fmt::print(stderr, "supercav: warning: run '{}' diverged at t = {:.4f} s\n", scenario.name, m.diverged_at);
       }

@@ -72,6 +72,7 @@ py::dict metrics_dict(const Metrics& metrics) {
   py::dict d;
   for_each_metric(metrics, [&](std::string_view name, auto value) { d[py::str(std::string(name))] = value; });
   if (!metrics.diverged) d["diverged_at"] = py::none();
+  if (metrics.valid) d["invalid_at"] = py::none();
   return d;
 }
 

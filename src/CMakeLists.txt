@@ -16,6 +16,7 @@ add_library(supercav_core STATIC
   feedback_linearizing_controller.cpp
   controller_factory.cpp
   receding_horizon_controller.cpp
+  validity.cpp
   recorder.cpp
   qp.cpp
   simulator.cpp
@@ -41,7 +42,7 @@ add_library(supercav_core STATIC
   export.cpp
 )
 target_include_directories(supercav_core
-  PUBLIC ${PROJECT_SOURCE_DIR}/include
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(supercav_core
   PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
@@ -62,3 +63,20 @@ target_compile_options(supercav_core PUBLIC -ffp-contract=off)
 # xsimd is header-only; Debian's package config also names libxtl, which it
 # does not need for this use, so only its include folder is taken.
 target_include_directories(supercav_core SYSTEM PUBLIC ${xsimd_INCLUDE_DIRS})
+
+# Installed as supercav::supercav with its headers and a CMake package, so that
+# another project's find_package(supercav) can build its own controllers.
+add_library(supercav::supercav ALIAS supercav_core)
+set_target_properties(supercav_core PROPERTIES EXPORT_NAME supercav OUTPUT_NAME supercav)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS supercav_core EXPORT supercavTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/supercav DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(SUPERCAV_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/supercav)
+install(EXPORT supercavTargets NAMESPACE supercav:: DESTINATION ${SUPERCAV_CMAKE_DIR})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/supercavConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/supercavConfig.cmake INSTALL_DESTINATION ${SUPERCAV_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/supercavConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/supercavConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/supercavConfigVersion.cmake
+  DESTINATION ${SUPERCAV_CMAKE_DIR})

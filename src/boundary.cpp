@@ -62,7 +62,8 @@ void check_search(const Scenario& scenario, const BoundarySearch& search) {
 }  // namespace
 
 bool tracks(const Metrics& metrics, const TrackingCriterion& criterion) {
-  return !metrics.diverged && metrics.max_abs_z_error < criterion.max_z_error;
+  return !metrics.diverged && metrics.max_abs_z_error < criterion.max_z_error &&
+         (criterion.allow_invalid || metrics.valid);
 }
 
 BoundaryResult bisect_boundary(double from, double to, double tolerance,
@@ -136,6 +137,7 @@ nlohmann::ordered_json boundary_json(const BoundarySearch& search, const Boundar
           {"bracket", {result.stable, result.unstable}},
           {"criterion",
            {{"max_z_error", search.criterion.max_z_error},
+            {"allow_invalid", search.criterion.allow_invalid},
             {"seeds", search.seeds},
             {"stable_fraction", search.seeds ? search.stable_fraction : 1.0}}},
           {"evaluations", std::move(evaluations)}};

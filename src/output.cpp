@@ -14,6 +14,7 @@ nlohmann::ordered_json metrics_json(const Metrics& metrics) {
   nlohmann::ordered_json j;
   for_each_metric(metrics, [&](std::string_view name, auto value) { j[std::string(name)] = value; });
   if (!metrics.diverged) j["diverged_at"] = nullptr;
+  if (metrics.valid) j["invalid_at"] = nullptr;
   return j;
 }
 

@@ -6,8 +6,11 @@
 
 namespace supercav {
 
-Recorder::Recorder(double newtons_per_unit_force, int decimate, std::size_t total_steps)
-    : newtons_per_unit_force_(newtons_per_unit_force),
+Recorder::Recorder(const VehicleParams& vehicle, const ValidityEnvelope& envelope, int decimate,
+                   std::size_t total_steps)
+    : vehicle_(vehicle),
+      envelope_(envelope),
+      newtons_per_unit_force_(force_scale(vehicle)),
       decimate_(static_cast<std::size_t>(decimate)),
       total_steps_(total_steps) {
   reset();
@@ -15,6 +18,7 @@ Recorder::Recorder(double newtons_per_unit_force, int decimate, std::size_t tota
 
 void Recorder::reset() {
   metrics_ = Metrics{};
+  violation_.reset();
   was_planing_ = false;
   sum_sq_z_error_ = 0.0;
   steps_ = planing_steps_ = top_steps_ = 0;
@@ -49,6 +53,10 @@ void Recorder::record_step(std::size_t step, double t, const Plant::State& y, co
   top_steps_ += contact.mode == PlaningMode::top_planing ? 1 : 0;
   m.planing_episodes += planing && !was_planing_ ? 1 : 0;
   was_planing_ = planing;
+  if (!violation_) {
+    violation_ = validity_violation(envelope_, vehicle_, y.head<4>(), y.tail<2>(), contact);
+    if (violation_) m.invalid_at = t;
+  }
 
   if (step % decimate_ != 0 && step != total_steps_) return;
   const std::array<double, trajectory_columns.size()> row = {
@@ -63,6 +71,8 @@ void Recorder::finish(double t, std::string stop_reason) {
   metrics_.diverged_at = metrics_.diverged ? t : 0.0;
   metrics_.stop_reason = std::move(stop_reason);
   metrics_.simulated_time = t;
+  metrics_.valid = !violation_;
+  metrics_.invalid_reason = violation_ ? describe(*violation_, envelope_) : std::string();
   metrics_.rms_z_error = std::sqrt(sum_sq_z_error_ / n);
   metrics_.planing_fraction = static_cast<double>(planing_steps_) / n;
   metrics_.top_planing_fraction = static_cast<double>(top_steps_) / n;

@@ -32,7 +32,7 @@ std::optional<FieldProblem> SimulationOptions::validate() const {
     return problem;
   }
   if (decimate < 1) return FieldProblem{"output.decimate", fmt::format("must be >= 1, got {}", decimate)};
-  return std::nullopt;
+  return validity.validate();
 }
 
 std::string divergence_reason(const Plant::State& y, double z_ref, double max_depth_error) {
@@ -59,7 +59,7 @@ Simulator::Simulator(const Plant& plant, Controller& controller, const NoisePara
       total_steps_(steps_covering(options.duration, options.dt)),
       noise_(noise, options.dt),
       memory_(options.dt, plant.vehicle().delay, PlantState::Zero()),
-      recorder_(force_scale(plant.vehicle().params), options.decimate, total_steps_) {
+      recorder_(plant.vehicle().params, options.validity, options.decimate, total_steps_) {
   reset();
 }
 

@@ -136,6 +136,7 @@ std::string csv_line(const SweepRow& row) {
   for_each_metric(row.metrics, [&](std::string_view name, auto value) {
     line += ',';
     if (name == "diverged_at" && !row.metrics.diverged) return;
+    if (name == "invalid_at" && row.metrics.valid) return;
     using T = std::decay_t<decltype(value)>;
     if constexpr (std::is_same_v<T, bool>) line += value ? "true" : "false";
     else if constexpr (std::is_same_v<T, std::string>) line += csv_cell(value);

@@ -14,6 +14,7 @@ set(SUPERCAV_TESTS
   plant_test
   integrator_test
   recorder_test
+  validity_test
   simulator_test
   batch_simulator_test
   closed_loop_test
@@ -66,3 +67,7 @@ endif()
 add_test(NAME qp_cvxopt
   COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/qp_cvxopt_check.py $<TARGET_FILE:qp_solve>
           ${CMAKE_CURRENT_SOURCE_DIR}/data/qp)
+# The installed package as another project uses it: install into a scratch
+# prefix, then configure, build and run examples/custom_controller against it.
+add_test(NAME installed_package
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/installed_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

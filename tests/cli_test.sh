@@ -29,6 +29,14 @@ expect_bad_input() {
 check "simulate exits 0" test $? -eq 0
 for f in trajectory.csv metrics.json scenario.toml; do check "writes $f" test -s "run/$f"; done
 check "no warning for a tracking run" test ! -s err.txt
+check "a valid run says so" grep -q '"valid": true' run/metrics.json
+
+# A run that "tracks" with the transom far outside the cavity is a result, with one warning.
+"$SUPERCAV" simulate --set actuator.bandwidth=141 --out run141 >out141.txt 2>err141.txt
+check "an invalid run exits 0" test $? -eq 0
+check "an invalid run warns once" test "$(wc -l < err141.txt)" -eq 1
+check "the warning names the check" grep -qE "leaves the model's validity envelope at t = [0-9.]+ s: .* exceeds " err141.txt
+check "metrics.json says invalid" grep -q '"valid": false' run141/metrics.json
 head -1 run/trajectory.csv | grep -qx 't,z,theta,w,q,delta_f,delta_c,delta_f_cmd,delta_c_cmd,z_ref,theta_ref,mode,immersion,offset,gap,planing_force'
 check "trajectory header" test $? -eq 0
 

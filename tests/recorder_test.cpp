@@ -17,7 +17,10 @@ PlaningContact planing(double immersion, double force) {
 }
 
 TEST(Recorder, MetricsCoverEveryStepAndTheTrajectoryEveryDecimatedOne) {
-  Recorder recorder(10.0, 2, 4);  // steps 0..4, rows at 0, 2, 4
+  const VehicleParams vehicle;
+  ValidityEnvelope envelope;
+  envelope.max_angle_of_attack = 0.4;
+  Recorder recorder(vehicle, envelope, 2, 4);  // steps 0..4, rows at 0, 2, 4
   const ReferencePoint ref{};
   Plant::State y = Plant::State::Zero(), rates = Plant::State::Zero();
   const PlaningContact contacts[] = {PlaningContact{}, planing(0.01, 1.0), planing(0.03, -2.0), PlaningContact{},
@@ -39,7 +42,7 @@ TEST(Recorder, MetricsCoverEveryStepAndTheTrajectoryEveryDecimatedOne) {
   EXPECT_DOUBLE_EQ(m.max_abs_z_error, 0.4);
   EXPECT_DOUBLE_EQ(m.rms_z_error, std::sqrt((0.01 + 0.04 + 0.09 + 0.16) / 5.0));
   EXPECT_DOUBLE_EQ(m.max_immersion, 0.03);
-  EXPECT_DOUBLE_EQ(m.max_abs_planing_force, 20.0);
+  EXPECT_DOUBLE_EQ(m.max_abs_planing_force, 2.0 * force_scale(vehicle));
   EXPECT_DOUBLE_EQ(m.planing_fraction, 3.0 / 5.0);
   EXPECT_EQ(m.planing_episodes, 2);
   EXPECT_DOUBLE_EQ(m.max_abs_delta_f, 0.8);
@@ -49,17 +52,22 @@ TEST(Recorder, MetricsCoverEveryStepAndTheTrajectoryEveryDecimatedOne) {
   const Trajectory tr = recorder.take_trajectory();
   ASSERT_EQ(tr.rows(), 3u);
   EXPECT_DOUBLE_EQ(tr.columns[1][1], 0.2);
-  EXPECT_DOUBLE_EQ(tr.columns[15][2], 5.0);  // newtons
+  EXPECT_DOUBLE_EQ(tr.columns[15][1], -2.0 * force_scale(vehicle));  // newtons, the row of step 2
+  // The fin deflection -0.2 k at rest is its angle of attack: -0.6 at step 3 leaves 0.4 rad.
+  EXPECT_FALSE(m.valid);
+  EXPECT_DOUBLE_EQ(m.invalid_at, 3e-4);
+  EXPECT_EQ(m.invalid_reason, "fin angle of attack -0.6 rad exceeds validity.max_angle_of_attack = 0.4 rad");
 }
 
 TEST(Recorder, AStopReasonMarksTheRunDiverged) {
-  Recorder recorder(1.0, 1, 10);
+  Recorder recorder(VehicleParams{}, ValidityEnvelope{}, 1, 10);
   recorder.record_step(0, 0.0, Plant::State::Zero(), Plant::State::Zero(), Deflection::Zero(), ReferencePoint{},
                        PlaningContact{}, 0.04);
   recorder.finish(0.5, "controller: infeasible");
   EXPECT_TRUE(recorder.metrics().diverged);
   EXPECT_DOUBLE_EQ(recorder.metrics().diverged_at, 0.5);
   EXPECT_EQ(recorder.metrics().stop_reason, "controller: infeasible");
+  EXPECT_TRUE(recorder.metrics().valid);
   recorder.reset();
   EXPECT_FALSE(recorder.metrics().diverged);
   EXPECT_TRUE(recorder.metrics().stop_reason.empty());

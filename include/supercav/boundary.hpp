@@ -21,9 +21,13 @@ struct TrackingCriterion {
   /// times the worst error of a tracking paper run, yet well below the errors of
   /// runs that lose the manoeuvre without diverging (decimetres).
   double max_z_error = 0.05;
+  /// Count runs that leave the validity envelope as tracking too (by default
+  /// such a run does not track: its numbers are outside what the model describes).
+  bool allow_invalid = false;
 };
 
-/// True when the run did not diverge and max |z - z_ref| < criterion.max_z_error.
+/// True when the run did not diverge, max |z - z_ref| < criterion.max_z_error
+/// and (unless allow_invalid) it stayed inside the validity envelope.
 bool tracks(const Metrics& metrics, const TrackingCriterion& criterion);
 
 /// The verdict at one value of the searched key.

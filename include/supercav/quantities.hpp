@@ -22,7 +22,7 @@ struct Quantity {
 };
 
 /// Every scenario key, in the order of for_each_field.
-inline constexpr std::array<Quantity, 51> scenario_key_quantities = {{
+inline constexpr std::array<Quantity, 55> scenario_key_quantities = {{
     {"vehicle.g", "gravity", "g", "m/s^2", "gravitational acceleration"},
     {"vehicle.m", "density ratio", "m", "1", "vehicle density / water density"},
     {"vehicle.n", "fin effectiveness", "n", "1", "fin lift effectiveness relative to the cavitator"},
@@ -103,17 +103,27 @@ inline constexpr std::array<Quantity, 51> scenario_key_quantities = {{
     {"simulation.max_depth_error", "divergence depth error", "", "m",
      "a run whose |z - z_ref| exceeds this is stopped as diverged"},
     {"output.decimate", "decimation", "", "-", "every this-th step goes to the trajectory record"},
+    {"validity.max_immersion", "valid immersion", "h_{max}", "m",
+     "deepest immersion the planing formula describes; unset: the body radius R"},
+    {"validity.max_pitch", "valid pitch", "\\theta_{max}", "rad", "largest |theta| of the small-angle kinematics"},
+    {"validity.max_planing_angle", "valid planing angle", "\\alpha_{max}", "rad",
+     "largest |alpha| of a planing contact the linear planing force describes"},
+    {"validity.max_angle_of_attack", "valid angle of attack", "", "rad",
+     "largest fin or cavitator angle of attack the linear lift describes"},
     {"discrete.T", "analysis sample time", "T", "s",
      "sample time of the analysis' discrete system; unset: tau = L/V"},
 }};
 
 /// Every metric, in the order of for_each_metric.
-inline constexpr std::array<Quantity, 18> metric_quantities = {{
+inline constexpr std::array<Quantity, 21> metric_quantities = {{
     {"diverged", "diverged", "", "-",
      "the run stopped early: a non-finite state, |z - z_ref| > simulation.max_depth_error, |theta| > 1 rad, "
      "or a controller failure"},
     {"diverged_at", "divergence time", "t_{div}", "s", "time of the divergence (diverged runs only)"},
     {"stop_reason", "stop reason", "", "-", "why the run stopped early; empty when it finished"},
+    {"valid", "valid", "", "-", "the run stayed inside the validity envelope ([validity]) at every step"},
+    {"invalid_at", "invalidity time", "t_{inv}", "s", "first time outside the validity envelope (invalid runs only)"},
+    {"invalid_reason", "invalidity reason", "", "-", "the check that failed first; empty for a valid run"},
     {"simulated_time", "simulated time", "t_{end}", "s", "time the run reached"},
     {"rms_z_error", "rms tracking error", "\\mathrm{rms}(z - z_{ref})", "m", "root mean square of z - z_ref"},
     {"max_abs_z_error", "max tracking error", "\\max|z - z_{ref}|", "m", "largest |z - z_ref|"},

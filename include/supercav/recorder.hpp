@@ -5,9 +5,11 @@
 #include "supercav/planing.hpp"
 #include "supercav/plant.hpp"
 #include "supercav/reference.hpp"
+#include "supercav/validity.hpp"
 
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -31,6 +33,9 @@ struct Metrics {
   bool diverged = false;
   double diverged_at = 0.0;         ///< s; meaningful only when diverged
   std::string stop_reason;          ///< why a diverged run stopped; empty otherwise
+  bool valid = true;                ///< the run stayed inside the validity envelope at every step
+  double invalid_at = 0.0;          ///< s, first step outside the envelope; meaningful only when !valid
+  std::string invalid_reason;       ///< the check that failed first; empty while valid
   double simulated_time = 0.0;      ///< s reached
   double rms_z_error = 0.0;         ///< m
   double max_abs_z_error = 0.0;     ///< m
@@ -56,6 +61,9 @@ void for_each_metric(M&& m, F&& f) {
   f("diverged", m.diverged);
   f("diverged_at", m.diverged_at);
   f("stop_reason", m.stop_reason);
+  f("valid", m.valid);
+  f("invalid_at", m.invalid_at);
+  f("invalid_reason", m.invalid_reason);
   f("simulated_time", m.simulated_time);
   f("rms_z_error", m.rms_z_error);
   f("max_abs_z_error", m.max_abs_z_error);
@@ -74,11 +82,11 @@ void for_each_metric(M&& m, F&& f) {
 }
 
 /// Accumulates the metrics of every step and the trajectory of every
-/// `decimate`-th step (and the last). Storage is reserved once per run.
+/// `decimate`-th step (and the last), and checks every step against the
+/// validity envelope until the first violation. Storage is reserved once per run.
 class Recorder {
  public:
-  /// `newtons_per_unit_force` converts the normalised planing force (force_scale).
-  Recorder(double newtons_per_unit_force, int decimate, std::size_t total_steps);
+  Recorder(const VehicleParams& vehicle, const ValidityEnvelope& envelope, int decimate, std::size_t total_steps);
 
   /// Empties the record for a new run.
   void reset();
@@ -95,17 +103,20 @@ class Recorder {
   /// Ends the run at time t; a non-empty `stop_reason` marks it diverged.
   void finish(double t, std::string stop_reason = {});
 
-  /// Metrics so far; complete once finish() was called.
+  /// Metrics so far; complete (valid and invalid_reason included) once finish() was called.
   const Metrics& metrics() const { return metrics_; }
   /// Moves the trajectory out (the recorder is then empty until reset()).
   Trajectory take_trajectory() { return std::move(trajectory_); }
 
  private:
+  VehicleParams vehicle_;
+  ValidityEnvelope envelope_;
   double newtons_per_unit_force_;
   std::size_t decimate_;
   std::size_t total_steps_;
   Metrics metrics_;
   Trajectory trajectory_;
+  std::optional<ValidityViolation> violation_;  // the first one; formatted by finish()
   bool was_planing_ = false;
   double sum_sq_z_error_ = 0.0;
   std::size_t steps_ = 0, planing_steps_ = 0, top_steps_ = 0;

@@ -129,6 +129,10 @@ void for_each_field(S& s, F&& f) {
   f("simulation.dt", s.simulation.dt);
   f("simulation.max_depth_error", s.simulation.max_depth_error);
   f("output.decimate", s.simulation.decimate);
+  f("validity.max_immersion", s.simulation.validity.max_immersion);
+  f("validity.max_pitch", s.simulation.validity.max_pitch);
+  f("validity.max_planing_angle", s.simulation.validity.max_planing_angle);
+  f("validity.max_angle_of_attack", s.simulation.validity.max_angle_of_attack);
   f("discrete.T", s.discrete_sample_time);
 }
 

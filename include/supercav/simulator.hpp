@@ -9,6 +9,7 @@
 #include "supercav/plant.hpp"
 #include "supercav/recorder.hpp"
 #include "supercav/reference.hpp"
+#include "supercav/validity.hpp"
 
 #include <cstddef>
 
@@ -21,6 +22,7 @@ struct SimulationOptions {
   double dt = 1e-4;               ///< RK4 step, s (<= tau)
   double max_depth_error = 5.0;   ///< m; |z - z_ref| beyond it ends the run as diverged
   int decimate = 10;              ///< every decimate-th step goes to the trajectory record
+  ValidityEnvelope validity;      ///< scenario section [validity]
 
   /// The first setting out of range: duration, dt, max_depth_error > 0,
   /// decimate >= 1. dt against tau is checked with the vehicle.

@@ -98,8 +98,9 @@ def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, pr
                 chunks[future.key] = chunk
                 bar.update(len(chunk))
         rows = [row for future in futures for row in chunks[future.key]]
-    # diverged_at and stop_reason are empty for runs that finished: NaN, as pandas
-    # reads results.csv.
-    frame = pd.DataFrame(rows, columns=columns).astype({"diverged_at": float})
-    frame["stop_reason"] = frame["stop_reason"].replace("", float("nan"))
+    # diverged_at, invalid_at and the reasons are empty for runs that finished
+    # valid: NaN, as pandas reads results.csv.
+    frame = pd.DataFrame(rows, columns=columns).astype({"diverged_at": float, "invalid_at": float})
+    for text in ("stop_reason", "invalid_reason"):
+        frame[text] = frame[text].replace("", float("nan"))
     return frame
