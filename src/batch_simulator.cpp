@@ -47,7 +47,7 @@ class LaneGroup {
       const Scenario& run = runs[i < runs.size() ? i : 0];
       noise_.emplace_back(run.noise, options_.dt);
       max_depth_error_[i] = run.simulation.max_depth_error;
-      recorders_.emplace_back(force_scale(plant_.vehicle().params), options_.decimate, total_steps_);
+      recorders_.emplace_back(plant_.vehicle().params, options_.validity, options_.decimate, total_steps_);
     }
   }
 
