@@ -91,8 +91,14 @@ class Data:
         return data
 
     def tracks(self, frame: pd.DataFrame) -> pd.Series:
-        """The report's tracking criterion, the same as `supercav boundary`'s."""
-        return ~frame["diverged"] & (frame["max_abs_z_error"] < self.tracking_limit)
+        """The report's tracking criterion, the same as `supercav boundary`'s: a run
+        that left the model's validity envelope does not track, whatever its error."""
+        return ~frame["diverged"] & frame["valid"] & (frame["max_abs_z_error"] < self.tracking_limit)
+
+    def valid_runs(self, study: str) -> str:
+        """How many runs of `study` stayed inside the validity envelope, e.g. '80 of 100'."""
+        frame = self.studies[study]
+        return f"{int(frame['valid'].sum())} of {len(frame)}"
 
     def median(self, study: str, key: str, value: float, metric: str, where: dict | None = None) -> float:
         """Median of `metric` over the runs of `study` with `key` == `value` (and the `where` columns)."""
@@ -133,6 +139,7 @@ class Finding:
     number: str
     paper: str
     parts: list[Part]
+    study: str  #: the study whose runs the parts are measured on
 
     @property
     def verdict(self) -> str:
@@ -188,6 +195,7 @@ def finding_manoeuvre(d: Data) -> Finding:
                 f"{mc['planing_episodes'].median():.0f} episodes, max immersion median {mm(mc['max_immersion'].median())}",
             ),
         ],
+        study="monte_carlo",
     )
 
 
@@ -221,6 +229,7 @@ def finding_actuator(d: Data) -> Finding:
                 f"and the rms error {mm(rms[0])} -> {mm(rms[1])}",
             ),
         ],
+        study=study,
     )
 
 
@@ -255,6 +264,7 @@ def finding_delay_degrades(d: Data) -> Finding:
         "Imprecise knowledge of the delay degrades tracking: oscillations grow, the immersion gets deeper and "
         "lasts longer.",
         parts,
+        study=study,
     )
 
 
@@ -282,7 +292,7 @@ def finding_delay_instability(d: Data) -> Finding:
                  f"every run tracks up to {max(values, key=abs):+.0%}") + f"; {found}",
             )
         )
-    return Finding("4", "The vehicle goes unstable when the delay error exceeds about 20 %.", parts)
+    return Finding("4", "The vehicle goes unstable when the delay error exceeds about 20 %.", parts, study=study)
 
 
 def finding_noise_deflections(d: Data) -> Finding:
@@ -299,6 +309,7 @@ def finding_noise_deflections(d: Data) -> Finding:
         )
     return Finding(
         "5", "Larger wall noise (gap within 50 % instead of 10 %) makes the actuator deflections more radical.", parts,
+        study=study,
     )
 
 
@@ -335,6 +346,7 @@ def finding_noise_depth(d: Data) -> Finding:
                  f"deepest excursion beyond the nominal wall (single runs, noise seed 1) {mm(wall[0])} -> "
                  f"{mm(wall[1])} ({percent(change(*wall))})"),
         ],
+        study=study,
     )
 
 
@@ -353,6 +365,7 @@ def finding_slow_noise_depth(d: Data) -> Finding:
             Part("larger oscillations", grows(*err),
                  f"max |z - z_ref| {mm(err[0])} -> {mm(err[1])} ({percent(change(*err))})"),
         ],
+        study=study,
     )
 
 
@@ -370,6 +383,7 @@ def finding_slow_noise_spikes(d: Data) -> Finding:
         "With slow wall noise the control signals change less rapidly and have smaller spikes "
         "(only the spikes are measured here).",
         parts,
+        study=study,
     )
 
 
@@ -393,6 +407,7 @@ def finding_fast_noise(d: Data) -> Finding:
                 f"remains (counted as no effect below 20 %)",
             )
         ],
+        study=study,
     )
 
 
@@ -407,6 +422,7 @@ def finding_amplitude_depth(d: Data) -> Finding:
                  f"{mm(depth[18.0])} at 18 m"),
             Part("18 -> 20 m", grows(depth[18.0], depth[20.0]), f"{mm(depth[20.0])} at 20 m"),
         ],
+        study=study,
     )
 
 
@@ -424,6 +440,7 @@ def finding_amplitude_controls(d: Data) -> Finding:
             Part("cavitator grows a little", change(*cav) > 0,
                  f"max |cavitator deflection| {cav[0]:.3f} -> {cav[1]:.3f} rad ({percent(change(*cav))})"),
         ],
+        study=study,
     )
 
 
@@ -483,14 +500,15 @@ def make_figures(d: Data) -> dict[str, plt.Figure]:
 # ---- Markdown ---------------------------------------------------------------------------
 
 
-def findings_table(findings: list[Finding]) -> str:
+def findings_table(d: Data, findings: list[Finding]) -> str:
     def cell(text: str) -> str:
         return text.replace("|", "\\|")  # |z - z_ref| inside a table cell
 
-    rows = ["| # | The paper states | This model gives | Reproduced |", "|---|---|---|---|"]
+    rows = ["| # | The paper states | This model gives | Valid runs | Reproduced |", "|---|---|---|---|---|"]
     for f in findings:
         evidence = "; ".join(f"{p.evidence} ({'holds' if p.holds else 'does not hold'})" for p in f.parts)
-        rows.append(f"| {f.number} | {cell(f.paper)} | {cell(evidence)} | **{f.verdict}** |")
+        rows.append(f"| {f.number} | {cell(f.paper)} | {cell(evidence)} | {d.valid_runs(f.study)} (`{f.study}`) "
+                    f"| **{f.verdict}** |")
     return "\n".join(rows)
 
 
@@ -560,7 +578,7 @@ partly and {verdicts['no']} not.
 
 ## Findings
 
-{findings_table(findings)}
+{findings_table(d, findings)}
 
 ## Setup
 
@@ -573,8 +591,10 @@ partly and {verdicts['no']} not.
 - Each study varies one key of that scenario; every value is run on 20
   wall-noise seeds (each run draws its own). Lines are medians over the seeds,
   bands the min-max range.
-- A run *tracks* when it does not diverge and max |z - z_ref| stays below
-  {d.tracking_limit * 100:g} cm. In the boundary searches a value is *stable*
+- A run *tracks* when it does not diverge, stays inside the model's validity
+  envelope (docs/model.md) and max |z - z_ref| stays below
+  {d.tracking_limit * 100:g} cm. The "Valid runs" column counts the runs of a
+  finding's study that stayed inside the envelope. In the boundary searches a value is *stable*
   when at least {float(bandwidth.arg('--stable-fraction')):.0%} of its
   {bandwidth.arg('--seeds')} seeds track.
 
