@@ -409,7 +409,7 @@ std::string to_toml(const Scenario& scenario) {
     if (key.starts_with("actuator.fin.") || key.starts_with("actuator.cavitator.")) {
       return fmt::format("unset (= actuator.{})", leaf_of(key));
     }
-    if (key == "validity.max_immersion") return fmt::format("{} (= vehicle.R)", toml_number(scenario.vehicle.R));
+    if (key == "validity.max_immersion") return fmt::format("{} (= vehicle.R)", toml_value_text(scenario.vehicle.R));
     return "unset (no limit)";
   };
   std::string out = fmt::format("# supercav scenario '{}', fully resolved\n", scenario.name);

@@ -105,7 +105,7 @@ std::string summary_json(const SweepPlan& plan, std::string_view results_csv) {
       for (std::size_t m = 0; m < metric_count; ++m) {
         if (!summarised(m)) continue;
         const std::string_view cell = fields[first_metric + m];
-        if (cell.empty()) continue;  // diverged_at of a run that did not diverge
+        if (cell.empty()) continue;  // diverged_at or invalid_at of a run without that event
         const std::optional<double> v = cell == "true" ? 1.0 : cell == "false" ? 0.0 : parse_number(cell);
         if (!v) throw malformed(line);
         group.metrics[m].add(*v);
