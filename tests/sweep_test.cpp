@@ -597,7 +597,7 @@ TEST(Summary, SubnormalMetricsReadBackExactly) {
   int subnormal = 0;
   for_each_metric(rows[0].metrics, [&](std::string_view name, auto value) {
     if constexpr (std::is_same_v<decltype(value), double>) {
-      if (name == "diverged_at") return;
+      if (name == "diverged_at" || name == "invalid_at") return;  // empty cells: no such event
       subnormal += value != 0.0 && std::abs(value) < std::numeric_limits<double>::min();
       EXPECT_EQ(summary["all"]["metrics"][std::string(name)]["max"].get<double>(), value) << name;
     }

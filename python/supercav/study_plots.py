@@ -20,10 +20,12 @@ from matplotlib.figure import Figure
 
 from .quantities import all_quantities, axis_label
 
-#: Metrics shown by default: every number but the divergence time, which exists
-#: only for diverged runs (the diverged share is shown instead); the stop reason is text.
+#: Metrics shown by default: every number but the divergence and invalidity
+#: times, which exist only for some runs (the diverged share is shown instead);
+#: the stop and invalidity reasons are text.
 DEFAULT_METRICS: tuple[str, ...] = tuple(
-    q.name for q in all_quantities() if q.kind == "metric" and q.name not in ("diverged_at", "stop_reason"))
+    q.name for q in all_quantities()
+    if q.kind == "metric" and q.name not in ("diverged_at", "stop_reason", "invalid_at", "invalid_reason"))
 
 # Ratio of largest to smallest positive value above which an axis is logarithmic.
 _LOG_SPAN = 20.0
