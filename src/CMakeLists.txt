@@ -55,6 +55,11 @@ else()
   target_link_libraries(supercav_core PRIVATE tomlplusplus::tomlplusplus)
 endif()
 target_compile_options(supercav_core PRIVATE -Wall -Wextra -Wpedantic)
+# Fat LTO objects, so that tests can link them without LTO (tests/CMakeLists.txt).
+if(CMAKE_INTERPROCEDURAL_OPTIMIZATION AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(SUPERCAV_FAT_LTO_OBJECTS ON PARENT_SCOPE)
+  target_compile_options(supercav_core PRIVATE -ffat-lto-objects)
+endif()
 set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS SUPERCAV_VERSION="${PROJECT_VERSION}")
 # Batched runs equal single runs bit for bit only if every lane rounds as the
 # scalar code does: no fused multiply-add contraction (nor -ffast-math) anywhere

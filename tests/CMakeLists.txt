@@ -1,6 +1,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Test executables link without LTO: supercav_core's objects are fat (they carry
+# machine code next to the LTO bytecode), so a test links in seconds instead of
+# re-optimising the whole library once per test. The shipped binary, the Python
+# extension and the benchmarks keep LTO.
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
+if(SUPERCAV_FAT_LTO_OBJECTS)
+  add_link_options(-fno-lto)
+endif()
+
 # One test file per public header.
 set(SUPERCAV_TESTS
   vehicle_test
