@@ -36,6 +36,8 @@ add_library(supercav_core STATIC
   sweep_summary.cpp
   io.cpp
   toml_input.cpp
+  loop_analysis.cpp
+  delay_spectrum.cpp
   boundary.cpp
   version.cpp
   input_checks.cpp

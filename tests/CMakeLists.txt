@@ -31,6 +31,8 @@ set(SUPERCAV_TESTS
   output_test
   linear_systems_test
   analysis_test
+  loop_analysis_test
+  delay_spectrum_test
   sweep_test
   boundary_test
   quantities_test
