@@ -4,15 +4,36 @@
 
 #include <fmt/core.h>
 
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <memory>
+#include <optional>
+#include <string>
 
 namespace supercav::cli {
+
+namespace {
+
+// The whole file appears at once or not at all: written beside it, then renamed.
+void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path staging = path.string() + ".partial";
+  {
+    std::ofstream out(staging, std::ios::binary);
+    out << text;
+    if (!out.flush()) throw InputError("--bode", path.string(), "cannot write the file");
+  }
+  std::filesystem::rename(staging, path);
+}
+
+}  // namespace
 
 void add_analyze_command(CLI::App& app, Action& action) {
   struct Args {
     ScenarioArgs scenario;
     bool json = false;
-    AnalysisOptions options;
+    std::optional<std::string> bode;
+    AnalysisOptions options{.planing_chart = true};
   };
   auto args = std::make_shared<Args>();
   CLI::App* command = app.add_subcommand(
@@ -35,13 +56,23 @@ void add_analyze_command(CLI::App& app, Action& action) {
                       "relative tolerance of the finite-difference Lie derivatives")
       ->check(small_positive)
       ->capture_default_str();
+  command->add_option("--bode", args->bode,
+                      "also write the broken-loop frequency responses of both inputs to this CSV file")
+      ->type_name("FILE.csv");
+  command->add_flag("--no-planing-chart", [args](std::int64_t) { args->options.planing_chart = false; },
+                    "skip the planing loop's stability chart (delay error x actuator bandwidth)");
   command->callback([&action, args] {
     action = [args] {
       const Scenario scenario = load_scenario(args->scenario);
+      const VehicleAnalysis analysis = analyze(scenario, args->options);
+      if (args->bode) {
+        if (!analysis.loop) throw InputError("--bode", *args->bode, "no loop to respond: " + analysis.loop_reason);
+        write_file_atomically(*args->bode, bode_csv(bode_points(*analysis.loop)));
+      }
       if (args->json) {
-        fmt::print("{}\n", analysis_json(scenario, args->options).dump(2));
+        fmt::print("{}\n", to_json(analysis).dump(2));
       } else {
-        fmt::print("{}", format_report(analyze(scenario, args->options)));
+        fmt::print("{}", format_report(analysis));
       }
       return 0;
     };

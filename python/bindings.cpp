@@ -238,10 +238,23 @@ PYBIND11_MODULE(_supercav, m) {
          const std::vector<std::pair<std::string, std::string>>& sets) {
         const Scenario scenario = read_scenario(toml_text, file, source, sets);
         py::gil_scoped_release release;
-        return analysis_json(scenario).dump();
+        return analysis_json(scenario, {.planing_chart = true}).dump();
       },
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
       "What `supercav analyze --json` prints for the scenario, as JSON text.");
+
+  m.def(
+      "bode_csv",
+      [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
+         const std::vector<std::pair<std::string, std::string>>& sets) {
+        const Scenario scenario = read_scenario(toml_text, file, source, sets);
+        py::gil_scoped_release release;
+        const VehicleAnalysis analysis = analyze(scenario);
+        if (!analysis.loop) throw InputError(source, "loop", analysis.loop_reason);
+        return bode_csv(bode_points(*analysis.loop));
+      },
+      py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
+      "What `supercav analyze --bode FILE` writes for the scenario, as CSV text.");
 
   m.def(
       "sweep_plan",

@@ -1,6 +1,8 @@
 #include "supercav/analysis.hpp"
 
+#include "supercav/closed_loop.hpp"
 #include "supercav/dynamics.hpp"
+#include "supercav/recorder.hpp"
 
 #include <Eigen/LU>
 #include <fmt/core.h>
@@ -188,6 +190,91 @@ MatrixXd paper_eta_rows(const DiscreteSystem& discrete, int input) {
   return N;
 }
 
+std::optional<ChosenContact> deepest_contact(const Scenario& scenario) {
+  Scenario every_step = scenario;
+  every_step.simulation.decimate = 1;
+  const SimulationResult run = simulate(every_step);
+  const auto column = [&](std::string_view name) -> const std::vector<double>& {
+    const auto it = std::find(trajectory_columns.begin(), trajectory_columns.end(), name);
+    assert(it != trajectory_columns.end());
+    return run.trajectory.columns[static_cast<std::size_t>(it - trajectory_columns.begin())];
+  };
+  const auto& immersion = column("immersion");
+  if (immersion.empty()) return std::nullopt;
+  const auto deepest = static_cast<std::size_t>(std::max_element(immersion.begin(), immersion.end()) - immersion.begin());
+  const double h = immersion[deepest];
+  if (!(h > 0.0)) return std::nullopt;
+  const VehicleParams& p = scenario.vehicle;
+  const double gap = column("gap")[deepest];
+  const double side = static_cast<PlaningMode>(column("mode")[deepest]) == PlaningMode::top_planing ? -1.0 : 1.0;
+  const double ratio = (gap / p.R) / (h / p.R + gap / p.R);
+  const double phi = (1.0 - ratio * ratio) * (1.0 + h / p.R) / (1.0 + 2.0 * h / p.R);
+  const double force = column("planing_force")[deepest] / force_scale(p);
+  ChosenContact chosen;
+  chosen.contact = {h, -force / (side * p.V * p.V / p.L * phi)};
+  chosen.source = "run";
+  chosen.time = column("t")[deepest];
+  chosen.mode = side > 0.0 ? PlaningMode::bottom_planing : PlaningMode::top_planing;
+  return chosen;
+}
+
+std::vector<double> chart_delay_errors() {
+  std::vector<double> errors;
+  for (int i = -8; i <= 8; ++i) errors.push_back(0.1 * i);
+  return errors;
+}
+
+std::vector<double> chart_bandwidths() { return {100.0, 125.0, 150.0, 175.0, 200.0, 300.0, 500.0, 1000.0}; }
+
+namespace {
+
+// The loop as built and the planing loop, for a vehicle whose law is defined.
+void analyze_loops(const Scenario& scenario, const AnalysisOptions& options, VehicleAnalysis& a) {
+  const ActuatorParams actuators = actuator_params(scenario.actuator);
+  const Eigen::Vector2d bandwidths(actuators.fin.bandwidth, actuators.cavitator.bandwidth);
+  LoopSettings settings;
+  settings.bandwidths = bandwidths;
+  settings.sample_time = controller_sample_time(scenario);
+  settings.bandwidth_from = scenario.analysis.bandwidth_from;
+  settings.bandwidth_to = scenario.analysis.bandwidth_to;
+  settings.sample_time_from = scenario.analysis.sample_time_from;
+  settings.sample_time_to = scenario.analysis.sample_time_to;
+  a.loop = analyze_loop(a.vehicle.linear, a.gains, settings);
+
+  const AnalysisParams& keys = scenario.analysis;
+  if (keys.planing_immersion && keys.planing_angle) {
+    a.planing_contact = ChosenContact{{*keys.planing_immersion, *keys.planing_angle}, "scenario", std::nullopt};
+  } else {
+    a.planing_contact = deepest_contact(scenario);
+    if (!a.planing_contact) {
+      a.planing_loop_reason = "the scenario's run never planes; set analysis.planing_immersion and analysis.planing_angle";
+      return;
+    }
+    if (keys.planing_immersion) a.planing_contact->contact.immersion = *keys.planing_immersion;
+    if (keys.planing_angle) a.planing_contact->contact.angle = *keys.planing_angle;
+    if (keys.planing_immersion || keys.planing_angle) a.planing_contact->source = "scenario and run";
+  }
+  const FrozenContact& contact = a.planing_contact->contact;
+  if (!(contact.immersion < scenario.vehicle.R)) {
+    a.planing_loop_reason = fmt::format(
+        "the run's deepest contact, h = {:.4g} m at t = {:.4g} s, lies outside the planing formula's range h < R = {:g} m",
+        contact.immersion, a.planing_contact->time.value_or(0.0), scenario.vehicle.R);
+    return;
+  }
+  PlaningLoopSettings planing;
+  planing.contact = contact;
+  planing.delay_error = scenario.controller.delay_error;
+  planing.compensation = scenario.controller.planing_compensation;
+  planing.bandwidths = bandwidths;
+  if (options.planing_chart) {
+    planing.chart_delay_errors = chart_delay_errors();
+    planing.chart_bandwidths = chart_bandwidths();
+  }
+  a.planing_loop = analyze_planing_loop(a.vehicle, a.gains, planing);
+}
+
+}  // namespace
+
 VehicleAnalysis analyze(const Scenario& scenario, const AnalysisOptions& options) {
   VehicleAnalysis a;
   a.name = scenario.name;
@@ -229,6 +316,11 @@ VehicleAnalysis analyze(const Scenario& scenario, const AnalysisOptions& options
     a.discrete_reason = fmt::format("no feedback linearisation: {}", a.linearisation.reason);
   }
 
+  if (a.linearisation.defined) {
+    analyze_loops(scenario, options, a);
+  } else {
+    a.loop_reason = a.planing_loop_reason = fmt::format("the paper's law is undefined: {}", a.linearisation.reason);
+  }
   a.claims = paper_claims(a);
   return a;
 }

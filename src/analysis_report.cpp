@@ -5,10 +5,112 @@
 #include <fmt/core.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string_view>
 
 namespace supercav {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+
+json optional_json(const std::optional<double>& value) { return value ? json(*value) : json(nullptr); }
+
+json disk_json(const DiskMargin& d) {
+  return {{"alpha", d.alpha},
+          {"gain", {d.gain_lower, optional_json(d.gain_upper)}},
+          {"phase_deg", d.phase_deg},
+          {"frequency", d.frequency}};
+}
+
+json loop_json(const LoopAnalysis& loop) {
+  json j;
+  j["discrete"] = true;
+  j["sample_time"] = loop.settings.sample_time;
+  j["bandwidths"] = {{"fin", loop.settings.bandwidths[0]}, {"cavitator", loop.settings.bandwidths[1]}};
+  j["state"] = {"z", "theta", "w", "q", "delta_f", "delta_c"};
+  j["state_feedback"] = matrix_json(loop.law.K_x);
+  j["reference_gain"] = matrix_json(loop.law.reference_gain);
+  j["trim"] = {loop.law.trim[0], loop.law.trim[1]};
+  j["Phi"] = matrix_json(loop.hold.Phi);
+  j["Gamma"] = matrix_json(loop.hold.Gamma);
+  j["closed_loop_matrix"] = matrix_json(loop.closed_loop);
+  j["eigenvalues"] = eigenvalues_json(loop.eigenvalues);
+  j["s_plane_eigenvalues"] = eigenvalues_json(loop.equivalent_s);
+  j["continuous_eigenvalues"] = eigenvalues_json(loop.continuous_eigenvalues);
+  j["spectral_radius"] = loop.spectral_radius;
+  j["stable"] = loop.stable;
+  json margins = json::object();
+  for (const InputMargins& m : loop.margins) {
+    json crossovers = json::array(), phase = json::array();
+    for (const GainCrossover& c : m.classical.gain_crossovers) {
+      crossovers.push_back({{"frequency", c.frequency}, {"phase_margin_deg", c.phase_margin_deg}, {"delay_s", c.delay_s}});
+    }
+    for (const PhaseCrossover& c : m.classical.phase_crossovers) {
+      phase.push_back({{"frequency", c.frequency}, {"gain_factor", c.gain_factor}});
+    }
+    margins[m.input] = {{"gain_margin", {{"lower", m.classical.gain_margin_lower},
+                                         {"upper", optional_json(m.classical.gain_margin_upper)}}},
+                        {"phase_margin_deg", optional_json(m.classical.phase_margin_deg)},
+                        {"delay_margin_s", optional_json(m.classical.delay_margin_s)},
+                        {"gain_crossovers", std::move(crossovers)},
+                        {"phase_crossovers", std::move(phase)},
+                        {"disk", disk_json(m.disk)}};
+  }
+  j["margins"] = loop.stable ? margins : json(nullptr);
+  j["disk_margin"] = loop.disk ? disk_json(*loop.disk) : json(nullptr);
+  json boundaries = json::object();
+  for (const LoopBoundary& b : loop.boundaries) {
+    boundaries[b.parameter] = {{"from", b.from},
+                               {"to", b.to},
+                               {"value", optional_json(b.value)},
+                               {"unstable_side", optional_json(b.unstable_side)},
+                               {"reason", b.reason}};
+  }
+  j["boundaries"] = std::move(boundaries);
+  return j;
+}
+
+json planing_json(const VehicleAnalysis& a) {
+  const PlaningLoopAnalysis& p = *a.planing_loop;
+  const ChosenContact& c = *a.planing_contact;
+  json j;
+  j["contact"] = {{"immersion", p.contact.immersion},
+                  {"angle", p.contact.angle},
+                  {"source", c.source},
+                  {"time", optional_json(c.time)},
+                  {"mode", mode_key(c.mode)}};
+  j["gap"] = a.vehicle.cavity.nominal_gap;
+  j["tau"] = p.tau;
+  j["tau_hat"] = p.tau_hat;
+  j["gradient"] = {{"c_e", p.gradient.c_e},
+                   {"c_alpha", p.gradient.c_alpha},
+                   {"now", matrix_json(p.gradient.now)},
+                   {"delayed", matrix_json(p.gradient.delayed)}};
+  j["roots"] = eigenvalues_json(p.roots);
+  j["spectral_abscissa"] = p.spectral_abscissa;
+  j["stable"] = p.stable;
+  json chart = json::array();
+  for (const PlaningChartPoint& point : p.chart) {
+    chart.push_back({{"delay_error", point.delay_error},
+                     {"bandwidth", point.bandwidth},
+                     {"spectral_abscissa", point.spectral_abscissa}});
+  }
+  j["chart"] = std::move(chart);
+  return j;
+}
+
+std::string boundary_text(const LoopBoundary& b) {
+  if (!b.value) return fmt::format("{}: none from {:g} to {:g} ({})", b.parameter, b.from, b.to, b.reason);
+  return fmt::format("{}: stable at {:.6g}, unstable at {:.6g}", b.parameter, *b.value, *b.unstable_side);
+}
+
+std::string optional_text(const std::optional<double>& value, const char* format_none = "none") {
+  return value ? fmt::format("{:.4g}", *value) : std::string(format_none);
+}
+
+}  // namespace
 
 nlohmann::ordered_json to_json(const VehicleAnalysis& a) {
   using json = nlohmann::ordered_json;
@@ -115,6 +217,18 @@ nlohmann::ordered_json to_json(const VehicleAnalysis& a) {
     claims.push_back({{"id", c.id}, {"statement", c.statement}, {"status", to_string(c.status)}, {"detail", c.detail}});
   }
   j["claims"] = std::move(claims);
+  if (a.loop) {
+    j["loop"] = loop_json(*a.loop);
+  } else {
+    j["loop"] = nullptr;
+    undefined["loop"] = a.loop_reason;
+  }
+  if (a.planing_loop) {
+    j["planing_loop"] = planing_json(a);
+  } else {
+    j["planing_loop"] = nullptr;
+    undefined["planing_loop"] = a.planing_loop_reason;
+  }
   j["undefined"] = std::move(undefined);
   return j;
 }
@@ -217,6 +331,58 @@ std::string format_report(const VehicleAnalysis& a) {
   } else {
     line("5. Extended discrete system (eqs. 24-25)");
     line(fmt::format("  undefined: {}", a.discrete_reason));
+  }
+  line("");
+
+  line("7. The loop as built: sampled law, actuators, free flight (docs/analysis.md)");
+  if (a.loop) {
+    const LoopAnalysis& loop = *a.loop;
+    line(fmt::format("  sample time {:g} s (zero-order hold, exact discretisation), actuators {:g} (fin) and {:g} "
+                     "(cavitator) rad/s",
+                     loop.settings.sample_time, loop.settings.bandwidths[0], loop.settings.bandwidths[1]));
+    out += matrix_text("state feedback K_x (u = K_x x + b^-1 (r - gv))", loop.law.K_x);
+    line(fmt::format("  eigenvalues (z): {}", eigenvalues_text(loop.eigenvalues)));
+    line(fmt::format("  as s = log(z)/T: {}", eigenvalues_text(loop.equivalent_s)));
+    line(fmt::format("  continuous loop (T -> 0): {}", eigenvalues_text(loop.continuous_eigenvalues)));
+    line(fmt::format("  spectral radius {:.8f}: {}", loop.spectral_radius, loop.stable ? "stable" : "NOT stable"));
+    for (const InputMargins& m : loop.margins) {
+      line(fmt::format("  {} broken, the other closed: gain margin [{:.4g}, {}], phase margin {} deg, delay margin {} s, "
+                       "disk alpha {:.4g}",
+                       m.input, m.classical.gain_margin_lower, optional_text(m.classical.gain_margin_upper, "inf"),
+                       optional_text(m.classical.phase_margin_deg), optional_text(m.classical.delay_margin_s),
+                       m.disk.alpha));
+    }
+    if (loop.disk) {
+      line(fmt::format("  two-input disk margin: alpha {:.4g}, gains [{:.4g}, {}] and +-{:.4g} deg in both inputs at once "
+                       "(worst at {:.4g} rad/s)",
+                       loop.disk->alpha, loop.disk->gain_lower, optional_text(loop.disk->gain_upper, "inf"),
+                       loop.disk->phase_deg, loop.disk->frequency));
+    }
+    for (const LoopBoundary& b : loop.boundaries) line(fmt::format("  boundary {}", boundary_text(b)));
+  } else {
+    line(fmt::format("  undefined: {}", a.loop_reason));
+  }
+  line("");
+
+  line("8. The planing loop with both delays (docs/analysis.md)");
+  if (a.planing_loop) {
+    const PlaningLoopAnalysis& p = *a.planing_loop;
+    const ChosenContact& c = *a.planing_contact;
+    line(fmt::format("  frozen contact h0 = {:.5g} m, alpha0 = {:.5g} rad ({}{}), tau = {:g} s, tau_hat = {:g} s",
+                     p.contact.immersion, p.contact.angle, c.source,
+                     c.time ? fmt::format(", {} at t = {:.4f} s", mode_name(c.mode), *c.time) : "", p.tau, p.tau_hat));
+    line(fmt::format("  dF_p = {:.6g} de + {:.6g} dalpha_g", p.gradient.c_e, p.gradient.c_alpha));
+    line(fmt::format("  rightmost roots: {}", eigenvalues_text(p.roots)));
+    line(fmt::format("  spectral abscissa {:.6g} 1/s: {}", p.spectral_abscissa, p.stable ? "stable" : "NOT stable"));
+    if (!p.chart.empty()) {
+      const auto worst = std::max_element(p.chart.begin(), p.chart.end(), [](const auto& x, const auto& y) {
+        return x.spectral_abscissa < y.spectral_abscissa;
+      });
+      line(fmt::format("  chart: {} points; largest spectral abscissa {:.6g} 1/s at delay error {:+.1f}, {:g} rad/s",
+                       p.chart.size(), worst->spectral_abscissa, worst->delay_error, worst->bandwidth));
+    }
+  } else {
+    line(fmt::format("  undefined: {}", a.planing_loop_reason));
   }
   line("");
 

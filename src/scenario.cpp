@@ -208,6 +208,36 @@ ActuatorParams actuator_params(const ActuatorSettings& settings) {
   return ActuatorParams{channel(settings.fin), channel(settings.cavitator)};
 }
 
+std::optional<FieldProblem> AnalysisParams::validate(double body_radius) const {
+  for (const auto& [key, value] : {std::pair{"analysis.bandwidth_from", bandwidth_from},
+                                   std::pair{"analysis.sample_time_from", sample_time_from}}) {
+    if (!(value > 0.0)) return FieldProblem{key, fmt::format("the bisection range must be > 0, got {}", value)};
+  }
+  if (!(bandwidth_to > bandwidth_from)) {
+    return FieldProblem{"analysis.bandwidth_to",
+                        fmt::format("must be > analysis.bandwidth_from = {}, got {}", bandwidth_from, bandwidth_to),
+                        {"analysis.bandwidth_from"}};
+  }
+  if (!(sample_time_to > sample_time_from)) {
+    return FieldProblem{"analysis.sample_time_to",
+                        fmt::format("must be > analysis.sample_time_from = {}, got {}", sample_time_from,
+                                    sample_time_to),
+                        {"analysis.sample_time_from"}};
+  }
+  // The planing formula describes a transom partly outside the cavity: 0 < h0 < R.
+  if (planing_immersion && !(*planing_immersion > 0.0 && *planing_immersion < body_radius)) {
+    return FieldProblem{"analysis.planing_immersion",
+                        fmt::format("the frozen contact must plane, 0 < h0 < R = {} m, got {}", body_radius,
+                                    *planing_immersion),
+                        {"vehicle.R"}};
+  }
+  if (planing_angle && !(std::abs(*planing_angle) < 0.5)) {
+    return FieldProblem{"analysis.planing_angle",
+                        fmt::format("must lie in the small-angle range |alpha0| < 0.5 rad, got {}", *planing_angle)};
+  }
+  return std::nullopt;
+}
+
 std::optional<FieldProblem> find_problem(const Scenario& s) {
   for (auto problem : {s.vehicle.validate(), s.noise.validate(), s.actuator.validate(), s.controller.validate(),
                        s.maneuver.validate(), s.simulation.validate()}) {
@@ -272,6 +302,7 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
   if (s.discrete_sample_time && *s.discrete_sample_time <= 0.0) {
     return FieldProblem{"discrete.T", fmt::format("must be > 0, got {}", *s.discrete_sample_time)};
   }
+  if (auto problem = s.analysis.validate(s.vehicle.R)) return problem;
   return std::nullopt;
 }
 
@@ -410,6 +441,7 @@ std::string to_toml(const Scenario& scenario) {
       return fmt::format("unset (= actuator.{})", leaf_of(key));
     }
     if (key == "validity.max_immersion") return fmt::format("{} (= vehicle.R)", toml_value_text(scenario.vehicle.R));
+    if (key.starts_with("analysis.planing_")) return "unset (at the deepest point of the run)";
     return "unset (no limit)";
   };
   std::string out = fmt::format("# supercav scenario '{}', fully resolved\n", scenario.name);

@@ -9,6 +9,7 @@
 /// outputs, switching function and coordinates here is specific to the vehicle.
 
 #include "supercav/linear_systems.hpp"
+#include "supercav/loop_analysis.hpp"
 #include "supercav/planing.hpp"
 #include "supercav/scenario.hpp"
 
@@ -26,7 +27,30 @@ namespace supercav {
 struct AnalysisOptions {
   double rank_tolerance = default_rank_tolerance;  ///< every SVD rank and zero decision on matrices
   double lie_tolerance = 1e-6;  ///< zero decisions on finite-difference Lie derivatives
+  /// Compute the planing loop's stability chart (136 root computations, about a
+  /// second); `supercav analyze` and supercav.analyze do unless told not to.
+  bool planing_chart = false;
 };
+
+/// The planing contact the planing loop is linearised about, and where it came from.
+struct ChosenContact {
+  FrozenContact contact;
+  std::string source;            ///< "scenario" (analysis.planing_* keys) or "run"
+  std::optional<double> time;    ///< s, the run's deepest point (source "run")
+  PlaningMode mode = PlaningMode::bottom_planing;  ///< wall of the run's deepest point
+};
+
+/// The deepest planing contact of the scenario's own run (every step recorded):
+/// h0 the largest recorded immersion, alpha0 recovered from the planing force
+/// there, F_p = -s (V^2/L) phi(h, gap) alpha at the recorded gap. nullopt when
+/// the run never planes.
+std::optional<ChosenContact> deepest_contact(const Scenario& scenario);
+
+/// Rows of the delay-error axis of the planing chart: -0.8 to 0.8 in steps of 0.1.
+std::vector<double> chart_delay_errors();
+
+/// Columns of the bandwidth axis of the planing chart, rad/s.
+std::vector<double> chart_bandwidths();
 
 /// A drift vector field x' = f(x).
 using VectorField = std::function<VectorXd(const VectorXd&)>;
@@ -131,6 +155,11 @@ struct VehicleAnalysis {
   std::optional<DiscreteSystem> discrete;                   ///< eqs. 24-25, when linearisation is defined
   std::string discrete_reason;                              ///< why discrete is undefined
   std::vector<InputZeroDynamics> zero_dynamics;             ///< one per input column
+  std::optional<LoopAnalysis> loop;                         ///< the sampled free-flight loop as built
+  std::string loop_reason;                                  ///< why loop is undefined
+  std::optional<ChosenContact> planing_contact;             ///< the linearisation point
+  std::optional<PlaningLoopAnalysis> planing_loop;          ///< the planing loop with both delays
+  std::string planing_loop_reason;                          ///< why planing_loop is undefined
   std::vector<Claim> claims;
 };
 

@@ -60,6 +60,21 @@ struct ActuatorSettings {
 /// The two channels the settings describe: each override replaces the shared value.
 ActuatorParams actuator_params(const ActuatorSettings& settings);
 
+/// Settings of `supercav analyze` beyond the model (scenario section [analysis]).
+struct AnalysisParams {
+  double bandwidth_from = 1.0;       ///< rad/s: slow end of the loop's actuator-bandwidth bisection
+  double bandwidth_to = 1e4;         ///< rad/s: fast end
+  double sample_time_from = 1e-6;    ///< s: short end of the loop's sample-time bisection
+  double sample_time_to = 0.1;       ///< s: long end
+  std::optional<double> planing_immersion;  ///< h0 of the frozen planing contact, m (unset: the run's deepest point)
+  std::optional<double> planing_angle;      ///< alpha0 of the frozen contact, rad (unset: the run's deepest point)
+
+  /// The first bad setting ("analysis.*"): a bisection end <= 0 or a `_to` not
+  /// above its `_from`; a contact outside the planing region 0 < h0 < R
+  /// (`body_radius`), or an angle outside the small-angle range |alpha0| < 0.5 rad.
+  std::optional<FieldProblem> validate(double body_radius) const;
+};
+
 /// A complete run description. Default member values are the model's defaults
 /// (no wall noise, pitch_alignment = 1); `paper_scenario()` is the paper's case.
 struct Scenario {
@@ -72,6 +87,7 @@ struct Scenario {
   ManeuverParams maneuver;
   SimulationOptions simulation;
   std::optional<double> discrete_sample_time;  ///< discrete.T for the analysis, s (unset: tau)
+  AnalysisParams analysis;
 };
 
 /// Calls f(key, field) for every scenario key in file order; `field` is a
@@ -134,6 +150,12 @@ void for_each_field(S& s, F&& f) {
   f("validity.max_planing_angle", s.simulation.validity.max_planing_angle);
   f("validity.max_angle_of_attack", s.simulation.validity.max_angle_of_attack);
   f("discrete.T", s.discrete_sample_time);
+  f("analysis.bandwidth_from", s.analysis.bandwidth_from);
+  f("analysis.bandwidth_to", s.analysis.bandwidth_to);
+  f("analysis.sample_time_from", s.analysis.sample_time_from);
+  f("analysis.sample_time_to", s.analysis.sample_time_to);
+  f("analysis.planing_immersion", s.analysis.planing_immersion);
+  f("analysis.planing_angle", s.analysis.planing_angle);
 }
 
 /// All scenario keys, in file order.

@@ -194,7 +194,10 @@ def simulate(scenario=None, controller=None, **overrides) -> Result:
 def _arrays(value):
     """Lists of rows become 2-D arrays and eigenvalue lists complex arrays, recursively."""
     if isinstance(value, dict):
-        return {key: _eigenvalues(item) if key.endswith("eigenvalues") else _arrays(item) for key, item in value.items()}
+        return {
+            key: _eigenvalues(item) if key.endswith("eigenvalues") or key == "roots" else _arrays(item)
+            for key, item in value.items()
+        }
     if isinstance(value, list):
         if value and all(isinstance(row, list) and row and all(isinstance(x, (int, float)) and not isinstance(x, bool)
                                                                for x in row) for row in value):
@@ -217,3 +220,20 @@ def analyze(scenario=None, **overrides) -> dict:
     """
     text, file, source = _source(scenario)
     return _arrays(json.loads(_supercav.analyze_json(text, file, source, _overrides(overrides))))
+
+
+def bode(scenario=None, **overrides) -> dict[str, np.ndarray]:
+    """The broken-loop frequency responses of ``supercav analyze --bode``.
+
+    Arguments as in `resolve_scenario`. Columns: ``frequency_rad_s`` and, for
+    ``fin`` and ``cavitator`` (each broken at its actuator input, the other
+    closed), ``*_magnitude_db`` and ``*_phase_deg`` (unwrapped).
+    """
+    text, file, source = _source(scenario)
+    return _csv_columns(_supercav.bode_csv(text, file, source, _overrides(overrides)))
+
+
+def _csv_columns(text: str) -> dict[str, np.ndarray]:
+    header, *rows = text.strip().splitlines()
+    data = np.array([[float(v) for v in row.split(",")] for row in rows])
+    return {name: data[:, i] for i, name in enumerate(header.split(","))}

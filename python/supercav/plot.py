@@ -271,6 +271,34 @@ def save_run_figures(run, folder: str | Path, format: str = "png", dpi: int = 20
             for name, make in (("trajectory", trajectory_figure), ("controls", controls_figure))]
 
 
+def bode(response) -> plt.Figure:
+    """Magnitude and phase of both broken loops against frequency.
+
+    ``response`` is what ``supercav.bode`` returns or the path of a CSV written
+    by ``supercav analyze --bode FILE``. The dotted lines mark 0 dB and -180 deg,
+    where the gain and phase margins are read.
+    """
+    if isinstance(response, (str, Path)):
+        header, *rows = Path(response).read_text().strip().splitlines()
+        data = np.array([[float(v) for v in row.split(",")] for row in rows])
+        response = {name: data[:, i] for i, name in enumerate(header.split(","))}
+    w = response["frequency_rad_s"]
+    fig, (mag, phase) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    for name, label in (("fin", "fin broken"), ("cavitator", "cavitator broken")):
+        mag.semilogx(w, response[f"{name}_magnitude_db"], label=label)
+        phase.semilogx(w, response[f"{name}_phase_deg"], label=label)
+    mag.axhline(0.0, color="grey", linestyle=":")
+    for level in (-180.0, 180.0):
+        phase.axhline(level, color="grey", linestyle=":")
+    mag.set_ylabel("|L| (dB)")
+    phase.set_ylabel("arg L (deg)")
+    phase.set_xlabel("frequency (rad/s)")
+    mag.legend()
+    mag.set_title("Loop broken at one actuator input, the other closed")
+    fig.tight_layout()
+    return fig
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python3 -m supercav.plot",

@@ -34,7 +34,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from supercav import report_constraints, study_plots
+from supercav import report_constraints, report_loop, study_plots
 from supercav.quantities import quantity
 
 #: Relative difference below which two medians count as the same.
@@ -559,10 +559,11 @@ def delay_explanation(d: Data) -> str:
     )
 
 
-def render(d: Data, findings: list[Finding], figure_dir: str) -> str:
+def render(d: Data, findings: list[Finding], figure_dir: str, loop: report_loop.LoopReport | None = None) -> str:
     def figure(stem: str, caption: str) -> str:
         return f"![{caption}]({figure_dir}/{stem}.png)\n\n*{caption}*"
 
+    loop_section = report_loop.section(loop, d.tracking_limit, figure, 7) + "\n" if loop else ""
     s = d.scenario
     bandwidth = d.boundaries["actuator_bandwidth"]
     runs = sum(len(frame) for frame in d.studies.values())
@@ -636,7 +637,7 @@ partly and {verdicts['no']} not.
 
 {report_constraints.constraint_section(d.root, figure, 6)}
 
-## Where the model differs from the paper
+{loop_section}## Where the model differs from the paper
 
 {differences(findings)}
 
@@ -680,14 +681,15 @@ def boundary_text(b: Boundary) -> str:
     )
 
 
-def write(d: Data, findings: list[Finding], figures: dict[str, plt.Figure], markdown: Path) -> None:
+def write(d: Data, findings: list[Finding], figures: dict[str, plt.Figure], markdown: Path,
+          loop: report_loop.LoopReport | None = None) -> None:
     """Writes `markdown` and its figures into the folder named after it."""
     figure_dir = markdown.with_suffix("")
     figure_dir.mkdir(parents=True, exist_ok=True)
     for stem, fig in figures.items():
         # No metadata: the same data give byte-identical images.
         fig.savefig(figure_dir / f"{stem}.png", dpi=110, metadata={"Software": None})
-    markdown.write_text(render(d, findings, os.path.relpath(figure_dir, markdown.parent)))
+    markdown.write_text(render(d, findings, os.path.relpath(figure_dir, markdown.parent), loop))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -696,12 +698,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, required=True, help="Markdown file to write")
     parser.add_argument("--publish", type=Path, action="append", default=[], help="another copy, e.g. docs/results.md")
     parser.add_argument("--max-z-error", type=float, default=0.05, help="tracking limit on max |z - z_ref|, m")
+    parser.add_argument("--scenarios", type=Path, default=Path("scenarios"), help="folder of the scenario files")
     args = parser.parse_args(argv)
     data = Data.load(args.data, args.max_z_error)
     findings = [f(data) for f in FINDINGS]
     figures = make_figures(data)
+    loop = report_loop.LoopReport.load(args.data, args.scenarios)
+    figures.update(loop.figures())
     for markdown in [args.out, *args.publish]:
-        write(data, findings, figures, markdown)
+        write(data, findings, figures, markdown, loop)
     for f in findings:
         print(f"finding {f.number}: {f.verdict}")
     return 0

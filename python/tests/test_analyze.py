@@ -44,3 +44,32 @@ def test_matrices_are_arrays_and_the_paper_claims_come_out():
 def test_bad_input_raises_value_error():
     with pytest.raises(ValueError, match=r"^--set: discrete\.T: must be > 0, got 0$"):
         supercav.analyze(**{"discrete.T": 0})
+
+
+def test_loop_and_planing_loop_come_with_complex_roots():
+    report = supercav.analyze()
+    loop = report["loop"]
+    assert loop["discrete"] and loop["stable"]
+    assert loop["eigenvalues"].dtype.kind == "c" and np.all(np.abs(loop["eigenvalues"]) < 1.0)
+    assert set(loop["margins"]) == {"fin", "cavitator"}
+    assert loop["boundaries"]["bandwidth"]["value"] < 200.0
+    planing = report["planing_loop"]
+    assert planing["roots"].dtype.kind == "c"
+    assert planing["spectral_abscissa"] == pytest.approx(planing["roots"][0].real)
+    assert len(planing["chart"]) == 136
+
+
+def test_bode_matches_the_cli_file_and_plots(cli, tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import supercav.plot
+
+    path = tmp_path / "bode.csv"
+    subprocess.run([cli, "analyze", "--no-planing-chart", "--bode", str(path)], check=True, capture_output=True)
+    response = supercav.bode()
+    assert response["frequency_rad_s"][-1] == pytest.approx(np.pi / 1e-4)
+    from_file = np.loadtxt(path, delimiter=",", skiprows=1)
+    assert np.array_equal(from_file[:, 1], response["fin_magnitude_db"])
+    assert len(supercav.plot.bode(path).axes) == 2
+    assert len(supercav.plot.bode(response).axes) == 2
