@@ -22,7 +22,7 @@ struct Quantity {
 };
 
 /// Every scenario key, in the order of for_each_field.
-inline constexpr std::array<Quantity, 55> scenario_key_quantities = {{
+inline constexpr std::array<Quantity, 61> scenario_key_quantities = {{
     {"vehicle.g", "gravity", "g", "m/s^2", "gravitational acceleration"},
     {"vehicle.m", "density ratio", "m", "1", "vehicle density / water density"},
     {"vehicle.n", "fin effectiveness", "n", "1", "fin lift effectiveness relative to the cavitator"},
@@ -112,6 +112,18 @@ inline constexpr std::array<Quantity, 55> scenario_key_quantities = {{
      "largest fin or cavitator angle of attack the linear lift describes"},
     {"discrete.T", "analysis sample time", "T", "s",
      "sample time of the analysis' discrete system; unset: tau = L/V"},
+    {"analysis.bandwidth_from", "bandwidth search, slow end", "", "rad/s",
+     "lowest actuator bandwidth the loop analysis' boundary search tries"},
+    {"analysis.bandwidth_to", "bandwidth search, fast end", "", "rad/s",
+     "highest actuator bandwidth the loop analysis' boundary search tries"},
+    {"analysis.sample_time_from", "sample-time search, short end", "", "s",
+     "shortest controller sample time the loop analysis' boundary search tries"},
+    {"analysis.sample_time_to", "sample-time search, long end", "", "s",
+     "longest controller sample time the loop analysis' boundary search tries"},
+    {"analysis.planing_immersion", "frozen immersion", "h_0", "m",
+     "immersion of the planing contact the planing loop is linearised about; unset: the run's deepest point"},
+    {"analysis.planing_angle", "frozen planing angle", "\\alpha_0", "rad",
+     "planing angle of that contact (positive presses into the wall); unset: at the run's deepest point"},
 }};
 
 /// Every metric, in the order of for_each_metric.
