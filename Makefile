@@ -103,7 +103,7 @@ report: build
 	@$(call boundary,actuator_bandwidth,--key actuator.bandwidth --from 40 --to 200)
 	mkdir -p $(REPORT)/loop
 	$(SUPERCAV) boundary scenarios/no_noise.toml --key actuator.bandwidth --from 100 --to 200 --tol 0.05 \
-	  --max-z-error $(TRACKING_LIMIT) --json > $(REPORT)/loop/actuator_bandwidth_no_noise.json
+	  --max-z-error $(TRACKING_LIMIT) --json > $(REPORT)/loop/actuator_bandwidth_no_noise.json || [ $$? -eq 2 ]
 	@$(call boundary,delay_error_positive,--key controller.delay_error --from 0 --to 0.5)
 	@$(call boundary,delay_error_negative,--key controller.delay_error --from 0 --to -0.5)
 	MPLBACKEND=Agg $(PYTHON) -m supercav.report $(REPORT) --out $(REPORT)/report.md \

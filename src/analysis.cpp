@@ -212,7 +212,7 @@ std::optional<ChosenContact> deepest_contact(const Scenario& scenario) {
   const double force = column("planing_force")[deepest] / force_scale(p);
   ChosenContact chosen;
   chosen.contact = {h, -force / (side * p.V * p.V / p.L * phi)};
-  chosen.source = "run";
+  chosen.source = "paper run";
   chosen.time = column("t")[deepest];
   chosen.mode = side > 0.0 ? PlaningMode::bottom_planing : PlaningMode::top_planing;
   return chosen;
@@ -245,19 +245,21 @@ void analyze_loops(const Scenario& scenario, const AnalysisOptions& options, Veh
   if (keys.planing_immersion && keys.planing_angle) {
     a.planing_contact = ChosenContact{{*keys.planing_immersion, *keys.planing_angle}, "scenario", std::nullopt};
   } else {
-    a.planing_contact = deepest_contact(scenario);
+    // One contact for every configuration: the paper run's, which also exists
+    // when the configured settings diverge.
+    a.planing_contact = deepest_contact(paper_scenario());
     if (!a.planing_contact) {
-      a.planing_loop_reason = "the scenario's run never planes; set analysis.planing_immersion and analysis.planing_angle";
+      a.planing_loop_reason = "the paper run never planes; set analysis.planing_immersion and analysis.planing_angle";
       return;
     }
     if (keys.planing_immersion) a.planing_contact->contact.immersion = *keys.planing_immersion;
     if (keys.planing_angle) a.planing_contact->contact.angle = *keys.planing_angle;
-    if (keys.planing_immersion || keys.planing_angle) a.planing_contact->source = "scenario and run";
+    if (keys.planing_immersion || keys.planing_angle) a.planing_contact->source = "scenario and paper run";
   }
   const FrozenContact& contact = a.planing_contact->contact;
   if (!(contact.immersion < scenario.vehicle.R)) {
     a.planing_loop_reason = fmt::format(
-        "the run's deepest contact, h = {:.4g} m at t = {:.4g} s, lies outside the planing formula's range h < R = {:g} m",
+        "the paper run's deepest contact, h = {:.4g} m at t = {:.4g} s, lies outside the planing formula's range h < R = {:g} m",
         contact.immersion, a.planing_contact->time.value_or(0.0), scenario.vehicle.R);
     return;
   }

@@ -441,7 +441,7 @@ std::string to_toml(const Scenario& scenario) {
       return fmt::format("unset (= actuator.{})", leaf_of(key));
     }
     if (key == "validity.max_immersion") return fmt::format("{} (= vehicle.R)", toml_value_text(scenario.vehicle.R));
-    if (key.starts_with("analysis.planing_")) return "unset (at the deepest point of the run)";
+    if (key.starts_with("analysis.planing_")) return "unset (at the deepest point of the paper run)";
     return "unset (no limit)";
   };
   std::string out = fmt::format("# supercav scenario '{}', fully resolved\n", scenario.name);

@@ -35,12 +35,13 @@ struct AnalysisOptions {
 /// The planing contact the planing loop is linearised about, and where it came from.
 struct ChosenContact {
   FrozenContact contact;
-  std::string source;            ///< "scenario" (analysis.planing_* keys) or "run"
+  std::string source;            ///< "scenario" (analysis.planing_* keys), "paper run" or both
   std::optional<double> time;    ///< s, the run's deepest point (source "run")
   PlaningMode mode = PlaningMode::bottom_planing;  ///< wall of the run's deepest point
 };
 
-/// The deepest planing contact of the scenario's own run (every step recorded):
+/// The deepest planing contact of `scenario`'s run (every step recorded); the
+/// analysis uses the paper run's:
 /// h0 the largest recorded immersion, alpha0 recovered from the planing force
 /// there, F_p = -s (V^2/L) phi(h, gap) alpha at the recorded gap. nullopt when
 /// the run never planes.

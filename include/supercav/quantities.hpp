@@ -121,9 +121,9 @@ inline constexpr std::array<Quantity, 61> scenario_key_quantities = {{
     {"analysis.sample_time_to", "sample-time search, long end", "", "s",
      "longest controller sample time the loop analysis' boundary search tries"},
     {"analysis.planing_immersion", "frozen immersion", "h_0", "m",
-     "immersion of the planing contact the planing loop is linearised about; unset: the run's deepest point"},
+     "immersion of the planing contact the planing loop is linearised about; unset: the paper run's deepest point"},
     {"analysis.planing_angle", "frozen planing angle", "\\alpha_0", "rad",
-     "planing angle of that contact (positive presses into the wall); unset: at the run's deepest point"},
+     "planing angle of that contact (positive presses into the wall); unset: at the paper run's deepest point"},
 }};
 
 /// Every metric, in the order of for_each_metric.

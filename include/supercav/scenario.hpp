@@ -66,8 +66,8 @@ struct AnalysisParams {
   double bandwidth_to = 1e4;         ///< rad/s: fast end
   double sample_time_from = 1e-6;    ///< s: short end of the loop's sample-time bisection
   double sample_time_to = 0.1;       ///< s: long end
-  std::optional<double> planing_immersion;  ///< h0 of the frozen planing contact, m (unset: the run's deepest point)
-  std::optional<double> planing_angle;      ///< alpha0 of the frozen contact, rad (unset: the run's deepest point)
+  std::optional<double> planing_immersion;  ///< h0 of the frozen planing contact, m (unset: the paper run's deepest point)
+  std::optional<double> planing_angle;      ///< alpha0 of the frozen contact, rad (unset: the paper run's deepest point)
 
   /// The first bad setting ("analysis.*"): a bisection end <= 0 or a `_to` not
   /// above its `_from`; a contact outside the planing region 0 < h0 < R

@@ -89,17 +89,29 @@ def _boundary(loop: dict, parameter: str) -> float:
     return loop["boundaries"][parameter]["value"]
 
 
-def _simulated_sample_time(r: LoopReport, tracking_limit: float) -> tuple[str, str, str]:
+def _number(value: float | None, spec: str, unit: str = "") -> str:
+    """`value` formatted with `spec`, or 'none' (a missing or infinite bound)."""
+    if value is None:
+        return "none"
+    return "inf" if np.isinf(value) else f"{value:{spec}}{unit}"
+
+
+def _simulated_sample_time(r: LoopReport, tracking_limit: float) -> tuple[str, str, str, float | None]:
+    """Longest sample that tracks, longest whose immersion stays below R (text and s), first diverging."""
     times = sorted(r.sample_time_runs)
 
-    def last(condition) -> str:
+    def longest(condition) -> float | None:
         good = [T for T in times if condition(r.sample_time_runs[T])]
-        return f"{1e3 * max(good):.1f} ms" if good else "none"
+        return max(good) if good else None
+
+    def last(condition) -> str:
+        return _number(None if longest(condition) is None else 1e3 * longest(condition), ".1f", " ms")
 
     tracks = last(lambda m: not m["diverged"] and m["max_abs_z_error"] < tracking_limit)
     inside = last(lambda m: not m["diverged"] and m["max_immersion"] < r.radius)
+    inside_s = longest(lambda m: not m["diverged"] and m["max_immersion"] < r.radius)
     diverged = [T for T in times if r.sample_time_runs[T]["diverged"]]
-    return tracks, inside, f"{1e3 * min(diverged):.1f} ms" if diverged else "none"
+    return tracks, inside, f"{1e3 * min(diverged):.1f} ms" if diverged else "none", inside_s
 
 
 def _margins_table(loop: dict) -> str:
@@ -108,13 +120,14 @@ def _margins_table(loop: dict) -> str:
         upper = m["gain_margin"]["upper"]
         disk = m["disk"]
         rows.append(
-            f"| {name} | {m['gain_margin']['lower']:.3g} to {'inf' if upper is None else f'{upper:.3g}'} "
-            f"| {m['phase_margin_deg']:.2f} deg | {1e6 * m['delay_margin_s']:.0f} us "
-            f"| {disk['alpha']:.3g}; {disk['gain'][0]:.3f} to {disk['gain'][1]:.3f} |"
+            f"| {name} | {_number(m['gain_margin']['lower'], '.3g')} to {'inf' if upper is None else _number(upper, '.3g')} "
+            f"| {_number(m['phase_margin_deg'], '.2f', ' deg')} | {_number(1e6 * m['delay_margin_s'], '.0f', ' us')} "
+            f"| {_number(disk['alpha'], '.3g')}; {_number(disk['gain'][0], '.3f')} to {_number(disk['gain'][1], '.3f')} |"
         )
     d = loop["disk_margin"]
     rows.append(
-        f"| both at once | | +-{d['phase_deg']:.2f} deg | | {d['alpha']:.3g}; {d['gain'][0]:.3f} to {d['gain'][1]:.3f} |"
+        f"| both at once | | +-{_number(d['phase_deg'], '.2f', ' deg')} | "
+        f"| {_number(d['alpha'], '.3g')}; {_number(d['gain'][0], '.3f')} to {_number(d['gain'][1], '.3f')} |"
     )
     return "\n".join(rows)
 
@@ -139,10 +152,11 @@ def section(r: LoopReport, tracking_limit: float, figure, number: int) -> str:
                 f"| {label} | {predicted_bandwidth:.1f} rad/s | {b['boundary']:.1f} rad/s "
                 f"| {100 * (b['boundary'] / predicted_bandwidth - 1):+.1f} % |"
             )
-    tracks, inside, diverges = _simulated_sample_time(r, tracking_limit)
+    tracks, inside, diverges, inside_s = _simulated_sample_time(r, tracking_limit)
+    sample_difference = f"{100 * (inside_s / predicted_sample - 1):+.1f} % (below R)" if inside_s else ""
     rows.append(
         f"| longest controller sample, noise-free | {1e3 * predicted_sample:.3f} ms | tracks up to {tracks}; "
-        f"immersion below R up to {inside}; diverges from {diverges} | |"
+        f"immersion below R up to {inside}; diverges from {diverges} | {sample_difference} |"
     )
     table = "\n".join(rows)
 
@@ -192,15 +206,56 @@ def section(r: LoopReport, tracking_limit: float, figure, number: int) -> str:
     )
     contact = planing["contact"]
     gradient = planing["gradient"]
+    between_text = (
+        f"Between {lowest_valid:g} and {predicted_bandwidth:.1f} rad/s the free-flight loop is unstable, but "
+        "slowly, and the planing episodes, whose frozen loop is better damped at these bandwidths (chart below), "
+        "take the growth out again. Further down the oscillation grows through the run."
+        if lowest_valid is not None and lowest_valid < predicted_bandwidth
+        else ""
+    )
+    loop_verdict = "The loop is stable:" if loop["stable"] else "The loop is unstable:"
+    ideal = np.asarray(at["closed_loop_eigenvalues"], dtype=complex)
+    tracking_poles = ", ".join(f"{p:.0f}" for p in sorted(set(np.round(ideal.real, 1)))) + " 1/s"
+    contact_text = (
+        f"the deepest contact of the paper run (h0 = {1e3 * contact['immersion']:.2f} mm, "
+        f"alpha0 = {contact['angle']:.4f} rad at t = {contact['time']:.3f} s)"
+        if contact.get("time") is not None
+        else f"the contact the scenario sets (h0 = {1e3 * contact['immersion']:.2f} mm, alpha0 = {contact['angle']:.4f} rad)"
+    )
+    stable_everywhere = bool(np.all(at_configured < 0.0))
+    span = f"from {100 * errors[0]:+.0f} % to {100 * errors[-1]:+.0f} %"
+    abscissa = (f"the spectral abscissa ranges from {at_configured.min():.1f} to {at_configured.max():.1f} 1/s, "
+                f"the least stable at {100 * errors[worst]:+.0f} %")
+    if stable_everywhere:
+        delay_verdict = (
+            f"With the configured {configured:g} rad/s actuators the planing loop stays stable for every delay "
+            f"error {span}: {abscissa}. So a wrong delay cannot destabilise this model's planing loop at these "
+            "actuators, which is why no delay-error boundary shows up in the simulation (finding 4)."
+        )
+    else:
+        lost = [e for e, a in zip(errors, at_configured) if a >= 0.0]
+        delay_verdict = (
+            f"With the configured {configured:g} rad/s actuators the planing loop is unstable for delay errors "
+            f"{', '.join(f'{100 * e:+.0f} %' for e in lost)} of those {span}: {abscissa}."
+        )
+    if unstable_cells:
+        slowest = "none" if slowest_always_stable is None else f"{slowest_always_stable:g} rad/s"
+        delay_verdict += (
+            f" Over the chart {len(unstable_cells)} of the {grid.size} points are unstable, all at "
+            f"{min(w for _, w in unstable_cells):g} to {max(w for _, w in unstable_cells):g} rad/s; the slowest "
+            f"actuator stable over the whole range of delay errors is {slowest}."
+        )
+    else:
+        delay_verdict += f" Every one of the {grid.size} chart points is stable."
     return f"""## {number}. The loop as built, and planing with a delay
 
 `supercav analyze` models the loop the simulation runs: the paper's law, linear
 in free flight, sampled every {1e3 * loop['sample_time']:g} ms with a zero-order hold, around the
 vehicle and its first-order actuators ({configured:g} rad/s); docs/analysis.md
-gives the method. The loop is stable, but only just: its slowest pair sits at
-{slow.real:.1f} {'+' if slow.imag >= 0 else '-'} {abs(slow.imag):.0f}i 1/s ({slow_continuous.real:.1f} without the hold), and the
-paper's poles at -200 and -300 rad/s do not survive the actuator lag the law
-ignores.
+gives the method. {loop_verdict} its slowest pair sits at
+{slow.real:.1f} {'+' if slow.imag >= 0 else '-'} {abs(slow.imag):.0f}i 1/s ({slow_continuous.real:.1f} without the hold), where the
+law alone would place the poles at {tracking_poles}: the difference is the
+actuator lag and the hold, which the law ignores.
 
 {_margins_table(loop)}
 
@@ -218,10 +273,7 @@ costs more than a slower sample on both (the sample-time boundary below).
 The prediction is a linear free-flight boundary; a run is judged by whether it
 keeps |z - z_ref| below {100 * tracking_limit:g} cm for 4 s, while its afterbody planes
 {100 * r.bandwidth_runs[max(BANDWIDTHS)]['planing_fraction']:.0f} % of the time. Noise-free runs at fixed bandwidths show two regimes below
-the prediction. {valid_text} Between {lowest_valid:g} and {predicted_bandwidth:.1f} rad/s the free-flight loop is
-unstable, but slowly, and the
-planing episodes, whose frozen loop is better damped at these bandwidths (chart below), take
-the growth out again. Further down the oscillation grows through the run.{growth}
+the prediction. {valid_text} {between_text}{growth}
 The sample-time prediction is confirmed to the 0.1 ms grid the simulation
 allows (a sample must be a multiple of dt): the last run whose immersion stays
 below R is at {inside}, the first multiple above the predicted {1e3 * predicted_sample:.3f} ms; beyond it the
@@ -230,8 +282,7 @@ alone does not see.
 
 ### Planing with a delay
 
-Linearised about the deepest contact of the paper run (h0 = {1e3 * contact['immersion']:.2f} mm,
-alpha0 = {contact['angle']:.4f} rad at t = {contact['time']:.3f} s), the planing force responds to the
+Linearised about {contact_text}, the planing force responds to the
 transom offset and the cavity-axis angle with dF_p = {gradient['c_e']:.0f} de {gradient['c_alpha']:+.0f} dalpha_g
 (m/s^2 per m and per rad). With the plant's delay tau = {1e3 * planing['tau']:.0f} ms and the controller's
 tau_hat = tau (1 + delay error), the loop has two delays; its rightmost roots (spectral
@@ -240,15 +291,7 @@ discretisation and Newton, docs/analysis.md) at the configured delay error are
 
 {figure("planing_chart", "Spectral abscissa of the frozen planing loop against the delay error, one line per actuator bandwidth (both channels).")}
 
-With the paper's {configured:g} rad/s actuators the planing loop stays stable for
-every delay error from {100 * errors[0]:+.0f} % to {100 * errors[-1]:+.0f} %: the spectral abscissa ranges from
-{at_configured.min():.1f} to {at_configured.max():.1f} 1/s, the least stable at {100 * errors[worst]:+.0f} %. So a wrong delay
-cannot destabilise this model's planing loop at the paper's actuators, which
-is why no delay-error boundary shows up in the simulation (finding 4). The
-delay error does erode the margin, and with slower actuators it does
-destabilise: {len(unstable_cells)} of the {grid.size} chart points are unstable, all at
-{min(w for _, w in unstable_cells) if unstable_cells else 0:g} to {max(w for _, w in unstable_cells) if unstable_cells else 0:g} rad/s; the slowest actuator
-stable over the whole range of delay errors is {slowest_always_stable:g} rad/s. The reason is the size of the
+{delay_verdict} The reason is the size of the
 planing stiffness against the loop's own: the residual the wrong delay leaves,
 P dF_p(x(t - tau) - x(t - tau_hat)), is at most about {abs(gradient['c_alpha']):.0f} m/s^2 per rad of
 angle, against outer-loop gains of {at['outer_loop_gain'][0][0] * -1:.0f} 1/s^2 and
