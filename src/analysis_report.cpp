@@ -84,10 +84,10 @@ json planing_json(const VehicleAnalysis& a) {
   j["gap"] = a.vehicle.cavity.nominal_gap;
   j["tau"] = p.tau;
   j["tau_hat"] = p.tau_hat;
-  j["gradient"] = {{"c_e", p.gradient.c_e},
-                   {"c_alpha", p.gradient.c_alpha},
-                   {"now", matrix_json(p.gradient.now)},
-                   {"delayed", matrix_json(p.gradient.delayed)}};
+  j["gradient"] = {{"c_e", p.gradient.d_offset},
+                   {"c_alpha", p.gradient.d_angle},
+                   {"now", matrix_json(p.gradient.d_state.transpose())},
+                   {"delayed", matrix_json(p.gradient.d_delayed.transpose())}};
   j["roots"] = eigenvalues_json(p.roots);
   j["spectral_abscissa"] = p.spectral_abscissa;
   j["stable"] = p.stable;
@@ -371,7 +371,7 @@ std::string format_report(const VehicleAnalysis& a) {
     line(fmt::format("  frozen contact h0 = {:.5g} m, alpha0 = {:.5g} rad ({}{}), tau = {:g} s, tau_hat = {:g} s",
                      p.contact.immersion, p.contact.angle, c.source,
                      c.time ? fmt::format(", {} at t = {:.4f} s", mode_name(c.mode), *c.time) : "", p.tau, p.tau_hat));
-    line(fmt::format("  dF_p = {:.6g} de + {:.6g} dalpha_g", p.gradient.c_e, p.gradient.c_alpha));
+    line(fmt::format("  dF_p = {:.6g} de + {:.6g} dalpha_g", p.gradient.d_offset, p.gradient.d_angle));
     line(fmt::format("  rightmost roots: {}", eigenvalues_text(p.roots)));
     line(fmt::format("  spectral abscissa {:.6g} 1/s: {}", p.spectral_abscissa, p.stable ? "stable" : "NOT stable"));
     if (!p.chart.empty()) {

@@ -407,26 +407,6 @@ std::string bode_csv(const std::vector<BodePoint>& points) {
   return out;
 }
 
-PlaningForceGradient planing_force_gradient(const VehicleParams& params, double gap, const FrozenContact& contact) {
-  if (!(contact.immersion > 0.0)) {
-    throw std::invalid_argument(fmt::format("planing_force_gradient: immersion {} m is not planing", contact.immersion));
-  }
-  const double h = contact.immersion / params.R, r = gap / params.R;
-  const double ratio = r / (h + r);
-  const double bracket = 1.0 - ratio * ratio;
-  const double shape = (1.0 + h) / (1.0 + 2.0 * h);
-  const double phi = bracket * shape;
-  // d phi / dh (per m): d/dh' of each factor, divided by R.
-  const double dphi = (2.0 * ratio * ratio / (h + r) * shape - bracket / ((1.0 + 2.0 * h) * (1.0 + 2.0 * h))) / params.R;
-  const double scale = params.V * params.V / params.L;
-  PlaningForceGradient g;
-  g.c_e = -scale * dphi * contact.angle;
-  g.c_alpha = -scale * phi;
-  g.now << g.c_e, g.c_e * params.L + g.c_alpha, 0.0, 0.0;
-  g.delayed << -g.c_e, -g.c_alpha, g.c_alpha / params.V, 0.0;
-  return g;
-}
-
 DelaySystem planing_loop_system(const LinearModel& linear, const TrackingGains& gains, const PlaningForceGradient& gradient,
                                 const Eigen::Vector2d& bandwidths, double tau, double tau_hat, bool compensation) {
   const ActuatedPlant plant = actuated_plant(linear, bandwidths);
@@ -436,10 +416,10 @@ DelaySystem planing_loop_system(const LinearModel& linear, const TrackingGains& 
   const Eigen::Vector2d cancel = compensation ? Eigen::Vector2d(linear.b.inverse() * linear.pv) : Eigen::Vector2d::Zero();
   const MatrixXd W = bandwidths.asDiagonal().toDenseMatrix();
   DelaySystem system{plant.F, {MatrixXd::Zero(6, 6), MatrixXd::Zero(6, 6)}, {tau, tau_hat}};
-  system.A0.topLeftCorner(4, 4) += P * gradient.now;
-  system.A0.bottomLeftCorner(2, 4) = W * (law.K_x - cancel * gradient.now);
-  system.A[0].topLeftCorner(4, 4) = P * gradient.delayed;
-  system.A[1].bottomLeftCorner(2, 4) = -W * cancel * gradient.delayed;
+  system.A0.topLeftCorner(4, 4) += P * gradient.d_state.transpose();
+  system.A0.bottomLeftCorner(2, 4) = W * (law.K_x - cancel * gradient.d_state.transpose());
+  system.A[0].topLeftCorner(4, 4) = P * gradient.d_delayed.transpose();
+  system.A[1].bottomLeftCorner(2, 4) = -W * cancel * gradient.d_delayed.transpose();
   return system;
 }
 
@@ -447,7 +427,8 @@ PlaningLoopAnalysis analyze_planing_loop(const Vehicle& vehicle, const TrackingG
                                          const PlaningLoopSettings& settings) {
   PlaningLoopAnalysis result;
   result.contact = settings.contact;
-  result.gradient = planing_force_gradient(vehicle.params, vehicle.cavity.nominal_gap, settings.contact);
+  result.gradient = planing_force_gradient(vehicle.params, vehicle.cavity.nominal_gap, settings.contact.immersion,
+                                           settings.contact.angle);
   result.tau = vehicle.delay;
   const auto system = [&](double delay_error, const Eigen::Vector2d& bandwidths) {
     return planing_loop_system(vehicle.linear, gains, result.gradient, bandwidths, vehicle.delay,

@@ -221,10 +221,11 @@ void RecedingHorizonController::plan(double t, const Vector6& y0) {
     } else {
       delayed = memory_.linear(std::min(t, t + k * h - assumed_delay_));
     }
-    const PlaningForceGradient force = planing_force_gradient(vehicle_.params, nominal_.col(k).head<4>(), delayed, gap);
+    const PlaningContact contact = planing_contact(vehicle_.params, PlantState(nominal_.col(k).head<4>()), delayed, gap);
+    const PlaningForceGradient force = planing_force_gradient(vehicle_.params, gap, contact.immersion, contact.angle);
     const int move = move_of(k);
     nominal_.col(k + 1) = model_.Ad * nominal_.col(k) + model_.Bd * previous_moves_.segment<2>(2 * move) +
-                          model_.pd * force.force + model_.gd;
+                          model_.pd * contact.force + model_.gd;
     const auto S_k = sensitivity_.middleRows<6>(6 * k);
     auto S_next = sensitivity_.middleRows<6>(6 * (k + 1));
     Eigen::RowVectorXd& dF = row_workspace_;

@@ -316,10 +316,12 @@ std::pair<PlantState, PlantState> contact_states(const Vehicle& v, double s, con
   return {x, PlantState::Zero()};
 }
 
-TEST(PlaningForceGradient, MatchesFiniteDifferencesOfThePlaningForceOnBothWalls) {
+// The analysis' frozen contact (h0, alpha0 in the contact's sign) has the same
+// gradient on either wall.
+TEST(FrozenContact, GradientMatchesFiniteDifferencesOfThePlaningForceOnBothWalls) {
   const Vehicle v = make_vehicle(VehicleParams{});
   const FrozenContact contact{0.02, 0.03};
-  const PlaningForceGradient g = planing_force_gradient(v.params, v.cavity.nominal_gap, contact);
+  const PlaningForceGradient g = planing_force_gradient(v.params, v.cavity.nominal_gap, contact.immersion, contact.angle);
   for (double s : {1.0, -1.0}) {
     const auto [x, x_delayed] = contact_states(v, s, contact);
     const auto force = [&](const PlantState& now, const PlantState& delayed) {
@@ -331,11 +333,11 @@ TEST(PlaningForceGradient, MatchesFiniteDifferencesOfThePlaningForceOnBothWalls)
       const PlantState e = PlantState::Unit(i) * step;
       const double now = (force(x + e, x_delayed) - force(x - e, x_delayed)) / (2.0 * step);
       const double delayed = (force(x, x_delayed + e) - force(x, x_delayed - e)) / (2.0 * step);
-      EXPECT_NEAR(g.now(i), now, 1e-5 * (1.0 + std::abs(now))) << s << " state " << i;
-      EXPECT_NEAR(g.delayed(i), delayed, 1e-5 * (1.0 + std::abs(delayed))) << s << " state " << i;
+      EXPECT_NEAR(g.d_state(i), now, 1e-5 * (1.0 + std::abs(now))) << s << " state " << i;
+      EXPECT_NEAR(g.d_delayed(i), delayed, 1e-5 * (1.0 + std::abs(delayed))) << s << " state " << i;
     }
   }
-  EXPECT_THROW(planing_force_gradient(v.params, v.cavity.nominal_gap, {0.0, 0.03}), std::invalid_argument);
+  EXPECT_EQ(planing_force_gradient(v.params, v.cavity.nominal_gap, 0.0, 0.03).d_state, PlantState::Zero());
 }
 
 TEST(PlaningLoop, WithoutPlaningStiffnessItIsTheContinuousFreeFlightLoop) {

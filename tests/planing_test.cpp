@@ -96,8 +96,8 @@ TEST(Planing, ForceGradientMatchesCentralDifferences) {
   for (const double offset : {gap + 0.002, gap + 0.03, -gap - 0.01, 0.5 * gap}) {
     PlantState delayed;
     const PlantState x = state_with(offset, offset > 0 ? 0.02 : -0.015, delayed);
-    const PlaningForceGradient g = planing_force_gradient(p, x, delayed, gap);
-    EXPECT_EQ(g.force, planing_contact(p, x, delayed, gap).force);
+    const PlaningContact c = planing_contact(p, x, delayed, gap);
+    const PlaningForceGradient g = planing_force_gradient(p, gap, c.immersion, c.angle);
     const double step = 1e-7;
     for (int i = 0; i < 4; ++i) {
       const PlantState e = PlantState::Unit(i) * step;

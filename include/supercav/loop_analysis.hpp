@@ -8,6 +8,7 @@
 
 #include "supercav/controller.hpp"
 #include "supercav/delay_spectrum.hpp"
+#include "supercav/planing.hpp"
 #include "supercav/vehicle.hpp"
 
 #include <Eigen/Core>
@@ -263,28 +264,14 @@ struct FrozenContact {
   double angle = 0.0;
 };
 
-/// The planing force linearised about a frozen contact at the gap Delta (m):
-///   F_p = -s (V^2/L) phi(h) alpha,  phi(h) = [1 - (R'/(h'+R'))^2] (1+h')/(1+2h'),
-///   dF_p = c_e de + c_alpha dalpha_g,  c_e = -(V^2/L) phi'(h0) alpha0,  c_alpha = -(V^2/L) phi(h0),
-/// (dh = s de, dalpha = s dalpha_g and s^2 = 1: the wall side enters only through
-/// alpha0), and with de = [1, L, 0, 0] dx - [1, 0, 0, 0] dx(t - tau),
-/// dalpha_g = [0, 1, 0, 0] dx + [0, -1, 1/V, 0] dx(t - tau):
-///   dF_p = now dx(t) + delayed dx(t - tau)   (per unit rho pi R^2 L, m/s^2).
-struct PlaningForceGradient {
-  double c_e = 0.0;      ///< 1/s^2 per m of transom offset
-  double c_alpha = 0.0;  ///< m/s^2 per rad of cavity-axis angle
-  Eigen::RowVector4d now = Eigen::RowVector4d::Zero();
-  Eigen::RowVector4d delayed = Eigen::RowVector4d::Zero();
-};
-PlaningForceGradient planing_force_gradient(const VehicleParams& params, double gap, const FrozenContact& contact);
-
 /// The paper's loop with actuators linearised about a frozen contact: the plant's
 /// planing force reads x(t - tau), the controller's estimate x(t - tau_hat), both
 /// linearised by the same gradient (the controller is taken as continuous: its
 /// sample is far below tau). With xi = [x; delta], P = [0, 0, pv], W = diag(bandwidths):
 ///   xi' = A0 xi + A1 xi(t - tau) + A2 xi(t - tau_hat),
-///   A0 = [[A + P now, B], [W (K_x - c b^-1 pv now), -W]],
-///   A1 = [[P delayed, 0], [0, 0]],  A2 = [[0, 0], [-c W b^-1 pv delayed, 0]],
+///   A0 = [[A + P g, B], [W (K_x - c b^-1 pv g), -W]],
+///   A1 = [[P g_d, 0], [0, 0]],  A2 = [[0, 0], [-c W b^-1 pv g_d, 0]],
+/// with g, g_d the gradient's d_state and d_delayed as rows,
 /// c = 1 with the planing compensation, 0 without. With tau_hat = tau and
 /// infinitely fast actuators the delayed terms cancel exactly.
 DelaySystem planing_loop_system(const LinearModel& linear, const TrackingGains& gains, const PlaningForceGradient& gradient,

@@ -82,22 +82,25 @@ BasicPlaningContact<T> planing_contact(const VehicleParams& p, const Vec4<T>& x,
   return c;
 }
 
-/// The planing force and its gradients, for linearising the force in a prediction.
+/// The planing force linearised about a contact, for predictions and for the
+/// loop analysis: dF_p = d_offset de + d_angle dalpha_g = d_state dx + d_delayed dx(t - tau).
 struct PlaningForceGradient {
-  double force = 0.0;         ///< F_p as planing_contact gives it
-  PlantState d_state;         ///< dF_p/dx, per unit of [z, theta, w, q]
-  PlantState d_delayed;       ///< dF_p/dx(t - tau)
+  double d_offset = 0.0;                        ///< dF_p/de, 1/s^2
+  double d_angle = 0.0;                         ///< dF_p/dalpha_g, m/s^2 per rad
+  PlantState d_state = PlantState::Zero();      ///< dF_p/dx, per unit of [z, theta, w, q]
+  PlantState d_delayed = PlantState::Zero();    ///< dF_p/dx(t - tau)
 };
 
-/// F_p and its gradient. With F_p = -(V^2/L) B(h) D(h) alpha_g (s^2 = 1),
-/// B = 1 - (gap/(h + gap))^2, D = (R + h)/(R + 2h) and h = s e - gap:
+/// The gradient about a contact of immersion h (m) and angle alpha (rad, the
+/// contact's sign: positive presses into the wall) at the gap (m). With
+/// F_p = -s (V^2/L) B(h) D(h) alpha, B = 1 - (gap/(h + gap))^2, D = (R + h)/(R + 2h),
+/// h = s e - gap and alpha = s alpha_g (s^2 = 1, so the wall enters only through alpha):
 ///
-///   dF/de = -s (V^2/L) alpha_g (B' D + B D'),  B' = 2 gap^2/(h + gap)^3,  D' = -R/(R + 2h)^2,
+///   dF/de = -(V^2/L) alpha (B' D + B D'),  B' = 2 gap^2/(h + gap)^3,  D' = -R/(R + 2h)^2,
 ///   dF/dalpha_g = -(V^2/L) B D,
 ///
 /// chained through e = z + L theta - z_d and alpha_g = theta - theta_d + w_d/V.
-/// Zero in free flight; one-sided at the switch, where the force has a kink.
-PlaningForceGradient planing_force_gradient(const VehicleParams& p, const PlantState& x,
-                                            const PlantState& x_delayed, double gap);
+/// Zero for h <= 0 (free flight); one-sided at the switch, where the force has a kink.
+PlaningForceGradient planing_force_gradient(const VehicleParams& p, double gap, double immersion, double angle);
 
 }  // namespace supercav
