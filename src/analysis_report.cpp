@@ -371,7 +371,7 @@ std::string format_report(const VehicleAnalysis& a) {
     line(fmt::format("  frozen contact h0 = {:.5g} m, alpha0 = {:.5g} rad ({}{}), tau = {:g} s, tau_hat = {:g} s",
                      p.contact.immersion, p.contact.angle, c.source,
                      c.time ? fmt::format(", {} at t = {:.4f} s", mode_name(c.mode), *c.time) : "", p.tau, p.tau_hat));
-    line(fmt::format("  dF_p = {:.6g} de + {:.6g} dalpha_g", p.gradient.d_offset, p.gradient.d_angle));
+    line(fmt::format("  dF_p = {:.6g} de {:+.6g} dalpha_g", p.gradient.d_offset, p.gradient.d_angle));
     line(fmt::format("  rightmost roots: {}", eigenvalues_text(p.roots)));
     line(fmt::format("  spectral abscissa {:.6g} 1/s: {}", p.spectral_abscissa, p.stable ? "stable" : "NOT stable"));
     if (!p.chart.empty()) {
