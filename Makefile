@@ -100,7 +100,7 @@ report: build
 	for amplitude in 15 18 20; do \
 	  $(SUPERCAV) simulate --set maneuver.amplitude=$$amplitude \
 	    --out $(REPORT)/trajectories/amplitude_$$amplitude > /dev/null || exit 1; done
-	@$(call boundary,actuator_bandwidth,--key actuator.bandwidth --from 40 --to 200)
+	@$(call boundary,actuator_bandwidth,--key actuator.bandwidth --from 40 --to 400)
 	mkdir -p $(REPORT)/loop
 	$(SUPERCAV) boundary scenarios/no_noise.toml --key actuator.bandwidth --from 100 --to 200 --tol 0.05 \
 	  --max-z-error $(TRACKING_LIMIT) --json > $(REPORT)/loop/actuator_bandwidth_no_noise.json || [ $$? -eq 2 ]

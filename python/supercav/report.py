@@ -468,12 +468,13 @@ def make_figures(d: Data) -> dict[str, plt.Figure]:
     delay["controller.planing_compensation"] = delay["controller.planing_compensation"].map(
         {True: "on", False: "off"}
     )
-    figures = {
+    search = d.boundaries["actuator_bandwidth"].result
+    figures = {} if search is None else {"actuator_bandwidth_boundary": study_plots.boundary_evaluations(search)}
+    figures |= {
         "monte_carlo": study_plots.metric_distributions(
             d.studies["monte_carlo"], title="paper scenario over 1000 wall-noise seeds (dashed: median)"
         ),
         "actuator_bandwidth": study_plots.metric_panels(d.studies["actuator_bandwidth"], "actuator.bandwidth"),
-        "actuator_bandwidth_boundary": study_plots.boundary_evaluations(d.boundaries["actuator_bandwidth"].result),
         "delay_error": study_plots.metric_panels(delay, "controller.delay_error", hue="controller.planing_compensation"),
         "noise_amplitude": study_plots.metric_panels(d.studies["noise_amplitude"], "cavity.noise.amplitude"),
         "noise_bandwidth": study_plots.metric_panels(d.studies["noise_bandwidth"], "cavity.noise.bandwidth"),
@@ -498,6 +499,18 @@ def make_figures(d: Data) -> dict[str, plt.Figure]:
 
 
 # ---- Markdown ---------------------------------------------------------------------------
+
+
+def validity_table(d: Data) -> str:
+    """Per study: runs inside the validity envelope, and which check the others failed first."""
+    rows = ["| study | valid runs | first check failed by the others |", "|---|---|---|"]
+    for name, frame in d.studies.items():
+        invalid = frame[~frame["valid"]]
+        # "fin angle of attack 1.007 rad exceeds ..." -> "fin angle of attack"
+        checks = invalid["invalid_reason"].str.extract(r"^([a-z ]+?) -?[0-9]")[0].value_counts()
+        failed = ", ".join(f"{check} ({count})" for check, count in checks.items()) or "none"
+        rows.append(f"| `{name}` | {int(frame['valid'].sum())} of {len(frame)} | {failed} |")
+    return "\n".join(rows)
 
 
 def findings_table(d: Data, findings: list[Finding]) -> str:
@@ -581,6 +594,20 @@ partly and {verdicts['no']} not.
 
 {findings_table(d, findings)}
 
+## Validity of the runs
+
+Every run is checked at every step against the range in which the model's
+equations hold (docs/model.md, "Validity envelope"); a run that leaves it
+counts as not tracking, whatever its depth error. Per study:
+
+{validity_table(d)}
+
+In the paper's own scenario the runs that leave the envelope do so by a fin
+angle of attack above 1 rad: the wall noise drives short spikes of the fin
+command, and at those instants the linear fin lift is off by more than half.
+The depth error of those runs stays small, so with `--allow-invalid` (the
+depth rule alone) they would count as tracking.
+
 ## Setup
 
 - Paper scenario (`scenarios/paper.toml`): the benchmark vehicle at
@@ -607,7 +634,7 @@ partly and {verdicts['no']} not.
 
 {figure("actuator_bandwidth", "Metrics against the actuator bandwidth (20 seeds per value).")}
 
-{figure("actuator_bandwidth_boundary", "Boundary search on the actuator bandwidth: share of tracking seeds and median error at every evaluated value; grey: final bracket.")}
+{figure("actuator_bandwidth_boundary", "Boundary search on the actuator bandwidth: share of tracking seeds and median error at every evaluated value; grey: final bracket.") if d.boundaries["actuator_bandwidth"].result else ""}
 
 {boundary_text(bandwidth)}
 
