@@ -2,19 +2,43 @@
 
 #include "supercav/controller_factory.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 namespace supercav {
 
 namespace {
+
+// In exact arithmetic M^-1 B_wq is invertible for every valid vehicle (its
+// determinant is -n C^2 V^4 / (L det M)); it turns singular numerically when a
+// parameter far out of range overflows, underflows or leaves the fins without
+// effect (vehicle.n = 1e-12). The blamed
+// key is the one whose default (the paper's value) alone restores the inversion;
+// failing that, every vehicle key that differs from its default, together.
+InputError singular_decoupling(const Scenario& scenario) {
+  constexpr std::string_view consequence =
+      "the decoupling matrix M^-1 B_wq singular, so the inversion controller is undefined";
+  const Scenario defaults;
+  std::vector<std::string> changed;
+  for (const std::string& key : scenario_keys()) {
+    const std::optional<FieldValue> value = get_field(scenario, key), default_value = get_field(defaults, key);
+    if (!key.starts_with("vehicle.") || value == default_value) continue;
+    Scenario trial = scenario;
+    set_field(trial, key, *default_value, "default");
+    if (has_invertible_decoupling(linear_model(trial.vehicle))) {
+      return InputError(scenario.name, key, fmt::format("{} makes {}", value_text(*value), consequence));
+    }
+    changed.push_back(fmt::format("{} = {}", key, value_text(*value)));
+  }
+  return InputError(scenario.name, "vehicle",
+                    fmt::format("{} together make {}", fmt::join(changed, ", "), consequence));
+}
 
 // The analysis can describe a vehicle whose inputs cannot be decoupled; the
 // loop cannot fly it (no trim), which is an input error of the scenario.
 Vehicle controllable_vehicle(const Scenario& scenario) {
   Vehicle vehicle = make_vehicle(scenario.vehicle, scenario.transom_radius);
-  if (!has_invertible_decoupling(vehicle.linear)) {
-    throw InputError(scenario.name, "vehicle.n",
-                     "the decoupling matrix M^-1 B_wq is singular for these vehicle parameters, so the inversion "
-                     "controller is undefined");
-  }
+  if (!has_invertible_decoupling(vehicle.linear)) throw singular_decoupling(scenario);
   return vehicle;
 }
 

@@ -8,15 +8,19 @@
 namespace supercav {
 
 template <class T>
-BasicStateHistory<T>::BasicStateHistory(double spacing, double horizon, const State& initial)
-    : spacing_(spacing), inverse_spacing_(1.0 / spacing), initial_(initial) {
+std::size_t BasicStateHistory<T>::capacity(double spacing, double horizon) {
   // Two extra slots: the bracket's upper end and the sample being written. A
   // power of two turns the ring index into a mask.
-  const auto needed = static_cast<std::size_t>(std::ceil(horizon / spacing)) + 3;
-  const std::size_t capacity = std::bit_ceil(needed);
-  mask_ = capacity - 1;
-  states_.resize(capacity);
-  rates_.resize(capacity);
+  return std::bit_ceil(static_cast<std::size_t>(std::ceil(horizon / spacing)) + 3);
+}
+
+template <class T>
+BasicStateHistory<T>::BasicStateHistory(double spacing, double horizon, const State& initial)
+    : spacing_(spacing), inverse_spacing_(1.0 / spacing), initial_(initial) {
+  const std::size_t slots = capacity(spacing, horizon);
+  mask_ = slots - 1;
+  states_.resize(slots);
+  rates_.resize(slots);
 }
 
 template <class T>

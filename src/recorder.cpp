@@ -23,7 +23,7 @@ void Recorder::reset() {
   sum_sq_z_error_ = 0.0;
   steps_ = planing_steps_ = top_steps_ = 0;
   controller_samples_ = clamped_samples_ = 0;
-  const std::size_t rows = total_steps_ / decimate_ + 2;
+  const std::size_t rows = reserved_rows(decimate_, total_steps_);
   for (auto& column : trajectory_.columns) {
     column.clear();
     column.reserve(rows);

@@ -1,9 +1,11 @@
 #include "supercav/scenario.hpp"
 
 #include "supercav/dynamics.hpp"
+#include "supercav/history.hpp"
 #include "supercav/input_checks.hpp"
 #include "supercav/io.hpp"
 #include "supercav/quantities.hpp"
+#include "supercav/recorder.hpp"
 #include "toml_input.hpp"
 
 #include <fmt/format.h>
@@ -80,6 +82,26 @@ std::string leaf_of(std::string_view key) { return std::string(key.substr(key.rf
 // A bound on steps and remembered samples, so that absurd inputs are refused
 // instead of exhausting memory (1e8 steps of 1e-4 s are almost three hours).
 constexpr double max_steps = 1e8;
+
+// What one run may reserve up front (each worker of a sweep reserves its own).
+constexpr std::size_t max_reserved_bytes = std::size_t{2} << 30;
+
+// The trajectory record and the two delay histories, which a run reserves
+// before its first step; the larger part names the key to change. Requires the
+// step and sample counts checked against max_steps.
+std::optional<FieldProblem> memory_problem(const Scenario& s, double tau, double assumed_delay) {
+  const auto total_steps = static_cast<std::size_t>(std::ceil(s.simulation.duration / s.simulation.dt));
+  const std::size_t record = Recorder::reserved_bytes(s.simulation.decimate, total_steps);
+  const std::size_t histories = StateHistory::reserved_bytes(s.simulation.dt, tau) +
+                                StateHistory::reserved_bytes(controller_sample_time(s), assumed_delay);
+  if (record + histories <= max_reserved_bytes) return std::nullopt;
+  const std::string reason =
+      fmt::format("the run would reserve {} bytes ({} for the trajectory record, {} for the delay histories), more "
+                  "than the limit of {} bytes (2 GiB)",
+                  record + histories, record, histories, max_reserved_bytes);
+  if (record >= histories) return FieldProblem{"simulation.duration", reason, {"simulation.dt", "output.decimate"}};
+  return FieldProblem{"simulation.dt", reason, {"vehicle.L", "vehicle.V", "controller.delay_error"}};
+}
 
 bool is_multiple(double span, double step) {
   const double ratio = span / step;
@@ -277,6 +299,13 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
                                     s.simulation.duration / s.simulation.dt, s.simulation.duration, max_steps),
                         {"simulation.duration"}};
   }
+  if (tau / s.simulation.dt > max_steps) {
+    return FieldProblem{"simulation.dt",
+                        fmt::format("gives {:.3g} steps of the cavity delay tau = L/V = {} s to remember; at most "
+                                    "{:.0e} are allowed",
+                                    tau / s.simulation.dt, tau, max_steps),
+                        {"vehicle.L", "vehicle.V"}};
+  }
   if (s.controller.sample_time && !is_multiple(*s.controller.sample_time, s.simulation.dt)) {
     return FieldProblem{"controller.sample_time",
                         fmt::format("must be a positive multiple of simulation.dt = {}, got {}", s.simulation.dt,
@@ -293,6 +322,7 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
   if (s.controller.type == "receding_horizon") {
     if (auto problem = s.controller.receding_horizon.validate(assumed_delay, controller_sample_time(s))) return problem;
   }
+  if (auto problem = memory_problem(s, tau, assumed_delay)) return problem;
   if (s.maneuver.rise < s.simulation.dt) {
     return FieldProblem{"maneuver.rise",
                         fmt::format("must be at least one step (simulation.dt = {} s), got {}", s.simulation.dt,

@@ -58,4 +58,11 @@ TEST(StateHistory, RingKeepsTheHorizonAfterManyPushes) {
   EXPECT_DOUBLE_EQ(h.linear(99.9 - 0.25)[0], 996.5);
 }
 
+TEST(StateHistory, ReservesAPowerOfTwoOfSlotsForTheHorizon) {
+  // 2 s / 0.5 s = 4 intervals, plus 3 slots, rounded up to 8; a state and a rate of 4 doubles each.
+  EXPECT_EQ(StateHistory::reserved_bytes(0.5, 2.0), 8u * 2u * 4u * sizeof(double));
+  EXPECT_EQ(StateHistory::reserved_bytes(0.5, 2.5), 8u * 2u * 4u * sizeof(double));
+  EXPECT_EQ(StateHistory::reserved_bytes(0.5, 3.0), 16u * 2u * 4u * sizeof(double));
+}
+
 }  // namespace

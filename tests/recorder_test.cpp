@@ -73,4 +73,10 @@ TEST(Recorder, AStopReasonMarksTheRunDiverged) {
   EXPECT_TRUE(recorder.metrics().stop_reason.empty());
 }
 
+TEST(Recorder, ReservesEveryDecimatedRowAndTheLast) {
+  // Steps 0..1000 every 10th: rows 0, 10, ..., 1000 and room for the final row.
+  EXPECT_EQ(Recorder::reserved_bytes(10, 1000), 102u * trajectory_columns.size() * sizeof(double));
+  EXPECT_EQ(Recorder::reserved_bytes(1, 4), 6u * trajectory_columns.size() * sizeof(double));
+}
+
 }  // namespace

@@ -111,6 +111,11 @@ expect_refusal "inline table" "--set: vehicle.m: expected a number, boolean or n
   "$supercav" simulate --set 'vehicle.m={ value = 2 }'
 printf '[vehicle]\nm = [2]\n' >array.toml
 expect_refusal "array" "array.toml: vehicle.m: expected a number, boolean or name, got an array" "$supercav" simulate array.toml
+# Values far out of range: the key that causes the problem is named, not a bystander.
+expect_refusal "huge mass" "paper: vehicle.m: 1e+308 makes the decoupling matrix M^-1 B_wq singular" \
+  "$supercav" simulate --set vehicle.m=1e308
+expect_refusal "tiny speed" "--set: vehicle.V: conflicts with simulation.dt: gives inf steps of the cavity delay" \
+  "$supercav" simulate --set vehicle.V=1e-308
 
 # --- 6. nothing accepted silently ---------------------------------------------------------
 printf '[grid]\n"actuator.bandwidth" = {}\n' >empty_inline.toml
@@ -164,6 +169,15 @@ grep -qxF "  supercav sweep long.toml --out interrupted --resume" interrupt.err 
 expect_refusal "analyze a huge cavity" "analysis: cavity.Rc: the cavity gap of 1e+300 m is too wide to sample states" \
   "$supercav" analyze --set cavity.Rc=1e300
 
+# tau / dt is checked before the delay history is sized (once a float-to-integer overflow).
+expect_refusal "tiny dt" "--set: simulation.dt: gives 4e+300 steps over simulation.duration = 4 s" \
+  "$supercav" simulate --set simulation.dt=1e-300
+expect_refusal "tiny dt and duration" \
+  "--set: simulation.dt: gives 2.4e+298 steps of the cavity delay tau = L/V = 0.024 s to remember; at most 1e+08" \
+  "$supercav" simulate --set simulation.dt=1e-300 --set simulation.duration=1e-299
+"$supercav" simulate "${short[@]}" --set controller.delay_error=-0.9999999999999999 --out near_zero_delay \
+  >/dev/null 2>err.txt || fail "an assumed delay near zero: $(cat err.txt)"
+
 # --- 9. input that toml++ 3.3 mishandles in builds with its assertions ---------------------
 printf '[#\n' >hash_header.toml
 expect_refusal "comment in a header" "hash_header.toml: line 1: a comment inside a table header" "$supercav" simulate hash_header.toml
@@ -174,6 +188,16 @@ for character in '¡' 'Ҙ' 'ж'; do
 done
 printf '# Größe in a comment\n[vehicle]\nm = 2.0\n' >unicode_comment.toml
 "$supercav" simulate unicode_comment.toml "${short[@]}" --out unicode_run >/dev/null 2>&1 || fail "non-ASCII in a comment is valid"
+
+# --- 10. the memory a run reserves ------------------------------------------------------------
+expect_refusal "huge record" "--set: simulation.duration: the run would reserve 6400033024 bytes (6400000256 for the \
+trajectory record, 32768 for the delay histories), more than the limit of 2147483648 bytes (2 GiB)" \
+  "$supercav" simulate --set simulation.duration=5000 --set output.decimate=1 --out big
+expect_refusal "huge delay history" "--set: vehicle.V: conflicts with simulation.dt: the run would reserve 8590446848 bytes" \
+  "$supercav" simulate --set vehicle.V=3.6e-4 --out big
+expect_refusal "too many steps" "--set: simulation.duration: conflicts with simulation.dt: gives 1e+10 steps" \
+  "$supercav" simulate --set simulation.duration=1e6 --out big
+[ -e big ] && fail "a refused run left a folder"
 
 if [ "$failures" -ne 0 ]; then
   echo "$failures check(s) failed" >&2

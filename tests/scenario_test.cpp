@@ -238,13 +238,24 @@ TEST(BadInput, RiseShorterThanAStep) {
 }
 
 TEST(BadInput, UndecoupledVehicleCannotBeFlown) {
+  const std::string consequence =
+      "the decoupling matrix M^-1 B_wq singular, so the inversion controller is undefined";
   Scenario s = paper_scenario();
-  s.vehicle.m = 1e-300;  // the decoupling matrix underflows
+  s.vehicle.m = 1e-300;  // the decoupling matrix underflows; m = 2 alone restores it
   try {
     simulate(s);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(e.key(), "vehicle.n");
+    EXPECT_EQ(e.key(), "vehicle.m");
+    EXPECT_EQ(e.reason(), "1e-300 makes " + consequence);
+  }
+  s.vehicle.n = 1e-300;  // fins without effect too: neither default alone restores it
+  try {
+    simulate(s);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "vehicle");
+    EXPECT_EQ(e.reason(), "vehicle.m = 1e-300, vehicle.n = 1e-300 together make " + consequence);
   }
 }
 

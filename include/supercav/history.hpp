@@ -22,6 +22,12 @@ class BasicStateHistory {
   /// needed; `initial` the state for all t <= 0 (the past before the run).
   BasicStateHistory(double spacing, double horizon, const State& initial);
 
+  /// Bytes the constructor reserves for `spacing` and `horizon`; horizon / spacing
+  /// must be at most about 1e18 (scenario validation allows 1e8).
+  static std::size_t reserved_bytes(double spacing, double horizon) {
+    return capacity(spacing, horizon) * 2 * sizeof(State);
+  }
+
   /// Appends the sample for the next grid time, with its time derivative
   /// (the derivative is used only by `hermite`).
   void push(const State& x, const State& x_dot = State::Constant(T(0.0)));
@@ -45,6 +51,7 @@ class BasicStateHistory {
     double s;  // position in [0, 1] between lo and hi
   };
   Bracket bracket(double t) const;
+  static std::size_t capacity(double spacing, double horizon);
 
   double spacing_;
   double inverse_spacing_;

@@ -88,6 +88,11 @@ class Recorder {
  public:
   Recorder(const VehicleParams& vehicle, const ValidityEnvelope& envelope, int decimate, std::size_t total_steps);
 
+  /// Bytes the trajectory record reserves for a run of `total_steps`.
+  static std::size_t reserved_bytes(int decimate, std::size_t total_steps) {
+    return reserved_rows(static_cast<std::size_t>(decimate), total_steps) * trajectory_columns.size() * sizeof(double);
+  }
+
   /// Empties the record for a new run.
   void reset();
 
@@ -109,6 +114,10 @@ class Recorder {
   Trajectory take_trajectory() { return std::move(trajectory_); }
 
  private:
+  // Every decimate-th step from step 0, and the last one.
+  static std::size_t reserved_rows(std::size_t decimate, std::size_t total_steps) {
+    return total_steps / decimate + 2;
+  }
   VehicleParams vehicle_;
   ValidityEnvelope envelope_;
   double newtons_per_unit_force_;
