@@ -24,6 +24,8 @@ ExportFormat parse_export_format(std::string_view text) {
   throw InputError("--format", std::string(text), "expected csv, mat or hdf5");
 }
 
+ExportNode::ExportNode(Value value, Children children) : value(std::move(value)), children(std::move(children)) {}
+
 ExportNode& ExportNode::child(std::string_view name) {
   for (auto& [key, node] : children) {
     if (key == name) return node;

@@ -28,8 +28,14 @@ ExportFormat parse_export_format(std::string_view text);
 /// (a column of doubles, a scalar, a flag, an integer or text).
 struct ExportNode {
   using Value = std::variant<std::monostate, std::vector<double>, double, bool, std::int64_t, std::string>;
+  using Children = std::vector<std::pair<std::string, ExportNode>>;
+
+  // Declared, not an aggregate: clang cannot decide whether a recursive
+  // aggregate is default-constructible (std::pair asks while it is incomplete).
+  explicit ExportNode(Value value = {}, Children children = {});
+
   Value value;  ///< std::monostate for a group
-  std::vector<std::pair<std::string, ExportNode>> children;
+  Children children;
 
   /// The child `name`, appended as an empty group when absent.
   ExportNode& child(std::string_view name);
