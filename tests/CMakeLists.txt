@@ -66,6 +66,8 @@ set_tests_properties(studies_cli PROPERTIES LABELS threads)
 # Adversarial input through the command line (docs/robustness.md).
 add_test(NAME robustness_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_cli_test.sh $<TARGET_FILE:supercav> ${PROJECT_SOURCE_DIR})
+add_test(NAME fuzz_regressions_cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_regressions_test.sh $<TARGET_FILE:supercav> ${PROJECT_SOURCE_DIR})
 
 
 # The QP solver against cvxopt's interior-point solver on problems recorded from
