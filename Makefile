@@ -54,10 +54,12 @@ sanitize: | deps
 	  ctest --test-dir build-tsan --output-on-failure -j 2 -L threads
 
 # `make fuzz`: libFuzzer (clang) on the scenario parser (with a parse -> to_toml ->
-# parse round trip), the sweep parser and --set, FUZZ_SECONDS each, after replaying
-# every kept regression input. New corpus entries stay in build-fuzz/corpus;
-# crashes land in build-fuzz/ (keep them in fuzz/regressions/).
+# parse round trip), the sweep parser and --set, FUZZ_SECONDS each on inputs of at
+# most FUZZ_MAX_LEN bytes (the 100 KB regressions would otherwise set the length),
+# after replaying every kept regression input. New corpus entries stay in
+# build-fuzz/corpus; crashes land in build-fuzz/ (keep them in fuzz/regressions/).
 FUZZ_SECONDS ?= 60
+FUZZ_MAX_LEN ?= 4096
 FUZZ_TARGETS = scenario sweep set
 fuzz: | deps
 	cmake -S . -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Sanitize -DSUPERCAV_LTO=OFF \
@@ -67,8 +69,8 @@ fuzz: | deps
 	for target in $(FUZZ_TARGETS); do \
 	  build-fuzz/fuzz/$${target}_fuzz fuzz/regressions/$$target/* || exit 1; \
 	  mkdir -p build-fuzz/corpus/$$target; \
-	  build-fuzz/fuzz/$${target}_fuzz -max_total_time=$(FUZZ_SECONDS) -timeout=30 -rss_limit_mb=2048 \
-	    -dict=fuzz/toml.dict -artifact_prefix=build-fuzz/$${target}- -print_final_stats=1 \
+	  build-fuzz/fuzz/$${target}_fuzz -max_total_time=$(FUZZ_SECONDS) -max_len=$(FUZZ_MAX_LEN) -timeout=30 \
+	    -rss_limit_mb=2048 -dict=fuzz/toml.dict -artifact_prefix=build-fuzz/$${target}- -print_final_stats=1 \
 	    build-fuzz/corpus/$$target fuzz/corpus/$$target fuzz/regressions/$$target || exit 1; \
 	done
 
