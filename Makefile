@@ -32,18 +32,22 @@ bench: build
 	$(BUILD)/bench/supercav_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 clean:
-	rm -rf $(BUILD) build-asan build-tsan build-fuzz out
+	rm -rf $(BUILD) build-asan build-tsan out
 
 # `make sanitize`: the whole suite under AddressSanitizer + UndefinedBehaviorSanitizer,
 # then the threaded code (sweep, boundary, Python threads) under ThreadSanitizer.
 # No LTO; toml++ compiled in with its assertions; SUPERCAV_SANITIZER tells the
-# slowest CLI checks to use fewer runs (docs/robustness.md).
+# slowest CLI checks to use fewer runs (docs/robustness.md). The ASan+UBSan tree
+# is clang's and also holds the fuzz targets (coverage instrumentation for
+# libFuzzer costs the suite little), so `make fuzz` after it builds only those.
 SANITIZE_CMAKE = -G Ninja -DCMAKE_BUILD_TYPE=Sanitize -DSUPERCAV_LTO=OFF -DSUPERCAV_TOML_HEADER_ONLY=ON \
 	-DSUPERCAV_BUILD_BENCH=OFF -DPython_EXECUTABLE=$(PYTHON)
-ASAN_CXXFLAGS = -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
+ASAN_CXXFLAGS = -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=all
 TSAN_CXXFLAGS = -O1 -g -fsanitize=thread
+CONFIGURE_ASAN = cmake -S . -B build-asan $(SANITIZE_CMAKE) -DCMAKE_CXX_COMPILER=clang++ -DSUPERCAV_BUILD_PYTHON=OFF \
+	-DSUPERCAV_FUZZ=ON "-DCMAKE_CXX_FLAGS=$(ASAN_CXXFLAGS)"
 sanitize: | deps
-	cmake -S . -B build-asan $(SANITIZE_CMAKE) -DSUPERCAV_BUILD_PYTHON=OFF "-DCMAKE_CXX_FLAGS=$(ASAN_CXXFLAGS)"
+	$(CONFIGURE_ASAN)
 	cmake --build build-asan
 	SUPERCAV_SANITIZER=address ASAN_OPTIONS=abort_on_error=1:detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --test-dir build-asan --output-on-failure -j 2
@@ -54,24 +58,23 @@ sanitize: | deps
 	  ctest --test-dir build-tsan --output-on-failure -j 2 -L threads
 
 # `make fuzz`: libFuzzer (clang) on the scenario parser (with a parse -> to_toml ->
-# parse round trip), the sweep parser and --set, FUZZ_SECONDS each on inputs of at
-# most FUZZ_MAX_LEN bytes (the 100 KB regressions would otherwise set the length),
-# after replaying every kept regression input. New corpus entries stay in
-# build-fuzz/corpus; crashes land in build-fuzz/ (keep them in fuzz/regressions/).
+# parse round trip), the sweep parser and --set: every kept regression input is
+# replayed, then each target fuzzes for FUZZ_SECONDS on inputs of at most
+# FUZZ_MAX_LEN bytes (the 100 KB regressions would otherwise set the length).
+# New corpus entries stay in build-asan/corpus; crashes land in build-asan/
+# (keep them in fuzz/regressions/).
 FUZZ_SECONDS ?= 60
 FUZZ_MAX_LEN ?= 4096
 FUZZ_TARGETS = scenario sweep set
 fuzz: | deps
-	cmake -S . -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Sanitize -DSUPERCAV_LTO=OFF \
-	  -DSUPERCAV_TOML_HEADER_ONLY=ON -DSUPERCAV_FUZZ=ON -DSUPERCAV_BUILD_TESTS=OFF -DSUPERCAV_BUILD_BENCH=OFF \
-	  -DSUPERCAV_BUILD_PYTHON=OFF "-DCMAKE_CXX_FLAGS=-O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all"
-	cmake --build build-fuzz --target $(FUZZ_TARGETS:%=%_fuzz)
+	$(CONFIGURE_ASAN)
+	cmake --build build-asan --target $(FUZZ_TARGETS:%=%_fuzz)
 	for target in $(FUZZ_TARGETS); do \
-	  build-fuzz/fuzz/$${target}_fuzz fuzz/regressions/$$target/* || exit 1; \
-	  mkdir -p build-fuzz/corpus/$$target; \
-	  build-fuzz/fuzz/$${target}_fuzz -max_total_time=$(FUZZ_SECONDS) -max_len=$(FUZZ_MAX_LEN) -timeout=30 \
-	    -rss_limit_mb=2048 -dict=fuzz/toml.dict -artifact_prefix=build-fuzz/$${target}- -print_final_stats=1 \
-	    build-fuzz/corpus/$$target fuzz/corpus/$$target fuzz/regressions/$$target || exit 1; \
+	  build-asan/fuzz/$${target}_fuzz fuzz/regressions/$$target/* || exit 1; \
+	  mkdir -p build-asan/corpus/$$target; \
+	  build-asan/fuzz/$${target}_fuzz -max_total_time=$(FUZZ_SECONDS) -max_len=$(FUZZ_MAX_LEN) -timeout=30 \
+	    -rss_limit_mb=2048 -dict=fuzz/toml.dict -artifact_prefix=build-asan/$${target}- -print_final_stats=1 \
+	    build-asan/corpus/$$target fuzz/corpus/$$target fuzz/regressions/$$target || exit 1; \
 	done
 
 # `make report`: every study in studies/, the boundary searches and the
