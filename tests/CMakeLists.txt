@@ -83,4 +83,5 @@ add_test(NAME qp_cvxopt
 # The installed package as another project uses it: install into a scratch
 # prefix, then configure, build and run examples/custom_controller against it.
 add_test(NAME installed_package
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/installed_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/installed_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CXX_COMPILER} "${CMAKE_CXX_FLAGS}")
