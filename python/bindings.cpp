@@ -23,6 +23,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <type_traits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -162,22 +163,53 @@ PYBIND11_MODULE(_supercav, m) {
   m.attr("default_tracking_limit") = TrackingCriterion{}.max_z_error;
   m.def(
       "tracks",
-      [](const py::array_t<bool>& diverged, const py::array_t<double>& max_abs_z_error, double max_z_error) {
-        if (diverged.size() != max_abs_z_error.size()) throw py::value_error("tracks: arrays of different lengths");
-        const auto d = diverged.unchecked<1>();
-        const auto e = max_abs_z_error.unchecked<1>();
-        py::array_t<bool> out(diverged.size());
-        auto o = out.mutable_unchecked<1>();
-        for (py::ssize_t i = 0; i < d.shape(0); ++i) {
+      [](const py::dict& columns, double max_z_error, bool allow_invalid) {
+        // Every numeric metric the criterion might read, by name; text metrics are not criteria.
+        std::vector<std::pair<std::string, py::array_t<double, py::array::forcecast>>> metric_columns;
+        for_each_metric(Metrics{}, [&](std::string_view name, const auto& value) {
+          if constexpr (std::is_arithmetic_v<std::decay_t<decltype(value)>>) {
+            const py::str key{std::string(name)};
+            if (!columns.contains(key)) throw py::value_error("tracks: no column '" + std::string(name) + "'");
+            metric_columns.emplace_back(std::string(name), py::array_t<double, py::array::forcecast>(columns[key]));
+          }
+        });
+        const py::ssize_t rows = metric_columns.front().second.size();
+        for (const auto& [name, column] : metric_columns) {
+          if (column.ndim() != 1 || column.size() != rows) {
+            throw py::value_error("tracks: column '" + name + "' is not a list of " + std::to_string(rows) + " values");
+          }
+        }
+        const TrackingCriterion criterion{max_z_error, allow_invalid};
+        py::array_t<bool> out(rows);
+        auto result = out.mutable_unchecked<1>();
+        for (py::ssize_t i = 0; i < rows; ++i) {
           Metrics metrics;
-          metrics.diverged = d(i);
-          metrics.max_abs_z_error = e(i);
-          o(i) = tracks(metrics, TrackingCriterion{max_z_error});
+          std::size_t c = 0;
+          for_each_metric(metrics, [&](std::string_view, auto& value) {
+            using Value = std::decay_t<decltype(value)>;
+            if constexpr (std::is_arithmetic_v<Value>) value = static_cast<Value>(metric_columns[c++].second.at(i));
+          });
+          result(i) = tracks(metrics, criterion);
         }
         return out;
       },
-      py::arg("diverged"), py::arg("max_abs_z_error"), py::arg("max_z_error"),
-      "The tracking rule of `supercav boundary`, elementwise over runs.");
+      py::arg("columns"), py::arg("max_z_error"), py::arg("allow_invalid") = false,
+      "The tracking rule of `supercav boundary` per run: `columns` maps every numeric metric to one value per run; "
+      "`allow_invalid` counts runs outside the validity envelope too.");
+
+  m.def(
+      "tracking_poles",
+      [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
+         const std::vector<std::pair<std::string, std::string>>& sets) {
+        const TrackingLoopPoles poles = tracking_loop_poles(read_scenario(toml_text, file, source, sets).controller.gains);
+        py::dict loops;
+        loops["depth"] = py::array_t<std::complex<double>>(2, poles.depth.data());
+        loops["pitch"] = py::array_t<std::complex<double>>(2, poles.pitch.data());
+        return loops;
+      },
+      py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
+      "Poles of the tracking loops, rad/s: {'depth': roots of s^2 + k111 s + k110, 'pitch': roots of "
+      "s^2 + k221 s + k220}, each sorted by real part.");
 
   m.def(
       "resolve_scenario",
@@ -219,18 +251,6 @@ PYBIND11_MODULE(_supercav, m) {
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"), py::arg("controller") = py::none(),
       "Runs one scenario, with the scenario's controller or fn(t, x, history); returns (trajectory columns, "
       "metrics, name, scenario dict, resolved TOML, unit warnings).");
-
-  m.def(
-      "tracking_poles",
-      [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
-         const std::vector<std::pair<std::string, std::string>>& sets) {
-        const auto poles = tracking_poles(read_scenario(toml_text, file, source, sets).controller.gains);
-        py::array_t<std::complex<double>> out(static_cast<py::ssize_t>(poles.size()));
-        std::copy(poles.begin(), poles.end(), out.mutable_data());
-        return out;
-      },
-      py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
-      "Poles of the tracking loops (roots of s^2 + k111 s + k110 and s^2 + k221 s + k220), sorted.");
 
   m.def(
       "analyze_json",

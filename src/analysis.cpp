@@ -166,16 +166,31 @@ MatrixXd tracking_gain_matrix(const TrackingGains& gains) {
   return K;
 }
 
+namespace {
+
+bool pole_before(const std::complex<double>& x, const std::complex<double>& y) {
+  return x.real() != y.real() ? x.real() < y.real() : x.imag() < y.imag();
+}
+
+// Roots of s^2 + damping s + stiffness, sorted.
+std::array<std::complex<double>, 2> second_order_poles(double damping, double stiffness) {
+  const std::complex<double> root = std::sqrt(std::complex<double>(damping * damping - 4.0 * stiffness));
+  std::array<std::complex<double>, 2> poles{0.5 * (-damping + root), 0.5 * (-damping - root)};
+  std::sort(poles.begin(), poles.end(), pole_before);
+  return poles;
+}
+
+}  // namespace
+
+TrackingLoopPoles tracking_loop_poles(const TrackingGains& gains) {
+  return {second_order_poles(gains.k111, gains.k110), second_order_poles(gains.k221, gains.k220)};
+}
+
 std::vector<std::complex<double>> tracking_poles(const TrackingGains& gains) {
-  std::vector<std::complex<double>> poles;
-  for (const auto& [damping, stiffness] : {std::pair{gains.k111, gains.k110}, std::pair{gains.k221, gains.k220}}) {
-    const std::complex<double> root = std::sqrt(std::complex<double>(damping * damping - 4.0 * stiffness));
-    poles.push_back(0.5 * (-damping + root));
-    poles.push_back(0.5 * (-damping - root));
-  }
-  std::sort(poles.begin(), poles.end(), [](const auto& x, const auto& y) {
-    return x.real() != y.real() ? x.real() < y.real() : x.imag() < y.imag();
-  });
+  const TrackingLoopPoles loops = tracking_loop_poles(gains);
+  std::vector<std::complex<double>> poles(loops.depth.begin(), loops.depth.end());
+  poles.insert(poles.end(), loops.pitch.begin(), loops.pitch.end());
+  std::sort(poles.begin(), poles.end(), pole_before);
   return poles;
 }
 

@@ -355,6 +355,19 @@ TEST(TrackingPoles, AreTheRootsOfBothQuadratics) {
   EXPECT_NEAR(poles[3].imag(), 2.0, 1e-12);
 }
 
+TEST(TrackingLoopPoles, KeepDepthAndPitchApart) {
+  TrackingGains gains;
+  gains.k110 = 5.0;  // s^2 + 2 s + 5 = (s + 1 - 2i)(s + 1 + 2i)
+  gains.k111 = 2.0;
+  gains.k220 = 6.0;  // s^2 + 5 s + 6 = (s + 3)(s + 2)
+  gains.k221 = 5.0;
+  const TrackingLoopPoles poles = tracking_loop_poles(gains);
+  EXPECT_NEAR(std::abs(poles.depth[0] - std::complex<double>(-1.0, -2.0)), 0.0, 1e-12);
+  EXPECT_NEAR(std::abs(poles.depth[1] - std::complex<double>(-1.0, 2.0)), 0.0, 1e-12);
+  EXPECT_NEAR(std::abs(poles.pitch[0] - std::complex<double>(-3.0, 0.0)), 0.0, 1e-12);
+  EXPECT_NEAR(std::abs(poles.pitch[1] - std::complex<double>(-2.0, 0.0)), 0.0, 1e-12);
+}
+
 TEST(PaperEtaRows, AreEq26ForAGeneralBeta) {
   DiscreteSystem d;
   d.A = MatrixXd::Identity(5, 5);

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <complex>
 #include <functional>
 #include <optional>
@@ -106,6 +107,15 @@ RowVectorXd switching_row(const VehicleParams& params);
 /// Outer-loop gain on the canonical state x̄ = [z, z', theta, q] (eq. 34):
 /// K = [[-k110, -k111, 0, 0], [0, 0, -k220, -k221]], v = K (x̄ - x̄_ref).
 MatrixXd tracking_gain_matrix(const TrackingGains& gains);
+
+/// Poles of the two tracking loops, rad/s, each pair sorted by real part.
+struct TrackingLoopPoles {
+  std::array<std::complex<double>, 2> depth;  ///< roots of s^2 + k111 s + k110 (z)
+  std::array<std::complex<double>, 2> pitch;  ///< roots of s^2 + k221 s + k220 (theta)
+};
+
+/// Eq. 40 loop by loop.
+TrackingLoopPoles tracking_loop_poles(const TrackingGains& gains);
 
 /// Eq. 40: roots of s^2 + k111 s + k110 and s^2 + k221 s + k220 (the printed
 /// lambda_3,4 with alpha121, alpha120 read as alpha111, alpha110), sorted.

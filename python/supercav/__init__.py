@@ -8,11 +8,13 @@ The C++ engine at full speed from Python::
 
 ``simulate`` runs one scenario, ``analyze`` gives the controllability analysis
 and the loop as built, ``bode`` its broken-loop frequency responses,
-``sweep`` runs a sweep file locally or on a Dask cluster, and ``supercav.plot``
+``sweep`` runs a sweep file locally or on a Dask cluster, ``tracks`` and
+``tracking_poles`` give the engine's tracking rule and poles, and ``supercav.plot``
 draws the figures. Bad input raises ValueError with the command line's message.
 """
 
-from .api import Result, analyze, bode, resolve_scenario, scenario_keys, simulate
+from .api import Result, analyze, bode, resolve_scenario, scenario_keys, simulate, tracking_poles, tracks
 from .sweeps import sweep
 
-__all__ = ["Result", "analyze", "bode", "resolve_scenario", "scenario_keys", "simulate", "sweep"]
+__all__ = ["Result", "analyze", "bode", "resolve_scenario", "scenario_keys", "simulate", "sweep", "tracking_poles",
+           "tracks"]

@@ -191,6 +191,27 @@ def simulate(scenario=None, controller=None, **overrides) -> Result:
     return Result(trajectory, metrics, name, resolved, resolved_toml)
 
 
+def tracks(runs, max_z_error: float = _supercav.default_tracking_limit, allow_invalid: bool = False) -> np.ndarray:
+    """The engine's tracking criterion (that of ``supercav boundary``), one bool per run.
+
+    `runs` maps metric names to one value per run: a results DataFrame of
+    ``sweep``, or a single run's ``metrics`` dict. Every numeric metric must be
+    there; other columns are ignored. A run tracks when it did not diverge,
+    max |z - z_ref| < `max_z_error` (m) and it stayed inside the validity
+    envelope (unless `allow_invalid`). Raises ValueError for a missing metric.
+    """
+    columns = {name: np.atleast_1d(np.asarray(runs[name])) for name in runs.keys()}
+    return _supercav.tracks(columns, max_z_error, allow_invalid)
+
+
+def tracking_poles(scenario=None, **overrides) -> dict[str, np.ndarray]:
+    """Poles (rad/s, complex) of the tracking loops from the scenario's gains:
+    {"depth": roots of s^2 + k111 s + k110, "pitch": roots of s^2 + k221 s + k220},
+    each pair sorted by real part. Arguments as in `resolve_scenario`."""
+    text, file, source = _source(scenario)
+    return _supercav.tracking_poles(text, file, source, _overrides(overrides))
+
+
 def _arrays(value):
     """Lists of rows become 2-D arrays and eigenvalue lists complex arrays, recursively."""
     if isinstance(value, dict):

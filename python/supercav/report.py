@@ -2,461 +2,57 @@
 
     python3 -m supercav.report DATA_DIR --out out/report/report.md [--publish docs/results.md]
 
-DATA_DIR holds what the ``report`` target of the Makefile writes:
-
-    studies/<name>/results.csv, summary.json, sweep.toml   one folder per studies/<name>.toml
-    trajectories/<name>/trajectory.csv                      single runs for the overlaid trajectories
-    boundaries/<name>.args and .json, or .args and .err     boundary searches; .err when the bracket
-                                                            did not bracket (exit code 2)
+DATA_DIR holds what the ``report`` target of the Makefile writes (report_data
+lists it): the studies' results and resolved sweep files, single runs and
+boundary searches. The findings and their verdict rule are in report_findings;
+this module draws the figures and writes the Markdown.
 
 Each Markdown file gets its figures in a folder named after it (report.md ->
 report/, results.md -> results/), linked relatively.
-
-Every verdict in the findings table follows one rule: a paper statement is split
-into parts, each part is checked against medians over the noise seeds, and the
-finding is "yes" when every part holds, "no" when none does and "partly"
-otherwise. Two medians count as different when they differ by more than
-``SAME_WITHIN`` (10 %). The model is never adjusted to make a part hold.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import os
-import shlex
-import tomllib
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-import numpy as np
-import pandas as pd
 
 from supercav import report_constraints, report_loop, study_plots
-from supercav.quantities import quantity
-
-#: Relative difference below which two medians count as the same.
-SAME_WITHIN = 0.10
-
-#: The delay study, and the runs of it that use the delay at all.
-DELAY_STUDY, DELAY_KEY = "delay_error", "controller.delay_error"
-COMPENSATED = {"controller.planing_compensation": True}
+from supercav.api import tracking_poles
+from supercav.report_data import Boundary, Data
+from supercav.report_findings import (
+    ABOUT, DELAY_KEY, DELAY_STUDY, FINDINGS, NO_EFFECT_BELOW, PAPER_DELAY_ERROR, SAME_WITHIN, Finding, amplitude_cases,
+    high_noise, mm, nominal_gap, noise_depth_increase, slow_noise,
+)
 
 #: s: the climb, where the afterbody first planes; the noise cases differ only there and in the descent.
 NOISE_WINDOW = (0.7, 1.6)
 
+#: The studies that vary one key of the paper scenario.
+PAPER_STUDIES = ("actuator_bandwidth", "delay_error", "noise_amplitude", "noise_bandwidth", "maneuver_amplitude")
 
-# ---- data -----------------------------------------------------------------------------
 
+def whole_percent(fraction: float) -> str:
+    """0.5 -> '50 %'."""
+    return f"{fraction * 100:g} %"
 
-@dataclass
-class Boundary:
-    """A boundary search: its command-line arguments and either the JSON result or the error line."""
 
-    args: list[str]
-    result: dict | None
-    error: str | None
+def listed(values: list[str]) -> str:
+    """['15', '18', '20'] -> '15, 18 and 20'."""
+    return values[0] if len(values) == 1 else ", ".join(values[:-1]) + " and " + values[-1]
 
-    def arg(self, name: str) -> str:
-        return self.args[self.args.index(name) + 1]
 
+def amplitudes_text(d: Data) -> str:
+    """The single runs' manoeuvre amplitudes, e.g. '15, 18 and 20'."""
+    return listed([f"{a:g}" for a in amplitude_cases(d).values()])
 
-@dataclass
-class Data:
-    """Everything the report reads, loaded once."""
 
-    tracking_limit: float
-    studies: dict[str, pd.DataFrame] = field(default_factory=dict)
-    trajectories: dict[str, pd.DataFrame] = field(default_factory=dict)
-    boundaries: dict[str, Boundary] = field(default_factory=dict)
-    scenario: dict = field(default_factory=dict)
-    root: Path = Path(".")
-
-    @classmethod
-    def load(cls, root: Path, tracking_limit: float) -> Data:
-        data = cls(tracking_limit, root=root)
-        for folder in sorted((root / "studies").iterdir()):
-            data.studies[folder.name] = pd.read_csv(folder / "results.csv")
-        for folder in sorted((root / "trajectories").iterdir()):
-            data.trajectories[folder.name] = pd.read_csv(folder / "trajectory.csv")
-        for args_file in sorted((root / "boundaries").glob("*.args")):
-            json_file, err_file = args_file.with_suffix(".json"), args_file.with_suffix(".err")
-            result = json.loads(json_file.read_text()) if json_file.stat().st_size else None
-            error = err_file.read_text().strip() if result is None else None
-            data.boundaries[args_file.stem] = Boundary(shlex.split(args_file.read_text()), result, error)
-        with open(root / "studies" / "monte_carlo" / "sweep.toml", "rb") as f:
-            data.scenario = tomllib.load(f)["set"]
-        return data
-
-    def tracks(self, frame: pd.DataFrame) -> pd.Series:
-        """The report's tracking criterion, the same as `supercav boundary`'s: a run
-        that left the model's validity envelope does not track, whatever its error."""
-        return ~frame["diverged"] & frame["valid"] & (frame["max_abs_z_error"] < self.tracking_limit)
-
-    def valid_runs(self, study: str) -> str:
-        """How many runs of `study` stayed inside the validity envelope, e.g. '80 of 100'."""
-        frame = self.studies[study]
-        return f"{int(frame['valid'].sum())} of {len(frame)}"
-
-    def median(self, study: str, key: str, value: float, metric: str, where: dict | None = None) -> float:
-        """Median of `metric` over the runs of `study` with `key` == `value` (and the `where` columns)."""
-        frame = self.at(study, key, value, where)
-        return float(frame[metric].median())
-
-    def tracking_share(self, study: str, key: str, value: float, where: dict | None = None) -> float:
-        """Share of those runs that track."""
-        return float(self.tracks(self.at(study, key, value, where)).mean())
-
-    def at(self, study: str, key: str, value: float, where: dict | None = None) -> pd.DataFrame:
-        """The runs of `study` with `key` == `value` and the `where` columns; KeyError when there are none."""
-        frame = self.studies[study]
-        mask = frame[key] == value
-        for column, wanted in (where or {}).items():
-            mask &= frame[column] == wanted
-        if not mask.any():
-            raise KeyError(f"{study}: no runs with {key} = {value} {where or ''}")
-        return frame[mask]
-
-
-# ---- findings ---------------------------------------------------------------------------
-
-
-@dataclass
-class Part:
-    """One checkable part of a paper statement."""
-
-    claim: str
-    holds: bool
-    evidence: str
-
-
-@dataclass
-class Finding:
-    """A paper finding, split into parts that are checked one by one."""
-
-    number: str
-    paper: str
-    parts: list[Part]
-    study: str  #: the study whose runs the parts are measured on
-
-    @property
-    def verdict(self) -> str:
-        held = sum(p.holds for p in self.parts)
-        return "yes" if held == len(self.parts) else "no" if held == 0 else "partly"
-
-
-def mm(metres: float) -> str:
-    return f"{metres * 1e3:.2f} mm"
-
-
-def change(before: float, after: float) -> float:
-    return after / before - 1.0
-
-
-def percent(relative: float) -> str:
-    return f"{relative * 100:+.0f} %"
-
-
-def grows(before: float, after: float) -> bool:
-    return change(before, after) > SAME_WITHIN
-
-
-def shrinks(before: float, after: float) -> bool:
-    return change(before, after) < -SAME_WITHIN
-
-
-def share(fraction: float) -> str:
-    return f"{fraction:.1%}"
-
-
-def same(before: float, after: float) -> bool:
-    return abs(change(before, after)) <= SAME_WITHIN
-
-
-def finding_manoeuvre(d: Data) -> Finding:
-    mc = d.studies["monte_carlo"]
-    tracking = int(d.tracks(mc).sum())
-    return Finding(
-        "1",
-        "The 17.5 m obstacle-avoidance manoeuvre is tracked, with the afterbody planing on the cavity wall.",
-        [
-            Part(
-                "tracked",
-                tracking == len(mc),
-                f"{tracking} of {len(mc)} noise seeds track (max |z - z_ref| median "
-                f"{mm(mc['max_abs_z_error'].median())}, worst {mm(mc['max_abs_z_error'].max())})",
-            ),
-            Part(
-                "with planing episodes",
-                bool((mc["planing_episodes"] >= 1).all()),
-                f"every run planes: {mc['planing_fraction'].median():.0%} of the time in a median of "
-                f"{mc['planing_episodes'].median():.0f} episodes, max immersion median {mm(mc['max_immersion'].median())}",
-            ),
-        ],
-        study="monte_carlo",
-    )
-
-
-def finding_actuator(d: Data) -> Finding:
-    study, key = "actuator_bandwidth", "actuator.bandwidth"
-    values = sorted(d.studies[study][key].unique())
-    nominal, fastest = 200.0, values[-1]
-    share = d.tracking_share(study, key, nominal)
-    failing = [v for v in values if v < nominal and d.tracking_share(study, key, v) < 0.9]
-    boundary = d.boundaries["actuator_bandwidth"].result
-    slower = (
-        f"the boundary search puts the slowest stabilising actuator at {boundary['boundary']:.0f} rad/s "
-        f"({boundary['boundary'] / (2 * math.pi):.0f} Hz); at {max(failing):.0f} rad/s and below fewer than 90 % "
-        f"of the seeds track"
-        if boundary and failing
-        else "no slower bandwidth in the study loses tracking"
-    )
-    err = [d.median(study, key, v, "max_abs_z_error") for v in (nominal, fastest)]
-    rms = [d.median(study, key, v, "rms_z_error") for v in (nominal, fastest)]
-    return Finding(
-        "2",
-        "Actuators of about 30 Hz (200 rad/s) stabilise the vehicle; noticeably slower ones do not; faster ones "
-        "perform better, with less oscillation.",
-        [
-            Part("200 rad/s stabilises", share >= 0.9, f"at 200 rad/s {share:.0%} of the seeds track"),
-            Part("noticeably slower ones do not", bool(boundary and failing and boundary["boundary"] < nominal), slower),
-            Part(
-                "faster: better, less oscillation",
-                shrinks(*err) and shrinks(*rms),
-                f"from 200 to {fastest:.0f} rad/s the median max |z - z_ref| goes {mm(err[0])} -> {mm(err[1])} "
-                f"and the rms error {mm(rms[0])} -> {mm(rms[1])}",
-            ),
-        ],
-        study=study,
-    )
-
-
-def finding_delay_degrades(d: Data) -> Finding:
-    study, key, compensated = DELAY_STUDY, DELAY_KEY, COMPENSATED
-    metric = {
-        v: {m: d.median(study, key, v, m, compensated) for m in ("max_abs_z_error", "max_immersion", "planing_fraction")}
-        for v in (-0.2, 0.0, 0.2)
-    }
-    uncompensated = d.studies[study][~d.studies[study]["controller.planing_compensation"]]
-    parts = []
-    for m, claim in (
-        ("max_abs_z_error", "oscillations grow"),
-        ("max_immersion", "immersion deeper"),
-        ("planing_fraction", "planing lasts longer"),
-    ):
-        exact, minus, plus = metric[0.0][m], metric[-0.2][m], metric[0.2][m]
-        shown = share if m == "planing_fraction" else mm
-        parts.append(
-            Part(
-                claim,
-                grows(exact, minus) and grows(exact, plus),
-                f"{quantity(m).label}: {shown(exact)} with the exact delay, "
-                f"{shown(minus)} at -20 %, {shown(plus)} at +20 %",
-            )
-        )
-    parts[0].evidence += (
-        f" (without planing compensation: {mm(uncompensated['max_abs_z_error'].median())})"
-    )
-    return Finding(
-        "3",
-        "Imprecise knowledge of the delay degrades tracking: oscillations grow, the immersion gets deeper and "
-        "lasts longer.",
-        parts,
-        study=study,
-    )
-
-
-def finding_delay_instability(d: Data) -> Finding:
-    study, key, compensated = DELAY_STUDY, DELAY_KEY, COMPENSATED
-    frame = d.studies[study]
-    frame = frame[frame["controller.planing_compensation"]]
-    parts = []
-    for sign, name in ((1, "positive"), (-1, "negative")):
-        values = sorted(v for v in frame[key].unique() if sign * v > 0)
-        lost = [v for v in values if d.tracking_share(study, key, v, compensated) < 0.9]
-        search = d.boundaries[f"delay_error_{name}"]
-        searched = f"[{search.arg('--from')}, {search.arg('--to')}]"
-        found = (
-            f"boundary search on {searched}: {search.result['boundary']:+.3f}"
-            if search.result
-            else f"boundary search on {searched}: both ends track, no boundary"
-        )
-        first_lost = min(lost, key=abs) if lost else None
-        parts.append(
-            Part(
-                f"unstable beyond about {sign * 20:+d} %",
-                first_lost is not None and 0.1 <= abs(first_lost) <= 0.4,
-                (f"first loss of tracking at {first_lost:+.0%}" if lost else
-                 f"every run tracks up to {max(values, key=abs):+.0%}") + f"; {found}",
-            )
-        )
-    return Finding("4", "The vehicle goes unstable when the delay error exceeds about 20 %.", parts, study=study)
-
-
-def finding_noise_deflections(d: Data) -> Finding:
-    study, key = "noise_amplitude", "cavity.noise.amplitude"
-    parts = []
-    for metric, name in (("max_abs_delta_f", "fin"), ("max_abs_delta_c", "cavitator")):
-        base, high = d.median(study, key, 0.1, metric), d.median(study, key, 0.5, metric)
-        parts.append(
-            Part(
-                f"{name} deflection more radical",
-                grows(base, high),
-                f"max |{name} deflection| {base:.3f} -> {high:.3f} rad ({percent(change(base, high))})",
-            )
-        )
-    return Finding(
-        "5", "Larger wall noise (gap within 50 % instead of 10 %) makes the actuator deflections more radical.", parts,
-        study=study,
-    )
-
-
-def nominal_gap(d: Data) -> float:
-    """Delta_0, m: the gap of the noise-free run, constant over it."""
-    return float(d.trajectories["no_noise"]["gap"].iloc[0])
-
-
-def depth_beyond_nominal_wall(d: Data, run: str) -> float:
-    """Deepest excursion of the transom beyond the nominal wall, max(|e| - Delta_0), m, of a
-    single run's record. The immersion metric is measured from the noisy wall instead, so a
-    gap narrowed by the noise deepens it even when the body does not move."""
-    trajectory = d.trajectories[run]
-    return float((trajectory["offset"].abs() - nominal_gap(d)).max())
-
-
-def noise_depth_increase(d: Data) -> float:
-    """Increase of the median max immersion from 10 % to 50 % wall noise, m."""
-    study, key = "noise_amplitude", "cavity.noise.amplitude"
-    return d.median(study, key, 0.5, "max_immersion") - d.median(study, key, 0.1, "max_immersion")
-
-
-def finding_noise_depth(d: Data) -> Finding:
-    study, key = "noise_amplitude", "cavity.noise.amplitude"
-    base, high = (d.median(study, key, a, "max_immersion") for a in (0.1, 0.5))
-    wall = [depth_beyond_nominal_wall(d, run) for run in ("paper", "high_noise")]
-    return Finding(
-        "6",
-        "Larger wall noise leaves the maximum planing depth the same.",
-        [
-            Part("same depth below the noisy wall", same(base, high),
-                 f"max immersion {mm(base)} -> {mm(high)} ({percent(change(base, high))})"),
-            Part("same depth beyond the nominal wall", same(*wall),
-                 f"deepest excursion beyond the nominal wall (single runs, noise seed 1) {mm(wall[0])} -> "
-                 f"{mm(wall[1])} ({percent(change(*wall))})"),
-        ],
-        study=study,
-    )
-
-
-def finding_slow_noise_depth(d: Data) -> Finding:
-    study, key = "noise_bandwidth", "cavity.noise.bandwidth"
-    imm = [d.median(study, key, w, "max_immersion") for w in (600.0, 60.0)]
-    err = [d.median(study, key, w, "max_abs_z_error") for w in (600.0, 60.0)]
-    return Finding(
-        "7",
-        "Slow wall noise (filter at 60 instead of 600 rad/s) leads to deeper planing and larger oscillations.",
-        [
-            Part("deeper planing", grows(*imm),
-                 f"max immersion {mm(imm[0])} -> {mm(imm[1])} ({percent(change(*imm))}); beyond the nominal wall "
-                 f"(single runs, noise seed 1) {mm(depth_beyond_nominal_wall(d, 'paper'))} -> "
-                 f"{mm(depth_beyond_nominal_wall(d, 'slow_noise'))}"),
-            Part("larger oscillations", grows(*err),
-                 f"max |z - z_ref| {mm(err[0])} -> {mm(err[1])} ({percent(change(*err))})"),
-        ],
-        study=study,
-    )
-
-
-def finding_slow_noise_spikes(d: Data) -> Finding:
-    study, key = "noise_bandwidth", "cavity.noise.bandwidth"
-    parts = []
-    for metric, name in (("max_abs_delta_f", "fin"), ("max_abs_delta_c", "cavitator")):
-        fast, slow = (d.median(study, key, w, metric) for w in (600.0, 60.0))
-        parts.append(
-            Part(f"smaller {name} spikes", shrinks(fast, slow),
-                 f"max |{name} deflection| {fast:.3f} -> {slow:.3f} rad ({percent(change(fast, slow))})")
-        )
-    return Finding(
-        "8",
-        "With slow wall noise the control signals change less rapidly and have smaller spikes "
-        "(only the spikes are measured here).",
-        parts,
-        study=study,
-    )
-
-
-def finding_fast_noise(d: Data) -> Finding:
-    study, key = "noise_bandwidth", "cavity.noise.bandwidth"
-    fastest = max(d.studies[study][key].unique())
-    quiet = d.median("noise_amplitude", "cavity.noise.amplitude", 0.0, "max_abs_z_error")
-    base = d.median(study, key, 600.0, "max_abs_z_error")
-    fast = d.median(study, key, fastest, "max_abs_z_error")
-    sampling = 2 * math.pi / float(d.scenario.get("controller.sample_time", d.scenario["simulation.dt"]))
-    excess = (fast - quiet) / (base - quiet)
-    return Finding(
-        "9",
-        "Wall noise faster than the controller's sampling has no effect.",
-        [
-            Part(
-                "no effect",
-                excess < 0.2,
-                f"at {fastest:.0f} rad/s (sampling at {sampling:.0f} rad/s) the median max |z - z_ref| is {mm(fast)}, "
-                f"against {mm(quiet)} without noise and {mm(base)} at 600 rad/s: {excess:.0%} of the 600 rad/s effect "
-                f"remains (counted as no effect below 20 %)",
-            )
-        ],
-        study=study,
-    )
-
-
-def finding_amplitude_depth(d: Data) -> Finding:
-    study, key = "maneuver_amplitude", "maneuver.amplitude"
-    depth = {a: d.median(study, key, a, "max_immersion") for a in (15.0, 18.0, 20.0)}
-    return Finding(
-        "10",
-        "The maximum planing depth grows with the manoeuvre amplitude (15, 18, 20 m).",
-        [
-            Part("15 -> 18 m", grows(depth[15.0], depth[18.0]), f"max immersion {mm(depth[15.0])} at 15 m, "
-                 f"{mm(depth[18.0])} at 18 m"),
-            Part("18 -> 20 m", grows(depth[18.0], depth[20.0]), f"{mm(depth[20.0])} at 20 m"),
-        ],
-        study=study,
-    )
-
-
-def finding_amplitude_controls(d: Data) -> Finding:
-    study, key = "maneuver_amplitude", "maneuver.amplitude"
-    fin = [d.median(study, key, a, "max_abs_delta_f") for a in (15.0, 20.0)]
-    cav = [d.median(study, key, a, "max_abs_delta_c") for a in (15.0, 20.0)]
-    return Finding(
-        "11",
-        "Across those amplitudes the fin deflection stays basically the same, while the cavitator deflection "
-        "grows a little with the planing.",
-        [
-            Part("fin about the same", same(*fin), f"max |fin deflection| {fin[0]:.3f} -> {fin[1]:.3f} rad "
-                 f"({percent(change(*fin))}) from 15 to 20 m"),
-            Part("cavitator grows a little", change(*cav) > 0,
-                 f"max |cavitator deflection| {cav[0]:.3f} -> {cav[1]:.3f} rad ({percent(change(*cav))})"),
-        ],
-        study=study,
-    )
-
-
-FINDINGS = (
-    finding_manoeuvre,
-    finding_actuator,
-    finding_delay_degrades,
-    finding_delay_instability,
-    finding_noise_deflections,
-    finding_noise_depth,
-    finding_slow_noise_depth,
-    finding_slow_noise_spikes,
-    finding_fast_noise,
-    finding_amplitude_depth,
-    finding_amplitude_controls,
-)
+def seeds_per_value(d: Data) -> str:
+    """The seeds per grid value of the paper's one-key studies, e.g. '20' (or '20 or 50')."""
+    counts = sorted({d.seeds(study) for study in PAPER_STUDIES})
+    return " or ".join(str(c) for c in counts)
 
 
 # ---- figures ----------------------------------------------------------------------------
@@ -464,6 +60,7 @@ FINDINGS = (
 
 def make_figures(d: Data) -> dict[str, plt.Figure]:
     """Every figure of the report by file stem."""
+    (amplitude, noisy), (corner, slow) = high_noise(d), slow_noise(d)
     delay = d.studies["delay_error"].copy()
     delay["controller.planing_compensation"] = delay["controller.planing_compensation"].map(
         {True: "on", False: "off"}
@@ -472,7 +69,7 @@ def make_figures(d: Data) -> dict[str, plt.Figure]:
     figures = {} if search is None else {"actuator_bandwidth_boundary": study_plots.boundary_evaluations(search)}
     figures |= {
         "monte_carlo": study_plots.metric_distributions(
-            d.studies["monte_carlo"], title="paper scenario over 1000 wall-noise seeds (dashed: median)"
+            d.studies["monte_carlo"], title=f"paper scenario over {d.seeds('monte_carlo')} wall-noise seeds (dashed: median)"
         ),
         "actuator_bandwidth": study_plots.metric_panels(d.studies["actuator_bandwidth"], "actuator.bandwidth"),
         "delay_error": study_plots.metric_panels(delay, "controller.delay_error", hue="controller.planing_compensation"),
@@ -481,17 +78,17 @@ def make_figures(d: Data) -> dict[str, plt.Figure]:
         "maneuver_amplitude": study_plots.metric_panels(d.studies["maneuver_amplitude"], "maneuver.amplitude"),
         "noise_trajectories": study_plots.trajectory_overlay(
             {
-                "high noise (50 %)": d.trajectories["high_noise"],
-                "paper (10 %, 600 rad/s)": d.trajectories["paper"],
-                "slow noise (60 rad/s)": d.trajectories["slow_noise"],
+                f"high noise ({whole_percent(noisy)})": d.trajectories["high_noise"],
+                f"paper ({whole_percent(amplitude)}, {corner:g} rad/s)": d.trajectories["paper"],
+                f"slow noise ({slow:g} rad/s)": d.trajectories["slow_noise"],
                 "no noise": d.trajectories["no_noise"],
             },
             title="wall-noise cases during the first planing phase (paper Figs. 7 and 8)",
             window=NOISE_WINDOW,
         ),
         "amplitude_trajectories": study_plots.trajectory_overlay(
-            {f"{a} m": d.trajectories[f"amplitude_{a}"] for a in (15, 18, 20)},
-            title="15, 18 and 20 m manoeuvres (paper Fig. 9)",
+            {f"{a:g} m": d.trajectories[name] for name, a in amplitude_cases(d).items()},
+            title=f"{amplitudes_text(d)} m manoeuvres (paper Fig. 9)",
         ),
     }
     figures.update(report_constraints.constraint_figures(d.root))
@@ -534,13 +131,12 @@ def differences(findings: list[Finding]) -> str:
     return "\n".join(lines) if lines else "- None: every part of every finding holds."
 
 
-def tracking_poles(scenario: dict) -> str:
-    """Roots of s^2 + k111 s + k110 (depth) and s^2 + k221 s + k220 (pitch), e.g. '-200 and -300 rad/s'."""
-    poles = []
-    for k0, k1 in (("k110", "k111"), ("k220", "k221")):
-        roots = np.roots([1.0, scenario[f"controller.gains.{k1}"], scenario[f"controller.gains.{k0}"]])
-        poles.append(" / ".join(sorted({f"{r.real:.0f}" if abs(r.imag) < 1e-6 else f"{r:.0f}" for r in roots})))
-    return f"{poles[0]} (depth) and {poles[1]} (pitch) rad/s"
+def poles_text(scenario: dict) -> str:
+    """The engine's tracking poles of the scenario (dotted keys), e.g. '-200 (depth) and -300 (pitch) rad/s'."""
+    loops = tracking_poles(**scenario)
+    text = {loop: " / ".join(sorted({f"{r.real:.0f}" if abs(r.imag) < 1e-6 else f"{r:.0f}" for r in roots}))
+            for loop, roots in loops.items()}
+    return f"{text['depth']} (depth) and {text['pitch']} (pitch) rad/s"
 
 
 def deflection_limit(scenario: dict) -> str:
@@ -555,16 +151,17 @@ def delay_explanation(d: Data) -> str:
     # Peak climb rate of the smooth step 35u^4 - 84u^5 + 70u^6 - 20u^7: its slope peaks at u = 1/2 at 35/16.
     climb = s["maneuver.amplitude"] * 35.0 / 16.0 / s["maneuver.rise"]
     gap = nominal_gap(d)
-    shift = climb * tau * 0.05
+    step = min(abs(v) for v in d.grid(DELAY_STUDY, DELAY_KEY) if v != 0)  # the smallest error studied
+    shift = climb * tau * step
     delay = d.studies[DELAY_STUDY]
     uncompensated = delay[~delay["controller.planing_compensation"]]["max_abs_z_error"].median()
     return (
         f"The controller's planing estimate depends on the transom offset e = z + L theta - z(t - tau), "
         f"and a relative delay error shifts its z(t - tau) by about dz/dt * tau * delay_error. At the peak "
-        f"climb rate of the manoeuvre ({climb:.1f} m/s) and tau = {tau * 1e3:.0f} ms, a 5 % error shifts the "
+        f"climb rate of the manoeuvre ({climb:.1f} m/s) and tau = {tau * 1e3:.0f} ms, a {whole_percent(step)} error shifts the "
         f"estimated offset by {mm(shift)}, comparable to the nominal gap of {mm(gap)}: the estimate "
         f"is then mostly wrong, and the tracking error jumps to about the level of a controller without planing "
-        f"compensation. Yet in this model the pole-placement loop (poles at {tracking_poles(s)}) rejects the "
+        f"compensation. Yet in this model the pole-placement loop (poles at {poles_text(s)}) rejects the "
         f"planing force as a bounded disturbance even with no compensation at all (median max |z - z_ref| "
         f"{mm(uncompensated)}), so a wrong compensation "
         f"cannot destabilise it either. This is a likely reason for the difference from the paper, not a "
@@ -579,6 +176,8 @@ def render(d: Data, findings: list[Finding], figure_dir: str, loop: report_loop.
     loop_section = report_loop.section(loop, d.tracking_limit, figure, 7) + "\n" if loop else ""
     s = d.scenario
     bandwidth = d.boundaries["actuator_bandwidth"]
+    (amplitude, noisy), (corner, _) = high_noise(d), slow_noise(d)
+    low, high = (factor * PAPER_DELAY_ERROR for factor in ABOUT)
     runs = sum(len(frame) for frame in d.studies.values())
     verdicts = {v: sum(f.verdict == v for f in findings) for v in ("yes", "partly", "no")}
     return f"""# Results of the paper's studies
@@ -614,25 +213,25 @@ depth rule alone) they would count as tracking.
   {s['vehicle.V']:g} m/s climbs {s['maneuver.amplitude']:g} m and returns in
   {s['simulation.duration']:g} s; wall noise of +-{s['cavity.noise.amplitude']:.0%}
   of the gap through a {s['cavity.noise.bandwidth']:g} rad/s filter; actuators at
-  {s['actuator.bandwidth']:g} rad/s; tracking poles at {tracking_poles(s)};
+  {s['actuator.bandwidth']:g} rad/s; tracking poles at {poles_text(s)};
   RK4 with dt = {s['simulation.dt']:g} s; {deflection_limit(s)}.
-- Each study varies one key of that scenario; every value is run on 20
+- Each study varies one key of that scenario; every value is run on {seeds_per_value(d)}
   wall-noise seeds (each run draws its own). Lines are medians over the seeds,
   bands the min-max range.
 - A run *tracks* when it does not diverge, stays inside the model's validity
   envelope (docs/model.md) and max |z - z_ref| stays below
   {d.tracking_limit * 100:g} cm. The "Valid runs" column counts the runs of a
   finding's study that stayed inside the envelope. In the boundary searches a value is *stable*
-  when at least {float(bandwidth.arg('--stable-fraction')):.0%} of its
+  when at least {bandwidth.stable_fraction:.0%} of its
   {bandwidth.arg('--seeds')} seeds track.
 
-## 1. The paper scenario over 1000 noise seeds
+## 1. The paper scenario over {d.seeds('monte_carlo')} noise seeds
 
-{figure("monte_carlo", "Distribution of every metric over 1000 wall-noise seeds of the paper scenario.")}
+{figure("monte_carlo", f"Distribution of every metric over {d.seeds('monte_carlo')} wall-noise seeds of the paper scenario.")}
 
 ## 2. Actuator bandwidth
 
-{figure("actuator_bandwidth", "Metrics against the actuator bandwidth (20 seeds per value).")}
+{figure("actuator_bandwidth", f"Metrics against the actuator bandwidth ({d.seeds('actuator_bandwidth')} seeds per value).")}
 
 {figure("actuator_bandwidth_boundary", "Boundary search on the actuator bandwidth: share of tracking seeds and median error at every evaluated value; grey: final bracket.") if d.boundaries["actuator_bandwidth"].result else ""}
 
@@ -654,13 +253,13 @@ depth rule alone) they would count as tracking.
 
 {figure("noise_bandwidth", "Metrics against the corner frequency of the noise filter.")}
 
-{figure("noise_trajectories", "Single runs of the high-noise, paper, slow-noise and noise-free scenarios during the climb (0.7-1.6 s).")}
+{figure("noise_trajectories", f"Single runs of the high-noise, paper, slow-noise and noise-free scenarios during the climb ({NOISE_WINDOW[0]:g}-{NOISE_WINDOW[1]:g} s).")}
 
 ## 5. Manoeuvre amplitude
 
 {figure("maneuver_amplitude", "Metrics against the manoeuvre amplitude.")}
 
-{figure("amplitude_trajectories", "15, 18 and 20 m manoeuvres (noise seed 1).")}
+{figure("amplitude_trajectories", f"{amplitudes_text(d)} m manoeuvres (noise seed 1).")}
 
 {report_constraints.constraint_section(d.root, figure, 6)}
 
@@ -669,8 +268,8 @@ depth rule alone) they would count as tracking.
 {differences(findings)}
 
 The immersion metric is measured from the noisy wall, so a gap narrowed by
-the noise deepens it even when the body stays put: from 10 % to 50 % noise the
-wall's extreme comes (0.5 - 0.1) Delta_0 = {mm(0.4 * nominal_gap(d))} closer,
+the noise deepens it even when the body stays put: from {whole_percent(amplitude)} to {whole_percent(noisy)} noise the
+wall's extreme comes ({noisy:g} - {amplitude:g}) Delta_0 = {mm((noisy - amplitude) * nominal_gap(d))} closer,
 against a {mm(noise_depth_increase(d))} increase of the median max immersion in
 finding 6. Measured from the nominal wall, the planing depth hardly changes with
 the noise magnitude, as the paper says; both readings are in the table.
@@ -689,9 +288,9 @@ when it changes by more than that. A finding is reproduced (**yes**) when every
 part holds, **no** when none holds and **partly** otherwise. Oscillation is
 measured by max |z - z_ref| (finding 2 also by the rms error), spikes by the
 largest deflection. Three parts need their own rule: "unstable beyond about
-20 %" holds for a sign when the first delay error of that sign at which fewer
-than 90 % of the seeds track lies between 10 % and 40 %; "no effect" of fast
-noise holds when less than 20 % of the extra error that 600 rad/s noise causes
+{whole_percent(PAPER_DELAY_ERROR)}" holds for a sign when the first delay error of that sign at which fewer
+than {whole_percent(bandwidth.stable_fraction)} of the seeds track lies between {whole_percent(low)} and {whole_percent(high)}; "no effect" of fast
+noise holds when less than {whole_percent(NO_EFFECT_BELOW)} of the extra error that {corner:g} rad/s noise causes
 over a noise-free run remains; "grows a little" holds for any increase.
 """
 
