@@ -10,10 +10,4 @@ void append_number(std::string& out, double value) {
   out.append(digits, end);
 }
 
-void append_integer(std::string& out, long long value) {
-  char digits[24];
-  const auto end = std::to_chars(digits, digits + sizeof digits, value).ptr;
-  out.append(digits, end);
-}
-
 }  // namespace supercav

@@ -1,6 +1,7 @@
 #include "supercav/sweep.hpp"
 
 #include "supercav/io.hpp"
+#include "supercav/number_text.hpp"
 #include "sweep_internal.hpp"
 
 #include <fmt/format.h>
@@ -130,9 +131,10 @@ std::vector<std::string> result_columns(const SweepPlan& plan) {
 
 std::string csv_line(const SweepRow& row) {
   std::string line;
-  auto out = std::back_inserter(line);
-  fmt::format_to(out, "{},{}", row.run, row.seed);
-  for (const FieldValue& value : row.parameters) fmt::format_to(out, ",{}", csv_value(value));
+  append_integer(line, row.run);
+  line += ',';
+  append_integer(line, row.seed);
+  for (const FieldValue& value : row.parameters) line += ',' + csv_value(value);
   for_each_metric(row.metrics, [&](std::string_view name, auto value) {
     line += ',';
     if (name == "diverged_at" && !row.metrics.diverged) return;
@@ -140,12 +142,12 @@ std::string csv_line(const SweepRow& row) {
     using T = std::decay_t<decltype(value)>;
     if constexpr (std::is_same_v<T, bool>) line += value ? "true" : "false";
     else if constexpr (std::is_same_v<T, std::string>) line += csv_cell(value);
-    else fmt::format_to(out, "{}", value);
+    else if constexpr (std::is_same_v<T, double>) append_number(line, value);
+    else append_integer(line, value);
   });
   line += '\n';
   return line;
 }
-
 
 SweepOutcome run_sweep(const SweepPlan& plan, const fs::path& out, const SweepOptions& options) {
   const auto start = std::chrono::steady_clock::now();

@@ -9,7 +9,10 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <filesystem>
 #include <fstream>
@@ -273,6 +276,47 @@ TEST(RunBatch, NamesAreSweptAndTextMetricsQuotedInRows) {
   EXPECT_EQ(summary["diverged"], 1);
   EXPECT_FALSE(summary["all"]["metrics"].contains("stop_reason"));
   EXPECT_EQ(summary["all"]["metrics"]["max_abs_z_error"]["max"], diverged.metrics.max_abs_z_error);
+}
+
+// Every number of a row reads back to the identical value: the metrics' doubles
+// (extremes, subnormals, -0, thirds) bit for bit through strtod, the counts and
+// the largest seed exactly.
+TEST(CsvLine, NumbersReadBackToTheSameValues) {
+  const std::vector<double> awkward = {0.1, 1.0 / 3.0, -0.0, 5e-324, 2.2250738585072014e-308, 1.7976931348623157e308,
+                                       123456789012345678.0, 1e21, 1e-7, -2.5, 4.0};
+  SweepRow row{123, std::numeric_limits<std::uint64_t>::max(), {}, Metrics{}};
+  row.metrics.diverged = true;
+  row.metrics.planing_episodes = -7;
+  std::vector<double> written;
+  for_each_metric(row.metrics, [&](std::string_view, auto& value) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(value)>, double>) {
+      value = awkward[written.size() % awkward.size()];
+      written.push_back(value);
+    }
+  });
+  const std::string line = csv_line(row);
+  ASSERT_TRUE(line.ends_with('\n'));
+  std::vector<std::string> cells;
+  std::stringstream text(line.substr(0, line.size() - 1));
+  for (std::string cell; std::getline(text, cell, ',');) cells.push_back(cell);
+  const std::vector<std::string> columns = result_columns(plan_of(""));
+  ASSERT_EQ(cells.size(), columns.size()) << line;
+  EXPECT_EQ(cells[0], "123");
+  EXPECT_EQ(cells[1], "18446744073709551615");
+  std::size_t next_double = 0;
+  for_each_metric(row.metrics, [&](std::string_view name, const auto& value) {
+    const std::size_t column = std::find(columns.begin(), columns.end(), name) - columns.begin();
+    ASSERT_LT(column, cells.size()) << name;
+    using T = std::decay_t<decltype(value)>;
+    if constexpr (std::is_same_v<T, double>) {
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(std::strtod(cells[column].c_str(), nullptr)),
+                std::bit_cast<std::uint64_t>(written[next_double++]))
+          << name << ": " << cells[column];
+    } else if constexpr (std::is_same_v<T, int>) {
+      EXPECT_EQ(cells[column], std::to_string(value)) << name;
+    }
+  });
+  EXPECT_EQ(next_double, written.size());
 }
 
 TEST(RunBatch, ADivergedRunIsARow) {

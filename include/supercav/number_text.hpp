@@ -3,6 +3,8 @@
 /// the same double (std::to_chars), appended to a text buffer without allocating
 /// per number.
 
+#include <charconv>
+#include <concepts>
 #include <string>
 
 namespace supercav {
@@ -14,7 +16,12 @@ inline constexpr std::size_t max_number_chars = 24;
 /// (std::to_chars without a precision; "inf", "-inf", "nan" for non-finite values).
 void append_number(std::string& out, double value);
 
-/// Appends the decimal spelling of an integer.
-void append_integer(std::string& out, long long value);
+/// Appends the decimal spelling of an integer of any width or signedness.
+template <std::integral I>
+void append_integer(std::string& out, I value) {
+  char digits[24];  // 20 digits of a 64-bit value and a sign
+  const auto end = std::to_chars(digits, digits + sizeof digits, value).ptr;
+  out.append(digits, end);
+}
 
 }  // namespace supercav
