@@ -52,12 +52,12 @@ class LaneGroup {
   }
 
   std::vector<SimulationResult> run(std::size_t count) {
-    const double dt = options_.dt, delay = plant_.vehicle().delay, V = plant_.vehicle().linear.V;
-    const ManeuverParams& maneuver = loop_.controller_setup().maneuver;
+    const double dt = options_.dt, delay = plant_.vehicle().delay;
+    const ReferenceTrack track(loop_.controller_setup().maneuver, plant_.vehicle().linear.V);
     const ActuatorParams& actuator = plant_.actuator();
     Vec6<Batch> y = plant_.initial_state().cast<Batch>();
     Vec2<Batch> command = y.tail<2>();
-    ReferencePoint reference = reference_at(maneuver, V, 0.0);
+    ReferencePoint reference = track.at(0.0);
     std::array<bool, lanes> done{};
     std::size_t running = lanes;
     for (std::size_t step = 0;; ++step) {
@@ -94,14 +94,14 @@ class LaneGroup {
         return plant_.derivative(t + c * dt, stage, c < 1.0 ? delayed_mid : delayed_end, gap, command);
       });
       const double t_next = static_cast<double>(step + 1) * dt;
-      reference = reference_at(maneuver, V, t_next);
+      reference = track.at(t_next);
       for (std::size_t i = 0; i < lanes; ++i) {
         if (done[i]) continue;
-        if (std::string reason = divergence_reason(lane_of(y, i), reference.z, max_depth_error_[i]);
-            !reason.empty()) {
+        const Vec6<double> lane_state = lane_of(y, i);
+        if (divergence_of(lane_state, reference.z, max_depth_error_[i]) != Divergence::none) {
           done[i] = true;
           --running;
-          recorders_[i].finish(t_next, std::move(reason));
+          recorders_[i].finish(t_next, divergence_reason(lane_state, reference.z, max_depth_error_[i]));
         }
       }
       if (running == 0) break;

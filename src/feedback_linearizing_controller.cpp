@@ -8,7 +8,7 @@ namespace supercav {
 template <class T>
 FeedbackLinearizingLaw<T>::FeedbackLinearizingLaw(const ControllerSetup& setup, const T& nominal_gap)
     : vehicle_(setup.vehicle),
-      maneuver_(setup.maneuver),
+      reference_(setup.maneuver, setup.vehicle.linear.V),
       planing_compensation_(setup.params.planing_compensation),
       gains_(setup.params.gains),
       assumed_delay_(setup.vehicle.delay * (1.0 + setup.params.delay_error)),
@@ -29,7 +29,7 @@ Vec2<T> FeedbackLinearizingLaw<T>::compute(double t, const Vec4<T>& x) {
     const Vec4<T> remembered = memory_.linear(t - assumed_delay_);
     planing_estimate = planing_contact<T>(vehicle_.params, x, remembered, nominal_gap_).force;
   }
-  const ReferencePoint ref = reference_at(maneuver_, lm.V, t);
+  const ReferencePoint ref = reference_.at(t);
   const TrackingGains& k = gains_;
   const T &w = x[2], &q = x[3];
   const T z_rate = w - lm.V * x[1];

@@ -4,6 +4,7 @@
 #include <bit>
 #include <cassert>
 #include <cmath>
+#include <cstdint>
 
 namespace supercav {
 
@@ -37,8 +38,9 @@ typename BasicStateHistory<T>::Bracket BasicStateHistory<T>::bracket(double t) c
   const double position = t * inverse_spacing_;
   assert(position > 0.0 && position <= static_cast<double>(count_ - 1) + 1e-9);
   // Truncation is floor for positive positions and, unlike std::floor on
-  // baseline x86-64, a single instruction.
-  const std::size_t k = std::min(static_cast<std::size_t>(position), count_ - 2);
+  // baseline x86-64, a single instruction (to a signed integer; to an unsigned
+  // one it takes a range test and a branch).
+  const auto k = std::min(static_cast<std::size_t>(static_cast<std::int64_t>(position)), count_ - 2);
   assert(count_ - k <= states_.size());
   return {k & mask_, (k + 1) & mask_, std::min(position - static_cast<double>(k), 1.0)};
 }

@@ -17,25 +17,34 @@ SmoothStep smooth_step(double u) {
           u * (840.0 - 5040.0 * u + 8400.0 * u2 - 4200.0 * u3)};
 }
 
-ReferencePoint reference_at(const ManeuverParams& maneuver, double speed, double t) {
-  const double A = maneuver.amplitude;
-  const double per_rise = 1.0 / maneuver.rise;  // one division instead of four in the hot path
-  const double return_start = maneuver.start + maneuver.rise + maneuver.hold;
-  const bool rising = t < return_start;
-  const SmoothStep s = smooth_step((t - (rising ? maneuver.start : return_start)) * per_rise);
+ReferenceTrack::ReferenceTrack(const ManeuverParams& maneuver, double speed)
+    : amplitude_(maneuver.amplitude),
+      start_(maneuver.start),
+      return_start_(maneuver.start + maneuver.rise + maneuver.hold),
+      per_rise_(1.0 / maneuver.rise),
+      pitch_per_climb_rate_(-maneuver.pitch_alignment / speed) {}
+
+ReferencePoint ReferenceTrack::at(double t) const {
+  const double A = amplitude_;
+  const bool rising = t < return_start_;
+  const SmoothStep s = smooth_step((t - (rising ? start_ : return_start_)) * per_rise_);
   // Rising: z = -A s; returning: z = -A (1 - s), so the derivatives change sign.
-  const double scale = (rising ? -A : A) * per_rise;
+  const double scale = (rising ? -A : A) * per_rise_;
   ReferencePoint r{};
   // Adding +0.0 keeps -0 (from -A * 0) out of the output files.
   r.z = (rising ? -A * s.value : -A * (1.0 - s.value)) + 0.0;
   r.z_dot = scale * s.d1;
-  r.z_ddot = scale * per_rise * s.d2;
-  r.z_dddot = scale * per_rise * per_rise * s.d3;
-  const double k = -maneuver.pitch_alignment / speed;
+  r.z_ddot = scale * per_rise_ * s.d2;
+  r.z_dddot = scale * per_rise_ * per_rise_ * s.d3;
+  const double k = pitch_per_climb_rate_;
   r.theta = k * r.z_dot;
   r.q = k * r.z_ddot;
   r.q_dot = k * r.z_dddot;
   return r;
+}
+
+ReferencePoint reference_at(const ManeuverParams& maneuver, double speed, double t) {
+  return ReferenceTrack(maneuver, speed).at(t);
 }
 
 }  // namespace supercav

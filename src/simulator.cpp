@@ -12,8 +12,6 @@ namespace supercav {
 
 namespace {
 
-constexpr double divergence_pitch = 1.0;  // rad
-
 std::size_t whole_steps(double span, double dt) {
   return static_cast<std::size_t>(std::llround(span / dt));
 }
@@ -36,14 +34,16 @@ std::optional<FieldProblem> SimulationOptions::validate() const {
 }
 
 std::string divergence_reason(const Plant::State& y, double z_ref, double max_depth_error) {
-  if (!y.allFinite()) return "the state is not finite";
-  const double depth_error = std::abs(y[0] - z_ref);
-  if (depth_error > max_depth_error) {
-    return fmt::format("|z - z_ref| = {:.4g} m exceeds simulation.max_depth_error = {:g} m", depth_error,
-                       max_depth_error);
-  }
-  if (std::abs(y[1]) > divergence_pitch) {
-    return fmt::format("|theta| = {:.4g} rad exceeds {:g} rad", std::abs(y[1]), divergence_pitch);
+  switch (divergence_of(y, z_ref, max_depth_error)) {
+    case Divergence::none:
+      return {};
+    case Divergence::not_finite:
+      return "the state is not finite";
+    case Divergence::depth:
+      return fmt::format("|z - z_ref| = {:.4g} m exceeds simulation.max_depth_error = {:g} m", std::abs(y[0] - z_ref),
+                         max_depth_error);
+    case Divergence::pitch:
+      return fmt::format("|theta| = {:.4g} rad exceeds {:g} rad", std::abs(y[1]), divergence_pitch);
   }
   return {};
 }
@@ -53,7 +53,7 @@ Simulator::Simulator(const Plant& plant, Controller& controller, const NoisePara
     : plant_(plant),
       controller_(controller),
       noise_params_(noise),
-      maneuver_(maneuver),
+      reference_track_(maneuver, plant.vehicle().linear.V),
       options_(options),
       steps_per_sample_(std::max<std::size_t>(1, whole_steps(sample_time, options.dt))),
       total_steps_(steps_covering(options.duration, options.dt)),
@@ -70,7 +70,7 @@ void Simulator::reset() {
   recorder_.reset();
   y_ = plant_.initial_state();
   command_ = y_.tail<2>();
-  reference_ = reference_at(maneuver_, plant_.vehicle().linear.V, 0.0);
+  reference_ = reference_track_.at(0.0);
   step_index_ = 0;
   done_ = false;
 }
@@ -118,10 +118,10 @@ bool Simulator::step() {
   });
   ++step_index_;
 
-  reference_ = reference_at(maneuver_, plant_.vehicle().linear.V, time());
-  if (std::string reason = divergence_reason(y_, reference_.z, options_.max_depth_error); !reason.empty()) {
+  reference_ = reference_track_.at(time());
+  if (divergence_of(y_, reference_.z, options_.max_depth_error) != Divergence::none) {
     done_ = true;
-    recorder_.finish(time(), std::move(reason));
+    recorder_.finish(time(), divergence_reason(y_, reference_.z, options_.max_depth_error));
     return false;
   }
   return true;

@@ -18,15 +18,15 @@ PlantState plant_derivative(const Vehicle& vehicle, const PlantState& x,
                             const PlantState& x_delayed, const Deflection& delta, double gap);
 
 /// Same, for a planing force already evaluated (per unit rho pi R^2 L); per lane
-/// for a Batch. Written out in the order Eigen evaluates a * wq + b * delta + gv + pv F_p.
+/// for a Batch. Both rows of [w', q'] at once, by columns (one SSE2 register for
+/// double), each row in the order Eigen evaluates a * wq + b * delta + gv + pv F_p.
 template <class T>
 Vec4<T> plant_derivative(const LinearModel& linear, const Vec4<T>& x, const Vec2<T>& delta, const T& planing_force) {
   const T &w = x[2], &q = x[3];
-  const auto row = [&](int i) {
-    return linear.a(i, 0) * w + linear.a(i, 1) * q + (linear.b(i, 0) * delta[0] + linear.b(i, 1) * delta[1]) +
-           linear.gv[i] + linear.pv[i] * planing_force;
-  };
-  return Vec4<T>(w - linear.V * x[1], q, row(0), row(1));
+  const Vec2<T> wq_rate = linear.a.col(0).template cast<T>() * w + linear.a.col(1).template cast<T>() * q +
+                          (linear.b.col(0).template cast<T>() * delta[0] + linear.b.col(1).template cast<T>() * delta[1]) +
+                          linear.gv.template cast<T>() + linear.pv.template cast<T>() * planing_force;
+  return Vec4<T>(w - linear.V * x[1], q, wq_rate[0], wq_rate[1]);
 }
 
 /// One first-order actuator (fin or cavitator) and its limits.
@@ -63,8 +63,13 @@ Vec2<T> actuator_rates(const ActuatorParams& actuator, const Vec2<T>& delta, con
                  actuator_rate(actuator.cavitator, delta[1], command[1]));
 }
 
-/// Whether either clip of `actuator_rate` changes the command at this instant.
-bool actuator_clips(const ActuatorChannel& channel, double delta, double command);
+/// Whether either clip of `actuator_rate` changes the command at this instant
+/// (inline: the simulator asks at every controller sample).
+inline bool actuator_clips(const ActuatorChannel& channel, double delta, double command) {
+  const double limited = clip(command, channel.max_deflection);
+  const double rate = channel.bandwidth * (limited - delta);
+  return limited != command || clip(rate, channel.max_rate) != rate;
+}
 
 /// Each deflection clipped to its channel's +-max_deflection.
 Deflection limit_deflection(const ActuatorParams& actuator, const Deflection& delta);

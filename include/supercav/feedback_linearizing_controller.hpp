@@ -38,7 +38,7 @@ class FeedbackLinearizingLaw {
 
  private:
   const Vehicle& vehicle_;
-  const ManeuverParams& maneuver_;
+  ReferenceTrack reference_;
   bool planing_compensation_;
   TrackingGains gains_;
   double assumed_delay_;

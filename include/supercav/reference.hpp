@@ -32,8 +32,26 @@ struct ReferencePoint {
   double theta, q, q_dot;            ///< rad, rad/s, rad/s^2
 };
 
+/// The manoeuvre flown at one speed, with its per-run constants worked out once
+/// (the simulator and the controller ask for it at every step):
 /// z_ref(t) = -A s((t - t1)/Tr) before the return start t3 = t1 + Tr + hold,
 /// -A (1 - s((t - t3)/Tr)) after; theta_ref = -kappa z_ref'/V and its derivatives.
+class ReferenceTrack {
+ public:
+  /// `speed` V in m/s.
+  ReferenceTrack(const ManeuverParams& maneuver, double speed);
+  /// The reference at time t, s.
+  ReferencePoint at(double t) const;
+
+ private:
+  double amplitude_;             // A, m
+  double start_;                 // t1, s
+  double return_start_;          // t3, s
+  double per_rise_;              // 1/Tr, 1/s
+  double pitch_per_climb_rate_;  // -kappa/V, s/m
+};
+
+/// ReferenceTrack(maneuver, speed).at(t).
 ReferencePoint reference_at(const ManeuverParams& maneuver, double speed, double t);
 
 }  // namespace supercav

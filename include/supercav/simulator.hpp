@@ -11,7 +11,9 @@
 #include "supercav/reference.hpp"
 #include "supercav/validity.hpp"
 
+#include <cmath>
 #include <cstddef>
+#include <string>
 
 namespace supercav {
 
@@ -35,9 +37,27 @@ struct SimulationResult {
   Trajectory trajectory;
 };
 
-/// The divergence rule's verdict on the state y at a step start against the
-/// reference depth z_ref (m): why the run must stop (a non-finite state,
-/// |z - z_ref| > max_depth_error, |theta| > 1 rad), or empty when it may go on.
+/// |theta| beyond it ends the run as diverged, rad.
+inline constexpr double divergence_pitch = 1.0;
+
+/// The rules of divergence, each of which ends a run.
+enum class Divergence {
+  none,        ///< the run may go on
+  not_finite,  ///< a state component is not finite
+  depth,       ///< |z - z_ref| > max_depth_error
+  pitch,       ///< |theta| > divergence_pitch
+};
+
+/// The first rule the state y at a step start breaks against the reference
+/// depth z_ref (m). Inline and without text, since it runs every step.
+inline Divergence divergence_of(const Plant::State& y, double z_ref, double max_depth_error) {
+  if (!y.allFinite()) return Divergence::not_finite;
+  if (std::abs(y[0] - z_ref) > max_depth_error) return Divergence::depth;
+  if (std::abs(y[1]) > divergence_pitch) return Divergence::pitch;
+  return Divergence::none;
+}
+
+/// Why the run must stop, in words, or empty when divergence_of finds none.
 std::string divergence_reason(const Plant::State& y, double z_ref, double max_depth_error);
 
 /// Fixed-step RK4 of plant and actuators together. Delayed plant states at stage
@@ -77,7 +97,7 @@ class Simulator {
   const Plant& plant_;
   Controller& controller_;
   NoiseParams noise_params_;
-  ManeuverParams maneuver_;
+  ReferenceTrack reference_track_;
   SimulationOptions options_;
   std::size_t steps_per_sample_;
   std::size_t total_steps_;
