@@ -23,6 +23,7 @@ void Recorder::reset() {
   sum_sq_z_error_ = 0.0;
   steps_ = planing_steps_ = top_steps_ = 0;
   controller_samples_ = clamped_samples_ = 0;
+  next_row_step_ = 0;
   const std::size_t rows = reserved_rows(decimate_, total_steps_);
   for (auto& column : trajectory_.columns) {
     column.clear();
@@ -58,7 +59,8 @@ void Recorder::record_step(std::size_t step, double t, const Plant::State& y, co
     if (violation_) m.invalid_at = t;
   }
 
-  if (step % decimate_ != 0 && step != total_steps_) return;
+  if (step != next_row_step_ && step != total_steps_) return;
+  if (step == next_row_step_) next_row_step_ += decimate_;
   const std::array<double, trajectory_columns.size()> row = {
       t, y[0], y[1], y[2], y[3], y[4], y[5], command[0], command[1], ref.z, ref.theta,
       static_cast<double>(contact.mode), contact.immersion, contact.offset, gap, force_newtons};

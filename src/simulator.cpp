@@ -72,6 +72,7 @@ void Simulator::reset() {
   command_ = y_.tail<2>();
   reference_ = reference_track_.at(0.0);
   step_index_ = 0;
+  next_sample_step_ = 0;
   done_ = false;
 }
 
@@ -89,7 +90,8 @@ bool Simulator::step() {
   const double t = time();
   const double delay = plant_.vehicle().delay;
   const double gap = plant_.vehicle().cavity.nominal_gap * (1.0 + noise_.advance());
-  if (step_index_ % steps_per_sample_ == 0) {
+  if (step_index_ == next_sample_step_) {
+    next_sample_step_ += steps_per_sample_;
     try {
       command_ = sample_controller(t, y_);
     } catch (const ControllerFailure& failure) {

@@ -97,7 +97,8 @@ class Recorder {
   void reset();
 
   /// The state at the start of step `step` (time t): y, its rates, the held
-  /// command, the reference, the wall contact and the gap.
+  /// command, the reference, the wall contact and the gap. Steps come in
+  /// order, 0, 1, 2, ..., once each.
   void record_step(std::size_t step, double t, const Plant::State& y, const Plant::State& rates,
                    const Deflection& command, const ReferencePoint& reference, const PlaningContact& contact,
                    double gap);
@@ -130,6 +131,7 @@ class Recorder {
   double sum_sq_z_error_ = 0.0;
   std::size_t steps_ = 0, planing_steps_ = 0, top_steps_ = 0;
   std::size_t controller_samples_ = 0, clamped_samples_ = 0;
+  std::size_t next_row_step_ = 0;  // the next multiple of decimate_, counted rather than divided for
 };
 
 }  // namespace supercav
