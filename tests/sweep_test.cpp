@@ -285,7 +285,8 @@ TEST(CsvLine, NumbersReadBackToTheSameValues) {
   const std::vector<double> awkward = {0.1, 1.0 / 3.0, -0.0, 5e-324, 2.2250738585072014e-308, 1.7976931348623157e308,
                                        123456789012345678.0, 1e21, 1e-7, -2.5, 4.0};
   SweepRow row{123, std::numeric_limits<std::uint64_t>::max(), {}, Metrics{}};
-  row.metrics.diverged = true;
+  row.metrics.diverged = true;  // so that diverged_at and invalid_at are written, not left empty
+  row.metrics.valid = false;
   row.metrics.planing_episodes = -7;
   std::vector<double> written;
   for_each_metric(row.metrics, [&](std::string_view, auto& value) {
