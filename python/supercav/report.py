@@ -20,8 +20,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 
 from supercav import report_constraints, report_loop, study_plots
-from supercav.api import tracking_poles
-from supercav.report_data import Boundary, Data
+from supercav.report_data import Boundary, Data, poles_text
 from supercav.report_findings import (
     ABOUT, DELAY_KEY, DELAY_STUDY, FINDINGS, NO_EFFECT_BELOW, PAPER_DELAY_ERROR, SAME_WITHIN, Finding, amplitude_cases,
     high_noise, mm, nominal_gap, noise_depth_increase, slow_noise,
@@ -129,14 +128,6 @@ def differences(findings: list[Finding]) -> str:
         if failed:
             lines.append(f"- **Finding {f.number}** ({f.verdict}): " + "; ".join(f"{p.claim}: {p.evidence}" for p in failed) + ".")
     return "\n".join(lines) if lines else "- None: every part of every finding holds."
-
-
-def poles_text(scenario: dict) -> str:
-    """The engine's tracking poles of the scenario (dotted keys), e.g. '-200 (depth) and -300 (pitch) rad/s'."""
-    loops = tracking_poles(**scenario)
-    text = {loop: " / ".join(sorted({f"{r.real:.0f}" if abs(r.imag) < 1e-6 else f"{r:.0f}" for r in roots}))
-            for loop, roots in loops.items()}
-    return f"{text['depth']} (depth) and {text['pitch']} (pitch) rad/s"
 
 
 def deflection_limit(scenario: dict) -> str:

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from supercav.api import flatten, tracks
+from supercav.api import flatten, tracking_poles, tracks
 
 
 @dataclass
@@ -141,3 +141,11 @@ class Data:
         if not mask.any():
             raise KeyError(f"{study}: no runs with {key} = {value} {where or ''}")
         return frame[mask]
+
+
+def poles_text(scenario: dict) -> str:
+    """The engine's tracking poles of the scenario (dotted keys), e.g. '-200 (depth) and -300 (pitch) rad/s'."""
+    loops = tracking_poles(**scenario)
+    text = {loop: " / ".join(sorted({f"{r.real:.0f}" if abs(r.imag) < 1e-6 else f"{r:.0f}" for r in roots}))
+            for loop, roots in loops.items()}
+    return f"{text['depth']} (depth) and {text['pitch']} (pitch) rad/s"

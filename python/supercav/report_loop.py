@@ -19,6 +19,7 @@ import numpy as np
 
 from supercav import api
 from supercav import plot as run_plots
+from supercav.report_data import poles_text
 
 # Controller sample times run for the simulated side (multiples of dt = 1e-4 s).
 SAMPLE_TIMES = [round(0.0005 + 0.0001 * i, 4) for i in range(8)]
@@ -105,7 +106,8 @@ def _simulated_sample_time(r: LoopReport, tracking_limit: float) -> tuple[str, s
         return max(good) if good else None
 
     def last(condition) -> str:
-        return _number(None if longest(condition) is None else 1e3 * longest(condition), ".1f", " ms")
+        seconds = longest(condition)
+        return _number(None if seconds is None else 1e3 * seconds, ".1f", " ms")
 
     tracks = last(lambda m: not m["diverged"] and m["max_abs_z_error"] < tracking_limit)
     inside = last(lambda m: not m["diverged"] and m["max_immersion"] < r.radius)
@@ -214,8 +216,7 @@ def section(r: LoopReport, tracking_limit: float, figure, number: int) -> str:
         else ""
     )
     loop_verdict = "The loop is stable:" if loop["stable"] else "The loop is unstable:"
-    ideal = np.asarray(at["closed_loop_eigenvalues"], dtype=complex)
-    tracking_poles = ", ".join(f"{p:.0f}" for p in sorted(set(np.round(ideal.real, 1)))) + " 1/s"
+    tracking_poles = poles_text({})  # the analysed scenario is the paper's
     contact_text = (
         f"the deepest contact of the paper run (h0 = {1e3 * contact['immersion']:.2f} mm, "
         f"alpha0 = {contact['angle']:.4f} rad at t = {contact['time']:.3f} s)"
