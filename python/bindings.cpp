@@ -25,6 +25,7 @@
 #include <optional>
 #include <type_traits>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -33,10 +34,14 @@ using namespace supercav;
 
 namespace {
 
-std::vector<Override> to_overrides(const std::vector<std::pair<std::string, std::string>>& pairs) {
+// Overrides as Python gives them: (key, TOML literal, source), the source naming
+// the argument in messages ("supercav.simulate keyword argument").
+using OverrideTriples = std::vector<std::tuple<std::string, std::string, std::string>>;
+
+std::vector<Override> to_overrides(const OverrideTriples& triples) {
   std::vector<Override> overrides;
-  overrides.reserve(pairs.size());
-  for (const auto& [key, value] : pairs) overrides.push_back({key, value});
+  overrides.reserve(triples.size());
+  for (const auto& [key, value, source] : triples) overrides.push_back({key, value, source});
   return overrides;
 }
 
@@ -131,7 +136,7 @@ py::list quantity_list(std::span<const Quantity> table) {
 }
 
 Scenario read_scenario(const std::optional<std::string>& toml_text, const std::optional<std::filesystem::path>& file,
-                       const std::string& source, const std::vector<std::pair<std::string, std::string>>& sets) {
+                       const std::string& source, const OverrideTriples& sets) {
   const auto overrides = to_overrides(sets);
   if (toml_text) return parse_scenario(*toml_text, source, overrides);
   return load_scenario(file, overrides);
@@ -200,7 +205,7 @@ PYBIND11_MODULE(_supercav, m) {
   m.def(
       "tracking_poles",
       [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
-         const std::vector<std::pair<std::string, std::string>>& sets) {
+         const OverrideTriples& sets) {
         const TrackingLoopPoles poles = tracking_loop_poles(read_scenario(toml_text, file, source, sets).controller.gains);
         py::dict loops;
         loops["depth"] = py::array_t<std::complex<double>>(2, poles.depth.data());
@@ -214,7 +219,7 @@ PYBIND11_MODULE(_supercav, m) {
   m.def(
       "resolve_scenario",
       [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
-         const std::vector<std::pair<std::string, std::string>>& sets) {
+         const OverrideTriples& sets) {
         const Scenario s = read_scenario(toml_text, file, source, sets);
         return py::make_tuple(s.name, scenario_dict(s), to_toml(s), unit_warnings(s));
       },
@@ -224,7 +229,7 @@ PYBIND11_MODULE(_supercav, m) {
   m.def(
       "simulate",
       [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
-         const std::vector<std::pair<std::string, std::string>>& sets, std::optional<py::function> controller) {
+         const OverrideTriples& sets, std::optional<py::function> controller) {
         const Scenario scenario = read_scenario(toml_text, file, source, sets);
         ControllerBuilder python_controller;
         if (controller) {
@@ -255,7 +260,7 @@ PYBIND11_MODULE(_supercav, m) {
   m.def(
       "analyze_json",
       [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
-         const std::vector<std::pair<std::string, std::string>>& sets) {
+         const OverrideTriples& sets) {
         const Scenario scenario = read_scenario(toml_text, file, source, sets);
         py::gil_scoped_release release;
         return analysis_json(scenario, {.planing_chart = true}).dump();
@@ -266,7 +271,7 @@ PYBIND11_MODULE(_supercav, m) {
   m.def(
       "bode_csv",
       [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
-         const std::vector<std::pair<std::string, std::string>>& sets) {
+         const OverrideTriples& sets) {
         const Scenario scenario = read_scenario(toml_text, file, source, sets);
         py::gil_scoped_release release;
         const VehicleAnalysis analysis = analyze(scenario);
@@ -279,7 +284,7 @@ PYBIND11_MODULE(_supercav, m) {
   m.def(
       "sweep_plan",
       [](const std::string& text, const std::string& source, const std::filesystem::path& base_dir,
-         const std::vector<std::pair<std::string, std::string>>& sets) {
+         const OverrideTriples& sets) {
         const SweepPlan plan = parse_sweep(text, source, base_dir, to_overrides(sets));
         return py::make_tuple(result_columns(plan), run_count(plan));
       },
@@ -289,7 +294,7 @@ PYBIND11_MODULE(_supercav, m) {
   m.def(
       "run_batch",
       [](const std::string& text, const std::string& source, const std::filesystem::path& base_dir,
-         const std::vector<std::pair<std::string, std::string>>& sets, std::size_t first, std::size_t count,
+         const OverrideTriples& sets, std::size_t first, std::size_t count,
          unsigned threads) {
         const SweepPlan plan = parse_sweep(text, source, base_dir, to_overrides(sets));
         std::vector<SweepRow> rows;

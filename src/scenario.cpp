@@ -336,7 +336,15 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
   return std::nullopt;
 }
 
-void validate(const Scenario& scenario, const KeyOrigins& origins, std::string_view fallback) {
+void apply_overrides(Scenario& scenario, std::span<const Override> overrides, KeyOrigins& origins) {
+  for (const Override& o : overrides) {
+    set_field(scenario, o.key, parse_value(o.value, o.source, o.key), o.source);
+    origins[o.key] = o.source;
+  }
+}
+
+void validate(const Scenario& scenario, const KeyOrigins& origins, std::string_view fallback,
+              std::span<const Override> overrides) {
   const auto problem = find_problem(scenario);
   if (!problem) return;
   const auto origin_of = [&](const std::string& key) -> const std::string* {
@@ -345,10 +353,13 @@ void validate(const Scenario& scenario, const KeyOrigins& origins, std::string_v
   };
   std::vector<std::string> candidates = {problem->key};
   candidates.insert(candidates.end(), problem->related.begin(), problem->related.end());
-  // The command line is the last layer, so a key set there is the likeliest cause.
+  // The overrides are the last layer, so a key they set is the likeliest cause.
+  const auto overridden = [&](const std::string& key) {
+    return std::any_of(overrides.begin(), overrides.end(), [&](const Override& o) { return o.key == key; });
+  };
   const std::string* blamed = nullptr;
   for (const auto& key : candidates) {
-    if (const auto* origin = origin_of(key); origin && *origin == "--set") {
+    if (overridden(key)) {
       blamed = &key;
       break;
     }
@@ -425,11 +436,8 @@ Scenario parse_layer(std::string_view toml_text, std::string_view source, std::s
     set_field(scenario, entry.key, scalar_value(*entry.node, source, entry.key), source);
     origin[entry.key] = std::string(source);
   }
-  for (const Override& o : overrides) {
-    set_field(scenario, o.key, parse_value(o.value, "--set", o.key), "--set");
-    origin[o.key] = "--set";
-  }
-  validate(scenario, origin, source);
+  apply_overrides(scenario, overrides, origin);
+  validate(scenario, origin, source, overrides);
   return scenario;
 }
 

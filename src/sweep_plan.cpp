@@ -277,7 +277,7 @@ SweepPlan parse_sweep(std::string_view toml_text, std::string_view source, const
     }
   }
 
-  // Base scenario, then [set], then --set; a failing range check names the layer
+  // Base scenario, then [set], then the overrides (--set); a failing range check names the layer
   // that last set the key.
   KeyOrigins origin;
   if (const auto* base = table.get("base")) {
@@ -313,12 +313,11 @@ SweepPlan parse_sweep(std::string_view toml_text, std::string_view source, const
 
   for (const Override& o : overrides) {
     if (std::find(plan.parameter_keys.begin(), plan.parameter_keys.end(), o.key) != plan.parameter_keys.end()) {
-      fail("--set", o.key, fmt::format("is swept by {}; it cannot also be set", source));
+      fail(o.source, o.key, fmt::format("is swept by {}; it cannot also be set", source));
     }
-    set_field(plan.base, o.key, parse_value(o.value, "--set", o.key), "--set");
-    origin[o.key] = "--set";
   }
-  validate(plan.base, origin, plan.source);
+  apply_overrides(plan.base, overrides, origin);
+  validate(plan.base, origin, plan.source, overrides);
   // Multiplied in doubles so that a product beyond 64 bits cannot wrap around.
   double runs = static_cast<double>(plan.repetitions);
   for (const GridAxis& axis : plan.grid) runs *= static_cast<double>(axis.values.size());

@@ -184,11 +184,20 @@ std::optional<FieldValue> get_field(const Scenario& scenario, std::string_view k
 /// --set; a bare word ("receding_horizon") is taken as a string.
 FieldValue parse_value(std::string_view literal, std::string_view source, std::string_view key);
 
-/// A `key.path=value` override, split but not yet applied.
+/// Where each key's value came from (a file name, "--set", ...), for messages.
+using KeyOrigins = std::map<std::string, std::string, std::less<>>;
+
+/// A `key.path=value` override, split but not yet applied. `source` names where
+/// it was given in messages: "--set" on the command line, e.g.
+/// "supercav.simulate keyword argument" from Python.
 struct Override {
   std::string key;
   std::string value;
+  std::string source = "--set";
 };
+
+/// Applies `overrides` in order (the last layer) and records each key's origin.
+void apply_overrides(Scenario& scenario, std::span<const Override> overrides, KeyOrigins& origins);
 
 /// Splits "key.path=value"; throws InputError("--set", text, ...) without '='.
 Override parse_override(std::string_view text);
@@ -197,15 +206,13 @@ Override parse_override(std::string_view text);
 /// then the checks that combine sections; nullopt when it is valid.
 std::optional<FieldProblem> find_problem(const Scenario& scenario);
 
-/// Where each key's value came from (a file name, "--set", ...), for messages.
-using KeyOrigins = std::map<std::string, std::string, std::less<>>;
-
 /// Throws InputError for the first failing check, naming the key to change and
 /// where it was set. That is the checked key, unless a combined check fails and
-/// a related key was set on the command line (or only a related key was set at
+/// a related key was set by one of `overrides` (or only a related key was set at
 /// all): then the message names that key, e.g. "--set: vehicle.V: conflicts with
 /// simulation.dt: ...". Keys without an origin are blamed on `fallback`.
-void validate(const Scenario& scenario, const KeyOrigins& origins, std::string_view fallback);
+void validate(const Scenario& scenario, const KeyOrigins& origins, std::string_view fallback,
+              std::span<const Override> overrides = {});
 
 /// The paper scenario (the embedded copy of scenarios/paper.toml).
 Scenario paper_scenario();

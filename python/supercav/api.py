@@ -65,16 +65,20 @@ def toml_document(mapping: Mapping) -> str:
     return "\n".join(parts) + "\n"
 
 
-def _overrides(overrides: Mapping) -> list[tuple[str, str]]:
-    return [(key, toml_literal(value)) for key, value in flatten(overrides)]
+def _overrides(overrides: Mapping, function: str) -> list[tuple[str, str, str]]:
+    """(key, TOML literal, source) for the engine; messages name the keyword
+    arguments of `function` ("simulate": "supercav.simulate keyword argument")."""
+    source = f"supercav.{function} keyword argument"
+    return [(key, toml_literal(value), source) for key, value in flatten(overrides)]
 
 
-def _source(scenario) -> tuple[str | None, str | None, str]:
-    """(toml_text, file, source name) for a path, a mapping or None."""
+def _source(scenario, function: str) -> tuple[str | None, str | None, str]:
+    """(toml_text, file, source name) for a path, a mapping or None; a mapping's
+    messages name it as `function`'s scenario dict."""
     if scenario is None:
         return None, None, "<paper scenario>"
     if isinstance(scenario, Mapping):
-        return toml_document(scenario), None, "<dict>"
+        return toml_document(scenario), None, f"supercav.{function} scenario dict"
     return None, str(Path(scenario)), str(scenario)
 
 
@@ -87,10 +91,13 @@ def resolve_scenario(scenario=None, **overrides) -> dict:
     ``simulate({"cavity": {"noise": {"amplitude": 0.2}}})`` and
     ``simulate(cavity={"noise": {"amplitude": 0.2}})`` are the same run. `overrides` use
     the ``--set`` keys, dotted (``**{"vehicle.V": 70}``) or nested
-    (``vehicle={"V": 70}``). Raises ValueError for bad input.
+    (``vehicle={"V": 70}``). Raises ValueError for bad input, naming the
+    argument: ``supercav.simulate keyword argument: actuator.bandwith: unknown
+    key; did you mean actuator.bandwidth?``.
     """
-    text, file, source = _source(scenario)
-    _name, resolved, _toml, unit_warnings = _supercav.resolve_scenario(text, file, source, _overrides(overrides))
+    text, file, source = _source(scenario, "resolve_scenario")
+    _name, resolved, _toml, unit_warnings = _supercav.resolve_scenario(text, file, source,
+                                                                        _overrides(overrides, "resolve_scenario"))
     _warn(unit_warnings)
     return resolved
 
@@ -184,9 +191,9 @@ def simulate(scenario=None, controller=None, **overrides) -> Result:
     scenario's actuator limits. An exception raised by ``fn`` stops the run and
     reaches the caller unchanged.
     """
-    text, file, source = _source(scenario)
+    text, file, source = _source(scenario, "simulate")
     trajectory, metrics, name, resolved, resolved_toml, unit_warnings = _supercav.simulate(
-        text, file, source, _overrides(overrides), controller)
+        text, file, source, _overrides(overrides, "simulate"), controller)
     _warn(unit_warnings)
     return Result(trajectory, metrics, name, resolved, resolved_toml)
 
@@ -208,8 +215,8 @@ def tracking_poles(scenario=None, **overrides) -> dict[str, np.ndarray]:
     """Poles (rad/s, complex) of the tracking loops from the scenario's gains:
     {"depth": roots of s^2 + k111 s + k110, "pitch": roots of s^2 + k221 s + k220},
     each pair sorted by real part. Arguments as in `resolve_scenario`."""
-    text, file, source = _source(scenario)
-    return _supercav.tracking_poles(text, file, source, _overrides(overrides))
+    text, file, source = _source(scenario, "tracking_poles")
+    return _supercav.tracking_poles(text, file, source, _overrides(overrides, "tracking_poles"))
 
 
 def _arrays(value):
@@ -239,8 +246,8 @@ def analyze(scenario=None, **overrides) -> dict:
     of rows in the JSON) and eigenvalues complex arrays; a step that is
     undefined for this vehicle is None.
     """
-    text, file, source = _source(scenario)
-    return _arrays(json.loads(_supercav.analyze_json(text, file, source, _overrides(overrides))))
+    text, file, source = _source(scenario, "analyze")
+    return _arrays(json.loads(_supercav.analyze_json(text, file, source, _overrides(overrides, "analyze"))))
 
 
 def bode(scenario=None, **overrides) -> dict[str, np.ndarray]:
@@ -250,8 +257,8 @@ def bode(scenario=None, **overrides) -> dict[str, np.ndarray]:
     ``fin`` and ``cavitator`` (each broken at its actuator input, the other
     closed), ``*_magnitude_db`` and ``*_phase_deg`` (unwrapped).
     """
-    text, file, source = _source(scenario)
-    return _csv_columns(_supercav.bode_csv(text, file, source, _overrides(overrides)))
+    text, file, source = _source(scenario, "bode")
+    return _csv_columns(_supercav.bode_csv(text, file, source, _overrides(overrides, "bode")))
 
 
 def _csv_columns(text: str) -> dict[str, np.ndarray]:

@@ -37,7 +37,7 @@ def sweep_document(spec: Mapping) -> str:
 def _read_spec(spec) -> tuple[str, str, str]:
     """(TOML text, source name, folder that resolves a relative base)."""
     if isinstance(spec, Mapping):
-        return sweep_document(spec), "<dict>", os.getcwd()
+        return sweep_document(spec), "supercav.sweep spec dict", os.getcwd()
     path = Path(spec)
     try:
         text = path.read_text()
@@ -72,7 +72,7 @@ def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, pr
     on a terminal or in a notebook.
     """
     text, source, base_dir = _read_spec(spec)
-    sets = _overrides(overrides)
+    sets = _overrides(overrides, "sweep")
     columns, total = _supercav.sweep_plan(text, source, base_dir, sets)
     if client is None:
         threads = jobs or os.cpu_count() or 1

@@ -42,7 +42,7 @@ def test_matrices_are_arrays_and_the_paper_claims_come_out():
 
 
 def test_bad_input_raises_value_error():
-    with pytest.raises(ValueError, match=r"^--set: discrete\.T: must be > 0, got 0$"):
+    with pytest.raises(ValueError, match=r"^supercav\.analyze keyword argument: discrete\.T: must be > 0, got 0$"):
         supercav.analyze(**{"discrete.T": 0})
 
 

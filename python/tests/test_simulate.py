@@ -85,23 +85,41 @@ def test_trajectory_arrays_are_numpy_columns_without_extra_copies():
     assert run.to_dataframe().shape == (len(z), len(supercav.api._supercav.trajectory_columns()))
 
 
+KEYWORD = "supercav.simulate keyword argument"
+
+
 @pytest.mark.parametrize(
     "overrides, message",
     [
-        ({"vehicle.V": -75}, "--set: vehicle.V: must be > 0, got -75"),
-        ({"vehicle.speed": 3}, "--set: vehicle.speed: unknown key; `supercav keys` lists every key"),
-        ({"actuator.bandwith": 3}, "--set: actuator.bandwith: unknown key; did you mean actuator.bandwidth?"),
-        ({"noise.amplitude": 0.2}, "--set: noise.amplitude: unknown key; did you mean cavity.noise.amplitude?"),
-        ({"controller.planing_compensation": 1}, "--set: controller.planing_compensation: expected true or false, got 1"),
-        ({"vehicle.L": float("nan")}, "--set: vehicle.L: must be finite, got nan"),
-        ({"vehicle.L": "long"}, "--set: vehicle.L: expected a number, got \"long\""),
-        ({"cavity": {"Rc": 0.05}}, "--set: cavity.Rc: Rc = 0.05 m must exceed the body radius R = 0.0508 m"),
+        ({"vehicle.V": -75}, f"{KEYWORD}: vehicle.V: must be > 0, got -75"),
+        ({"vehicle.speed": 3}, f"{KEYWORD}: vehicle.speed: unknown key; `supercav keys` lists every key"),
+        ({"actuator.bandwith": 1}, f"{KEYWORD}: actuator.bandwith: unknown key; did you mean actuator.bandwidth?"),
+        ({"actuator": {"bandwith": 1}}, f"{KEYWORD}: actuator.bandwith: unknown key; did you mean actuator.bandwidth?"),
+        ({"noise.amplitude": 0.2}, f"{KEYWORD}: noise.amplitude: unknown key; did you mean cavity.noise.amplitude?"),
+        ({"controller.planing_compensation": 1},
+         f"{KEYWORD}: controller.planing_compensation: expected true or false, got 1"),
+        ({"vehicle.L": float("nan")}, f"{KEYWORD}: vehicle.L: must be finite, got nan"),
+        ({"vehicle.L": "long"}, f"{KEYWORD}: vehicle.L: expected a number, got \"long\""),
+        ({"cavity": {"Rc": 0.05}}, f"{KEYWORD}: cavity.Rc: Rc = 0.05 m must exceed the body radius R = 0.0508 m"),
+        ({"vehicle.V": 1e8}, f"{KEYWORD}: vehicle.V: "
+         "conflicts with simulation.dt: must not exceed the cavity delay tau = L/V = 1.8e-08 s, got 0.0001"),
     ],
 )
-def test_bad_input_raises_value_error_with_the_cli_message(overrides, message):
+def test_bad_keyword_arguments_are_named_as_keyword_arguments(overrides, message):
     with pytest.raises(ValueError) as error:
         supercav.simulate(**overrides)
     assert str(error.value) == message
+
+
+def test_each_function_names_itself_and_the_argument():
+    with pytest.raises(ValueError) as error:
+        supercav.resolve_scenario(**{"actuator.bandwith": 1})
+    assert str(error.value) == ("supercav.resolve_scenario keyword argument: actuator.bandwith: unknown key; "
+                                "did you mean actuator.bandwidth?")
+    with pytest.raises(ValueError) as error:
+        supercav.simulate({"actuator": {"bandwith": 1}})
+    assert str(error.value) == ("supercav.simulate scenario dict: actuator.bandwith: unknown key; "
+                                "did you mean actuator.bandwidth?")
 
 
 def test_bad_files_and_dicts_name_their_source(tmp_path):
@@ -111,8 +129,9 @@ def test_bad_files_and_dicts_name_their_source(tmp_path):
     bad.write_text("[vehicle]\nV = = 1\n")
     with pytest.raises(ValueError, match=r"bad\.toml: line 2: "):
         supercav.simulate(bad)
-    with pytest.raises(ValueError, match=r"^<dict>: vehicle\.speed: unknown key; "):
+    with pytest.raises(ValueError) as error:
         supercav.simulate({"vehicle": {"speed": 1}})
+    assert str(error.value) == "supercav.simulate scenario dict: vehicle.speed: unknown key; `supercav keys` lists every key"
 
 
 def test_a_diverged_run_is_a_result():

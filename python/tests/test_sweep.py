@@ -57,7 +57,13 @@ def test_sweep_on_a_local_cluster_equals_the_local_sweep_row_for_row(sweep_file)
 
 def test_bad_sweep_input_raises_value_error(tmp_path):
     bad = dict(SWEEP, grid={"actuator.bandwith": [100]})
-    with pytest.raises(ValueError, match=r"^<dict>: .*actuator\.bandwith"):
+    with pytest.raises(ValueError) as error:
         supercav.sweep(bad)
+    assert str(error.value) == ("supercav.sweep spec dict: actuator.bandwith: unknown key in [grid]: not a scenario key; "
+                                "did you mean actuator.bandwidth?")
+    with pytest.raises(ValueError) as error:
+        supercav.sweep(SWEEP, **{"actuator.bandwith": 100})
+    assert str(error.value) == ("supercav.sweep keyword argument: actuator.bandwith: unknown key; "
+                                "did you mean actuator.bandwidth?")
     with pytest.raises(ValueError, match=r"no/such\.toml: file: cannot be opened"):
         supercav.sweep("no/such.toml")
