@@ -250,12 +250,22 @@ PYBIND11_MODULE(_supercav, m) {
         for (std::size_t c = 0; c < trajectory_columns.size(); ++c) {
           trajectory[py::str(std::string(trajectory_columns[c]))] = adopt(std::move(result.trajectory.columns[c]));
         }
+        std::vector<double> start, end, mode;
+        for (const PlaningEpisode& episode : result.planing_episodes) {
+          start.push_back(episode.start);
+          end.push_back(episode.end);
+          mode.push_back(static_cast<double>(episode.mode));
+        }
+        py::dict episodes;
+        episodes["start"] = adopt(std::move(start));
+        episodes["end"] = adopt(std::move(end));
+        episodes["mode"] = adopt(std::move(mode));
         return py::make_tuple(trajectory, metrics_dict(result.metrics), scenario.name, scenario_dict(scenario),
-                              to_toml(scenario), unit_warnings(scenario));
+                              to_toml(scenario), unit_warnings(scenario), episodes);
       },
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"), py::arg("controller") = py::none(),
       "Runs one scenario, with the scenario's controller or fn(t, x, history); returns (trajectory columns, "
-      "metrics, name, scenario dict, resolved TOML, unit warnings).");
+      "metrics, name, scenario dict, resolved TOML, unit warnings, planing episodes as start/end/mode columns).");
 
   m.def(
       "analyze_json",

@@ -108,7 +108,8 @@ class LaneGroup {
     }
     std::vector<SimulationResult> results;
     for (std::size_t i = 0; i < count; ++i) {
-      results.push_back({recorders_[i].metrics(), recorders_[i].take_trajectory()});
+      results.push_back(
+          {recorders_[i].metrics(), recorders_[i].take_trajectory(), recorders_[i].take_planing_episodes()});
     }
     return results;
   }

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <hdf5.h>
 
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -54,6 +55,16 @@ ExportNode run_tree(const Scenario& scenario, const SimulationResult& result) {
   for (std::size_t c = 0; c < trajectory_columns.size(); ++c) {
     trajectory.child(trajectory_columns[c]) = leaf(result.trajectory.columns[c]);
   }
+  ExportNode& episodes = root.child("planing_episodes");
+  std::array<std::vector<double>, 3> episode_columns;
+  for (const PlaningEpisode& episode : result.planing_episodes) {
+    episode_columns[0].push_back(episode.start);
+    episode_columns[1].push_back(episode.end);
+    episode_columns[2].push_back(static_cast<double>(episode.mode));
+  }
+  episodes.child("start") = leaf(std::move(episode_columns[0]));
+  episodes.child("end") = leaf(std::move(episode_columns[1]));
+  episodes.child("mode") = leaf(std::move(episode_columns[2]));
   ExportNode& metrics = root.child("metrics");
   for_each_metric(result.metrics, [&](std::string_view name, const auto& value) {
     metrics.child(name) = leaf(export_value(value));
@@ -283,6 +294,7 @@ std::vector<std::pair<std::string, std::string>> run_files(const Scenario& scena
   switch (format) {
     case ExportFormat::csv:
       return {{"trajectory.csv", trajectory_csv(result.trajectory)},
+              {"planing_episodes.csv", planing_episodes_csv(result.planing_episodes)},
               {"metrics.json", metrics_json(result.metrics).dump(2) + "\n"},
               {"scenario.toml", to_toml(scenario)}};
     case ExportFormat::mat:

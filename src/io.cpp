@@ -171,7 +171,7 @@ void replace_file(const fs::path& path, std::string_view text) {
 
 const OutputFolderKind& run_folder_kind() {
   static const OutputFolderKind kind{"supercav run folder (supercav simulate)\n",
-                                     {"trajectory.csv", "metrics.json", "scenario.toml", "run.mat", "run.h5"}};
+                                     {"trajectory.csv", "planing_episodes.csv", "metrics.json", "scenario.toml", "run.mat", "run.h5"}};
   return kind;
 }
 

@@ -50,6 +50,20 @@ std::string trajectory_csv(const Trajectory& trajectory) {
   return trajectory_csv_header() + trajectory_csv_rows(trajectory, 0, trajectory.rows());
 }
 
+std::string planing_episodes_csv(std::span<const PlaningEpisode> episodes) {
+  std::string out = "start,end,mode\n";
+  out.reserve(out.size() + episodes.size() * (2 * max_number_chars + 4));
+  for (const PlaningEpisode& episode : episodes) {
+    append_number(out, episode.start);
+    out += ',';
+    append_number(out, episode.end);
+    out += ',';
+    append_integer(out, static_cast<long long>(episode.mode));
+    out += '\n';
+  }
+  return out;
+}
+
 void write_run(const fs::path& dir, const Scenario& scenario, const SimulationResult& result, ExportFormat format,
                bool replace) {
   StagedFolder folder(dir, run_folder_kind(), replace);
@@ -65,6 +79,7 @@ void write_run(const fs::path& dir, const Scenario& scenario, const SimulationRe
       }
       csv.sync();
     }
+    folder.create("planing_episodes.csv").commit(planing_episodes_csv(result.planing_episodes));
     folder.create("metrics.json").commit(metrics_json(result.metrics).dump(2) + "\n");
     folder.create("scenario.toml").commit(to_toml(scenario));
   } else {

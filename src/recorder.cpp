@@ -24,6 +24,8 @@ void Recorder::reset() {
   steps_ = planing_steps_ = top_steps_ = 0;
   controller_samples_ = clamped_samples_ = 0;
   next_row_step_ = 0;
+  episodes_.clear();
+  episodes_.reserve(reserved_episodes);
   const std::size_t rows = reserved_rows(decimate_, total_steps_);
   for (auto& column : trajectory_.columns) {
     column.clear();
@@ -52,7 +54,12 @@ void Recorder::record_step(std::size_t step, double t, const Plant::State& y, co
   m.max_abs_q = std::max(m.max_abs_q, std::abs(y[3]));
   planing_steps_ += planing ? 1 : 0;
   top_steps_ += contact.mode == PlaningMode::top_planing ? 1 : 0;
-  m.planing_episodes += planing && !was_planing_ ? 1 : 0;
+  if (planing && !was_planing_) {
+    ++m.planing_episodes;
+    episodes_.push_back({t, t, contact.mode});
+  } else if (!planing && was_planing_) {
+    episodes_.back().end = t;
+  }
   was_planing_ = planing;
   if (!violation_) {
     violation_ = validity_violation(envelope_, vehicle_, y.head<4>(), y.tail<2>(), contact);
@@ -68,6 +75,7 @@ void Recorder::record_step(std::size_t step, double t, const Plant::State& y, co
 }
 
 void Recorder::finish(double t, std::string stop_reason) {
+  if (was_planing_) episodes_.back().end = t;  // the run ends in contact
   const double n = static_cast<double>(std::max<std::size_t>(steps_, 1));
   metrics_.diverged = !stop_reason.empty();
   metrics_.diverged_at = metrics_.diverged ? t : 0.0;

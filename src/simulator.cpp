@@ -133,7 +133,7 @@ SimulationResult Simulator::run() {
   reset();
   while (step()) {
   }
-  return {recorder_.metrics(), recorder_.take_trajectory()};
+  return {recorder_.metrics(), recorder_.take_trajectory(), recorder_.take_planing_episodes()};
 }
 
 }  // namespace supercav

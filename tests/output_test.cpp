@@ -31,7 +31,7 @@ class OutputTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir); }
 };
 
-TEST_F(OutputTest, RunFolderHoldsTheThreeFilesAndTheMarker) {
+TEST_F(OutputTest, RunFolderHoldsItsFourFilesAndTheMarker) {
   Scenario s = paper_scenario();
   s.simulation.duration = 0.05;
   const SimulationResult r = simulate(s);
@@ -42,7 +42,7 @@ TEST_F(OutputTest, RunFolderHoldsTheThreeFilesAndTheMarker) {
   names.clear();
   for (const auto& e : fs::directory_iterator(dir / "run")) names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
-  EXPECT_EQ(names, (std::vector<std::string>{".supercav", "metrics.json", "scenario.toml", "trajectory.csv"}));
+  EXPECT_EQ(names, (std::vector<std::string>{".supercav", "metrics.json", "planing_episodes.csv", "scenario.toml", "trajectory.csv"}));
   const std::string csv = read(dir / "run/trajectory.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "t,z,theta,w,q,delta_f,delta_c,delta_f_cmd,delta_c_cmd,z_ref,theta_ref,mode,immersion,offset,gap,"

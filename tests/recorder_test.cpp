@@ -80,3 +80,51 @@ TEST(Recorder, ReservesEveryDecimatedRowAndTheLast) {
 }
 
 }  // namespace
+
+namespace {
+
+PlaningContact in_mode(PlaningMode mode) {
+  PlaningContact c;
+  c.mode = mode;
+  return c;
+}
+
+using namespace supercav;
+
+// Modes step by step (t = 0.1 k), each episode by hand: [start, end) of its steps.
+TEST(Recorder, PlaningEpisodesComeFromEveryStepNotFromTheDecimatedRows) {
+  using enum PlaningMode;
+  const PlaningMode modes[] = {free_flight,    bottom_planing, free_flight, free_flight, top_planing,
+                               bottom_planing, free_flight,    top_planing};
+  constexpr std::size_t last = std::size(modes) - 1;
+  Recorder recorder(VehicleParams{}, ValidityEnvelope{}, 1000, last);  // rows only at steps 0 and 7
+  for (std::size_t k = 0; k <= last; ++k) {
+    recorder.record_step(k, 0.1 * static_cast<double>(k), Plant::State::Zero(), Plant::State::Zero(),
+                         Deflection::Zero(), ReferencePoint{}, in_mode(modes[k]), 0.04);
+  }
+  recorder.finish(0.75);  // ends in contact: the last episode closes at the end of the run
+  const std::vector<PlaningEpisode> episodes = recorder.take_planing_episodes();
+  ASSERT_EQ(episodes.size(), 3u);
+  EXPECT_EQ(static_cast<int>(episodes.size()), recorder.metrics().planing_episodes);
+  EXPECT_DOUBLE_EQ(episodes[0].start, 0.1);
+  EXPECT_DOUBLE_EQ(episodes[0].end, 0.2);
+  EXPECT_EQ(episodes[0].mode, bottom_planing);
+  EXPECT_DOUBLE_EQ(episodes[1].start, 0.4);  // top, then bottom without free flight: one episode
+  EXPECT_DOUBLE_EQ(episodes[1].end, 0.6);
+  EXPECT_EQ(episodes[1].mode, top_planing);
+  EXPECT_DOUBLE_EQ(episodes[2].start, 0.7);
+  EXPECT_DOUBLE_EQ(episodes[2].end, 0.75);
+  EXPECT_EQ(episodes[2].mode, top_planing);
+  EXPECT_EQ(recorder.take_trajectory().rows(), 2u);
+}
+
+TEST(Recorder, ResetForgetsTheEpisodesOfTheLastRun) {
+  Recorder recorder(VehicleParams{}, ValidityEnvelope{}, 1, 1);
+  recorder.record_step(0, 0.0, Plant::State::Zero(), Plant::State::Zero(), Deflection::Zero(), ReferencePoint{},
+                       in_mode(PlaningMode::bottom_planing), 0.04);
+  recorder.reset();
+  recorder.finish(0.0);
+  EXPECT_TRUE(recorder.take_planing_episodes().empty());
+}
+
+}  // namespace

@@ -1,7 +1,7 @@
 #pragma once
 /// One-file exports of a run for other tools: MATLAB/Octave .mat (level 5) and
 /// HDF5. Both hold the same tree: name, trajectory (one column vector per
-/// trajectory column), metrics (scalars), scenario (nested by the dots of its
+/// trajectory column), planing_episodes (columns start, end, mode), metrics (scalars), scenario (nested by the dots of its
 /// keys; unset keys absent), scenario_toml (the resolved scenario's text),
 /// units (the unit of every trajectory column and metric) and supercav_version.
 

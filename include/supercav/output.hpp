@@ -1,5 +1,6 @@
 #pragma once
-/// Run outputs on disk: trajectory.csv, metrics.json, scenario.toml (or an export).
+/// Run outputs on disk: trajectory.csv, planing_episodes.csv, metrics.json,
+/// scenario.toml (or an export).
 
 #include "supercav/closed_loop.hpp"
 #include "supercav/export.hpp"
@@ -9,6 +10,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <string>
 
 namespace supercav {
@@ -26,9 +28,13 @@ std::string trajectory_csv_rows(const Trajectory& trajectory, std::size_t first,
 /// The whole trajectory as CSV: the header, then every row.
 std::string trajectory_csv(const Trajectory& trajectory);
 
+/// planing_episodes.csv: a header "start,end,mode", then one line per episode
+/// (times in s, mode 1 bottom or 2 top as in the trajectory's mode column).
+std::string planing_episodes_csv(std::span<const PlaningEpisode> episodes);
+
 /// Writes one run into the run folder `dir` (StagedFolder: it appears whole or
 /// not at all): for csv trajectory.csv (streamed in blocks of rows),
-/// metrics.json and scenario.toml; otherwise export.hpp's run_files. An earlier
+/// planing_episodes.csv, metrics.json and scenario.toml; otherwise export.hpp's run_files. An earlier
 /// run folder is replaced only with `replace` (--force); anything else at `dir`
 /// is refused (InputError, nothing written). Throws std::runtime_error on an I/O
 /// failure, leaving `dir` as it was.

@@ -28,6 +28,16 @@ struct Trajectory {
   std::size_t rows() const { return columns[0].size(); }
 };
 
+/// One planing episode: consecutive steps in contact with a wall, from the
+/// first planing step start to the first free-flight step start after it (or
+/// the end of the run). A switch between walls without free flight in between
+/// stays one episode, as Metrics::planing_episodes counts them.
+struct PlaningEpisode {
+  double start = 0.0;                              ///< s
+  double end = 0.0;                                ///< s
+  PlaningMode mode = PlaningMode::bottom_planing;  ///< the wall at the start
+};
+
 /// Scalar results of a run, accumulated over every step (not the decimated record).
 struct Metrics {
   bool diverged = false;
@@ -81,9 +91,12 @@ void for_each_metric(M&& m, F&& f) {
   f("max_abs_q", m.max_abs_q);
 }
 
-/// Accumulates the metrics of every step and the trajectory of every
-/// `decimate`-th step (and the last), and checks every step against the
-/// validity envelope until the first violation. Storage is reserved once per run.
+/// Accumulates the metrics and the planing episodes of every step and the
+/// trajectory of every `decimate`-th step (and the last), and checks every step
+/// against the validity envelope until the first violation. The trajectory is
+/// reserved once per run; the episodes have room for `reserved_episodes` and
+/// grow (amortised, only when an episode begins) beyond that, so steps do not
+/// allocate.
 class Recorder {
  public:
   Recorder(const VehicleParams& vehicle, const ValidityEnvelope& envelope, int decimate, std::size_t total_steps);
@@ -113,6 +126,11 @@ class Recorder {
   const Metrics& metrics() const { return metrics_; }
   /// Moves the trajectory out (the recorder is then empty until reset()).
   Trajectory take_trajectory() { return std::move(trajectory_); }
+  /// Moves the planing episodes out, in time order; complete once finish() was called.
+  std::vector<PlaningEpisode> take_planing_episodes() { return std::move(episodes_); }
+
+  /// Episodes the recorder has room for before it allocates.
+  static constexpr std::size_t reserved_episodes = 256;
 
  private:
   // Every decimate-th step from step 0, and the last one.
@@ -127,6 +145,7 @@ class Recorder {
   Metrics metrics_;
   Trajectory trajectory_;
   std::optional<ValidityViolation> violation_;  // the first one; formatted by finish()
+  std::vector<PlaningEpisode> episodes_;
   bool was_planing_ = false;
   double sum_sq_z_error_ = 0.0;
   std::size_t steps_ = 0, planing_steps_ = 0, top_steps_ = 0;

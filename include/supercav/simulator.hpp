@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstddef>
 #include <string>
+#include <vector>
 
 namespace supercav {
 
@@ -31,10 +32,12 @@ struct SimulationOptions {
   std::optional<FieldProblem> validate() const;
 };
 
-/// What a run returns: its metrics and its decimated trajectory.
+/// What a run returns: its metrics, its decimated trajectory and its planing
+/// episodes (from every step).
 struct SimulationResult {
   Metrics metrics;
   Trajectory trajectory;
+  std::vector<PlaningEpisode> planing_episodes;
 };
 
 /// |theta| beyond it ends the run as diverged, rad.

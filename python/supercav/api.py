@@ -108,16 +108,31 @@ def _warn(unit_warnings: list[str]) -> None:
         warnings.warn(message, UserWarning, stacklevel=3)
 
 
+#: One planing episode per row, as in planing_episodes.csv: start and end (s), mode (1 bottom, 2 top wall).
+EPISODE_DTYPE = np.dtype([("start", np.float64), ("end", np.float64), ("mode", np.int8)])
+
+
+def planing_episode_array(columns: Mapping) -> np.ndarray:
+    """Columns start, end, mode as one structured array of EPISODE_DTYPE."""
+    episodes = np.empty(len(columns["start"]), dtype=EPISODE_DTYPE)
+    for name in EPISODE_DTYPE.names:
+        episodes[name] = columns[name]
+    return episodes
+
+
 @dataclass(frozen=True)
 class Result:
     """One run: trajectory columns (numpy arrays, as in trajectory.csv), the
-    metrics of metrics.json, and the resolved scenario (dict and TOML text)."""
+    metrics of metrics.json, the resolved scenario (dict and TOML text) and the
+    planing episodes recorded from every step (a structured array with fields
+    start, end, mode; ``pd.DataFrame(run.planing_episodes)`` gives a table)."""
 
     trajectory: dict[str, np.ndarray]
     metrics: dict[str, Any]
     name: str
     scenario: dict[str, Any]
     scenario_toml: str
+    planing_episodes: np.ndarray
 
     def to_dataframe(self):
         """The trajectory as a pandas DataFrame (one copy)."""
@@ -127,7 +142,7 @@ class Result:
 
     def export_tree(self) -> dict:
         """The run as the tree of ``supercav simulate --format mat|hdf5``: name,
-        trajectory (columns), metrics (diverged_at NaN for a run that did not
+        trajectory (columns), planing_episodes (columns start, end, mode), metrics (diverged_at NaN for a run that did not
         diverge), scenario (nested, unset keys absent), scenario_toml, units of
         every column and metric, supercav_version."""
         from .quantities import all_quantities
@@ -142,7 +157,9 @@ class Result:
         for q in all_quantities():
             if q.kind in ("column", "metric"):
                 units["trajectory" if q.kind == "column" else "metrics"][q.name] = q.unit
-        return {"name": self.name, "trajectory": dict(self.trajectory), "metrics": metrics,
+        episodes = {name: self.planing_episodes[name].astype(np.float64) for name in EPISODE_DTYPE.names}
+        return {"name": self.name, "trajectory": dict(self.trajectory), "planing_episodes": episodes,
+                "metrics": metrics,
                 "scenario": kept(self.scenario), "scenario_toml": self.scenario_toml, "units": units,
                 "supercav_version": _supercav.version()}
 
@@ -192,10 +209,10 @@ def simulate(scenario=None, controller=None, **overrides) -> Result:
     reaches the caller unchanged.
     """
     text, file, source = _source(scenario, "simulate")
-    trajectory, metrics, name, resolved, resolved_toml, unit_warnings = _supercav.simulate(
+    trajectory, metrics, name, resolved, resolved_toml, unit_warnings, episodes = _supercav.simulate(
         text, file, source, _overrides(overrides, "simulate"), controller)
     _warn(unit_warnings)
-    return Result(trajectory, metrics, name, resolved, resolved_toml)
+    return Result(trajectory, metrics, name, resolved, resolved_toml, planing_episode_array(episodes))
 
 
 def tracks(runs, max_z_error: float = _supercav.default_tracking_limit, allow_invalid: bool = False) -> np.ndarray:

@@ -29,7 +29,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from . import _supercav
-from .api import flatten
+from .api import EPISODE_DTYPE, flatten
 from .quantities import axis_label
 
 PLANING_COLOURS = {1: ("tab:red", "bottom planing"), 2: ("tab:purple", "top planing")}
@@ -48,7 +48,7 @@ class RunFolder:
     metrics: dict[str, Any] = field(default_factory=dict)
     scenario: dict[str, Any] = field(default_factory=dict)
     name: str = ""
-    episodes: dict[str, np.ndarray] | None = None
+    planing_episodes: np.ndarray | None = None
 
     @classmethod
     def read(cls, folder: str | Path) -> RunFolder:
@@ -62,8 +62,8 @@ class RunFolder:
             first = text.splitlines()[0] if text else ""
             if first.startswith("# supercav scenario '"):
                 name = first.split("'")[1]
-        episodes_file = folder / "episodes.csv"
-        episodes = read_trajectory(episodes_file) if episodes_file.is_file() else None
+        episodes_file = folder / "planing_episodes.csv"
+        episodes = read_planing_episodes(episodes_file) if episodes_file.is_file() else None
         return cls(read_trajectory(folder / "trajectory.csv"), metrics, scenario, name, episodes)
 
 
@@ -71,6 +71,12 @@ def read_trajectory(path: str | Path) -> dict[str, np.ndarray]:
     """Columns of a trajectory.csv file as float arrays, keyed by header name."""
     table = np.genfromtxt(path, delimiter=",", names=True, ndmin=1)
     return {name: np.atleast_1d(np.asarray(table[name], dtype=float)) for name in table.dtype.names}
+
+
+def read_planing_episodes(path: str | Path) -> np.ndarray:
+    """planing_episodes.csv as a structured array (fields start, end, mode)."""
+    lines = Path(path).read_text().splitlines()[1:]
+    return np.array([tuple(float(x) for x in line.split(",")) for line in lines], dtype=EPISODE_DTYPE)
 
 
 def _columns(run):
@@ -82,7 +88,7 @@ def planing_spans(run) -> list[tuple[float, float, int]]:
     """(start, end, mode) of every planing episode, s. Exact times when the run
     recorded its episodes; otherwise from the trajectory rows, each row standing
     for the time until the next one, so that one-row episodes keep a width."""
-    episodes = getattr(run, "episodes", None)
+    episodes = getattr(run, "planing_episodes", None)
     if episodes is not None:
         return [(float(s), float(e), int(m)) for s, e, m in zip(episodes["start"], episodes["end"], episodes["mode"])]
     trajectory = _columns(run)

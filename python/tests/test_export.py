@@ -33,6 +33,8 @@ def check_mat(mat, run):
     assert bool(metrics["diverged"]) is False and np.isnan(metrics["diverged_at"])
     assert metrics["max_abs_z_error"] == run.metrics["max_abs_z_error"]
     assert int(metrics["planing_episodes"]) == run.metrics["planing_episodes"]
+    for name in ("start", "end", "mode"):
+        np.testing.assert_array_equal(mat["planing_episodes"][name], run.planing_episodes[name], err_msg=name)
     assert scenario["actuator"]["max_deflection"] == 0.5 and scenario["vehicle"]["V"] == 75.0
     assert bool(scenario["controller"]["planing_compensation"]) is True
     assert "Rc" not in scenario["cavity"]  # unset keys are absent
@@ -74,6 +76,8 @@ def check_h5(tree, run):
     assert tree["scenario"]["actuator"]["max_deflection"] == 0.5
     assert tree["scenario"]["cavity"]["noise"]["seed"] == 1
     assert tree["units"]["metrics"]["max_abs_q"] == "rad/s"
+    for name in ("start", "end", "mode"):
+        np.testing.assert_array_equal(tree["planing_episodes"][name], run.planing_episodes[name], err_msg=name)
 
 
 def test_cli_hdf5_reads_back_with_h5py(cli, tmp_path, run):

@@ -58,6 +58,31 @@ def test_planing_shading_covers_one_row_episodes():
     np.testing.assert_allclose(spans, [(0.1, 0.2), (0.4, 0.6), (0.7, 0.7)])
 
 
+def test_planing_shading_shows_every_recorded_episode(paper_run):
+    # decimate = 10 leaves one row per 1 ms; the episodes come from every 0.1 ms step.
+    assert paper_run.scenario["output"]["decimate"] == 10
+    episodes = paper_run.planing_episodes
+    assert len(episodes) == paper_run.metrics["planing_episodes"] > 0
+    assert np.all(episodes["start"] <= episodes["end"]) and np.all(episodes["end"][:-1] <= episodes["start"][1:])
+    assert set(episodes["mode"]) <= {1, 2}
+    # Row by row, the decimated trajectory misses some of them.
+    assert len(plot.planing_spans(paper_run.trajectory)) < len(episodes)
+    fig = plot.trajectory_figure(paper_run)
+    for ax in fig.axes:
+        spans = sorted(span_extent(p) for p in ax.patches)
+        assert spans == sorted(zip(episodes["start"].tolist(), episodes["end"].tolist()))
+
+
+def test_the_cli_writes_the_episodes_python_records(cli, tmp_path):
+    folder = tmp_path / "run"
+    subprocess.run([cli, "simulate", "--set", "simulation.duration=1.5", "--out", str(folder)], check=True,
+                   capture_output=True)
+    written = plot.RunFolder.read(folder).planing_episodes
+    recorded = supercav.simulate(**{"simulation.duration": 1.5}).planing_episodes
+    assert (folder / "planing_episodes.csv").read_text().splitlines()[0] == "start,end,mode"
+    np.testing.assert_array_equal(written, recorded)
+
+
 def test_deflection_limits_are_drawn(paper_run):
     limited = supercav.simulate(**{"simulation.duration": 0.5, "actuator.max_deflection": 0.5})
     fig = plot.controls_figure(limited)
