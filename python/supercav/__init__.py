@@ -10,11 +10,14 @@ The C++ engine at full speed from Python::
 and the loop as built, ``bode`` its broken-loop frequency responses,
 ``sweep`` runs a sweep file locally or on a Dask cluster, ``tracks`` and
 ``tracking_poles`` give the engine's tracking rule and poles, and ``supercav.plot``
-draws the figures. Bad input raises ValueError with the command line's message.
+draws the figures; ``quantities`` has the label, symbol and unit of every key,
+metric and trajectory column from the engine. Bad input raises ValueError with
+the command line's message, naming the argument.
 """
 
+from . import quantities
 from .api import Result, analyze, bode, resolve_scenario, scenario_keys, simulate, tracking_poles, tracks
 from .sweeps import sweep
 
-__all__ = ["Result", "analyze", "bode", "resolve_scenario", "scenario_keys", "simulate", "sweep", "tracking_poles",
-           "tracks"]
+__all__ = ["Result", "analyze", "bode", "quantities", "resolve_scenario", "scenario_keys", "simulate", "sweep",
+           "tracking_poles", "tracks"]
