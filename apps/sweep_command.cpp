@@ -70,6 +70,8 @@ void add_sweep_command(CLI::App& app, Action& action) {
     unsigned jobs = 0;
     std::optional<std::string> out;
     bool resume = false;
+    std::string format = "csv";
+    bool trajectories = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* command = app.add_subcommand("sweep", "run a parameter sweep or Monte Carlo study in parallel");
@@ -78,10 +80,19 @@ void add_sweep_command(CLI::App& app, Action& action) {
   command->add_option("--jobs,-j", args->jobs, "parallel runs (default: all cores)")->check(count_in_range(max_jobs));
   command->add_option("--out", args->out, "output folder (default: out/<sweep file stem>)");
   command->add_flag("--resume", args->resume, "finish the interrupted sweep in the output folder");
+  command->add_option("--format", args->format, "csv (results.csv) or hdf5 (also results.h5, typed columns)")
+      ->type_name("csv|hdf5");
+  command->add_flag("--trajectories", args->trajectories,
+                    "with --format hdf5: every run's trajectory in results.h5 (simulated again after the sweep)");
   command->callback([&action, args] {
     action = [args] {
       std::vector<Override> overrides;
       for (const auto& text : args->sets) overrides.push_back(parse_override(text));
+      if (args->format != "csv" && args->format != "hdf5") {
+        throw InputError("--format", args->format, "expected csv or hdf5 (a sweep writes no .mat)");
+      }
+      const bool hdf5 = args->format == "hdf5";
+      if (args->trajectories && !hdf5) throw InputError("--trajectories", args->format, "needs --format hdf5");
       const SweepPlan plan = load_sweep(args->file, overrides);
       const std::filesystem::path dir =
           args->out ? std::filesystem::path(*args->out) : std::filesystem::path("out") / plan.name;
@@ -90,6 +101,8 @@ void add_sweep_command(CLI::App& app, Action& action) {
       SweepOptions options;
       options.threads = args->jobs;
       options.resume = args->resume;
+      options.hdf5 = hdf5;
+      options.trajectories = args->trajectories;
       if (interactive) options.on_progress = print_progress;
       const SweepOutcome outcome = run_sweep(plan, dir, options);
       const std::size_t simulated = outcome.total - outcome.resumed;

@@ -34,6 +34,7 @@ add_library(supercav_core STATIC
   sweep_pool.cpp
   sweep_results.cpp
   sweep_summary.cpp
+  sweep_export.cpp
   io.cpp
   toml_input.cpp
   loop_analysis.cpp

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 namespace supercav {
@@ -96,7 +97,7 @@ namespace {
 
 enum MatType : std::uint32_t { mi_int8 = 1, mi_uint8 = 2, mi_uint16 = 4, mi_int32 = 5, mi_uint32 = 6,
                                mi_double = 9, mi_int64 = 12, mi_matrix = 14 };
-enum MatClass : std::uint32_t { mx_struct = 2, mx_char = 4, mx_double = 6, mx_uint8 = 9, mx_int64 = 14 };
+enum MatClass : std::uint32_t { mx_cell = 1, mx_struct = 2, mx_char = 4, mx_double = 6, mx_uint8 = 9, mx_int64 = 14 };
 constexpr std::uint32_t logical_flag = 0x0200;
 constexpr std::uint32_t field_name_length = 32;  // 31 characters and the terminating zero
 
@@ -171,6 +172,17 @@ std::string matrix(std::string_view name, const ExportNode& node) {
         } else if constexpr (std::is_same_v<T, std::vector<double>>) {
           return matrix_header(mx_double, static_cast<std::int32_t>(v.size()), 1, name) +
                  element(mi_double, v.data(), v.size() * sizeof(double));
+        } else if constexpr (std::is_same_v<T, std::vector<std::int64_t>>) {
+          return matrix_header(mx_int64, static_cast<std::int32_t>(v.size()), 1, name) +
+                 element(mi_int64, v.data(), v.size() * sizeof(std::int64_t));
+        } else if constexpr (std::is_same_v<T, std::vector<bool>>) {
+          const std::vector<std::uint8_t> bytes(v.begin(), v.end());
+          return matrix_header(mx_uint8 | logical_flag, static_cast<std::int32_t>(v.size()), 1, name) +
+                 element(mi_uint8, bytes.data(), bytes.size());
+        } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+          std::string cells = matrix_header(mx_cell, static_cast<std::int32_t>(v.size()), 1, name);
+          for (const std::string& text : v) cells += matrix("", ExportNode{text, {}});
+          return cells;
         } else if constexpr (std::is_same_v<T, double>) {
           return matrix_header(mx_double, 1, 1, name) + element(mi_double, &v, sizeof v);
         } else if constexpr (std::is_same_v<T, bool>) {
@@ -232,6 +244,33 @@ void write_dataset(hid_t parent, const std::string& name, hid_t type, hid_t spac
   check(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
 }
 
+// h5py's boolean: an int8 enum FALSE = 0, TRUE = 1.
+hid_t bool_type(const std::string& name) {
+  const hid_t type = H5Tenum_create(H5T_NATIVE_INT8);
+  const std::int8_t no = 0, yes = 1;
+  if (type < 0 || H5Tenum_insert(type, "FALSE", &no) < 0 || H5Tenum_insert(type, "TRUE", &yes) < 0) {
+    if (type >= 0) H5Tclose(type);
+    throw std::runtime_error(fmt::format("hdf5: cannot create {}", name));
+  }
+  return type;
+}
+
+// Variable-length UTF-8 text.
+hid_t text_type(const std::string& name) {
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  if (type < 0 || H5Tset_size(type, H5T_VARIABLE) < 0 || H5Tset_cset(type, H5T_CSET_UTF8) < 0) {
+    if (type >= 0) H5Tclose(type);
+    throw std::runtime_error(fmt::format("hdf5: cannot create {}", name));
+  }
+  return type;
+}
+
+// A scalar dataset (rows = nullopt) or a column of `rows` values.
+void write_values(hid_t parent, const std::string& name, hid_t type, std::optional<hsize_t> rows, const void* data) {
+  const Handle space(rows ? H5Screate_simple(1, &*rows, nullptr) : H5Screate(H5S_SCALAR), H5Sclose, name);
+  write_dataset(parent, name, type, space, data);
+}
+
 void write_node(hid_t parent, const std::string& name, const ExportNode& node) {
   std::visit(
       [&](const auto& v) {
@@ -240,30 +279,30 @@ void write_node(hid_t parent, const std::string& name, const ExportNode& node) {
           const Handle group(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, name);
           for (const auto& [child_name, child] : node.children) write_node(group, child_name, child);
         } else if constexpr (std::is_same_v<T, std::vector<double>>) {
-          const hsize_t size = v.size();
-          const Handle space(H5Screate_simple(1, &size, nullptr), H5Sclose, name);
-          write_dataset(parent, name, H5T_NATIVE_DOUBLE, space, v.data());
+          write_values(parent, name, H5T_NATIVE_DOUBLE, v.size(), v.data());
+        } else if constexpr (std::is_same_v<T, std::vector<std::int64_t>>) {
+          write_values(parent, name, H5T_NATIVE_INT64, v.size(), v.data());
+        } else if constexpr (std::is_same_v<T, std::vector<bool>>) {
+          const Handle type(bool_type(name), H5Tclose, name);
+          const std::vector<std::int8_t> bytes(v.begin(), v.end());
+          write_values(parent, name, type, v.size(), bytes.data());
+        } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+          const Handle type(text_type(name), H5Tclose, name);
+          std::vector<const char*> texts;
+          for (const std::string& text : v) texts.push_back(text.c_str());
+          write_values(parent, name, type, v.size(), texts.data());
+        } else if constexpr (std::is_same_v<T, double>) {
+          write_values(parent, name, H5T_NATIVE_DOUBLE, std::nullopt, &v);
+        } else if constexpr (std::is_same_v<T, std::int64_t>) {
+          write_values(parent, name, H5T_NATIVE_INT64, std::nullopt, &v);
+        } else if constexpr (std::is_same_v<T, bool>) {
+          const Handle type(bool_type(name), H5Tclose, name);
+          const std::int8_t value = v ? 1 : 0;
+          write_values(parent, name, type, std::nullopt, &value);
         } else {
-          const Handle space(H5Screate(H5S_SCALAR), H5Sclose, name);
-          if constexpr (std::is_same_v<T, double>) {
-            write_dataset(parent, name, H5T_NATIVE_DOUBLE, space, &v);
-          } else if constexpr (std::is_same_v<T, std::int64_t>) {
-            write_dataset(parent, name, H5T_NATIVE_INT64, space, &v);
-          } else if constexpr (std::is_same_v<T, bool>) {
-            // h5py's boolean: an int8 enum FALSE = 0, TRUE = 1.
-            const Handle type(H5Tenum_create(H5T_NATIVE_INT8), H5Tclose, name);
-            const std::int8_t no = 0, yes = 1;
-            check(H5Tenum_insert(type, "FALSE", &no), name);
-            check(H5Tenum_insert(type, "TRUE", &yes), name);
-            const std::int8_t value = v ? 1 : 0;
-            write_dataset(parent, name, type, space, &value);
-          } else {
-            const Handle type(H5Tcopy(H5T_C_S1), H5Tclose, name);
-            check(H5Tset_size(type, H5T_VARIABLE), name);
-            check(H5Tset_cset(type, H5T_CSET_UTF8), name);
-            const char* text = v.c_str();
-            write_dataset(parent, name, type, space, &text);
-          }
+          const Handle type(text_type(name), H5Tclose, name);
+          const char* text = v.c_str();
+          write_values(parent, name, type, std::nullopt, &text);
         }
       },
       node.value);

@@ -218,6 +218,7 @@ SweepOutcome run_sweep(const SweepPlan& plan, const fs::path& out, const SweepOp
   }
   const std::string summary = summary_json(plan, text);
   if (!fs::exists(summary_path) || read_file(summary_path) != summary) replace_file(summary_path, summary);
+  if (options.hdf5) replace_file(dir / "results.h5", hdf5_file(sweep_tree(plan, text, options.trajectories)));
   outcome.diverged = nlohmann::json::parse(summary)["diverged"].get<std::size_t>();
   outcome.elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return outcome;

@@ -39,6 +39,27 @@ TEST(MatFile, HeaderAndOneScalarByHand) {
   EXPECT_EQ(value, 2.5);
 }
 
+// Columns of flags and of text, as a sweep's results hold them: a logical
+// n-by-1 array and an n-by-1 cell array of char rows.
+TEST(MatFile, FlagAndTextColumnsByHand) {
+  ExportNode flags;
+  flags.child("b") = ExportNode{std::vector<bool>{true, false, true}, {}};
+  const std::string mat = mat_file(flags);
+  ASSERT_EQ(mat.size(), 128u + 8 + 4 * 16);    // flags, dims, name, three bytes padded to 8
+  EXPECT_EQ(u32_at(mat, 144), 9u | 0x0200u);   // mxUINT8_CLASS, logical
+  EXPECT_EQ(u32_at(mat, 160), 3u);             // rows
+  EXPECT_EQ(u32_at(mat, 164), 1u);             // columns
+  EXPECT_EQ(mat.substr(192, 3), std::string("\1\0\1", 3));
+
+  ExportNode texts;
+  texts.child("s") = ExportNode{std::vector<std::string>{"ab", "c"}, {}};
+  const std::string cells = mat_file(texts);
+  EXPECT_EQ(u32_at(cells, 144), 1u);           // mxCELL_CLASS
+  EXPECT_EQ(u32_at(cells, 160), 2u);           // two rows
+  EXPECT_EQ(u32_at(cells, 184), 14u);          // the first cell: a miMATRIX
+  EXPECT_EQ(u32_at(cells, 200), 4u);           // of mxCHAR_CLASS
+}
+
 TEST(MatFile, RefusesLongFieldNames) {
   ExportNode root;
   root.child("s").child(std::string(32, 'a')) = ExportNode{1.0, {}};

@@ -709,3 +709,36 @@ TEST(RunSweep, OnlySweepFoldersAreWrittenInto) {
 }
 
 }  // namespace
+
+namespace {
+
+// results.h5's columns from results.csv text written by hand: each column typed
+// by its key or metric, a quoted cell unquoted, an empty diverged_at NaN.
+TEST(SweepTree, TypesEveryColumnOfTheResults) {
+  const SweepPlan plan = plan_of(std::string(short_runs) + "[grid]\n\"controller.planing_compensation\" = [true, false]\n");
+  std::string csv = fmt::format("{}\n", fmt::join(result_columns(plan), ","));
+  csv += "0,7,true,false,,,true,,,0.2,0.001,0.002,0.003,0.004,0.1,0,3,10,0.01,0.02,1,2,0,0.5\n";
+  csv += "1,8,false,true,0.1,\"a, \"\"b\"\"\",false,0.05,immersion,0.1,0.001,0.002,0.003,0.004,0.1,0,3,10,0.01,0.02,1,2,0,0.5\n";
+  const ExportNode tree = sweep_tree(plan, csv, false);
+  const ExportNode& results = tree.children[1].second;
+  ASSERT_EQ(tree.children[1].first, "results");
+  const auto column = [&](std::string_view name) -> const ExportNode::Value& {
+    for (const auto& [key, node] : results.children) {
+      if (key == name) return node.value;
+    }
+    throw std::out_of_range(std::string(name));
+  };
+  EXPECT_EQ(std::get<std::vector<std::int64_t>>(column("seed")), (std::vector<std::int64_t>{7, 8}));
+  EXPECT_EQ(std::get<std::vector<bool>>(column("controller.planing_compensation")), (std::vector<bool>{true, false}));
+  EXPECT_EQ(std::get<std::vector<bool>>(column("diverged")), (std::vector<bool>{false, true}));
+  const auto& diverged_at = std::get<std::vector<double>>(column("diverged_at"));
+  EXPECT_TRUE(std::isnan(diverged_at[0]));
+  EXPECT_EQ(diverged_at[1], 0.1);
+  EXPECT_EQ(std::get<std::vector<std::string>>(column("stop_reason")), (std::vector<std::string>{"", "a, \"b\""}));
+  EXPECT_EQ(std::get<std::vector<bool>>(column("valid")), (std::vector<bool>{true, false}));
+  EXPECT_EQ(std::get<std::vector<std::string>>(column("invalid_reason")), (std::vector<std::string>{"", "immersion"}));
+  EXPECT_EQ(std::get<std::vector<std::int64_t>>(column("planing_episodes")), (std::vector<std::int64_t>{3, 3}));
+  EXPECT_EQ(results.children.size(), result_columns(plan).size());
+}
+
+}  // namespace

@@ -24,10 +24,11 @@ enum class ExportFormat { csv, mat, hdf5 };
 /// "csv", "mat" or "hdf5"; throws InputError("--format", text, ...) otherwise.
 ExportFormat parse_export_format(std::string_view text);
 
-/// A node of the exported tree: a group of named children or one value
-/// (a column of doubles, a scalar, a flag, an integer or text).
+/// A node of the exported tree: a group of named children or one value (a
+/// scalar number, flag, integer or text, or a column of any of these).
 struct ExportNode {
-  using Value = std::variant<std::monostate, std::vector<double>, double, bool, std::int64_t, std::string>;
+  using Value = std::variant<std::monostate, std::vector<double>, double, bool, std::int64_t, std::string,
+                             std::vector<bool>, std::vector<std::int64_t>, std::vector<std::string>>;
   using Children = std::vector<std::pair<std::string, ExportNode>>;
 
   // Declared, not an aggregate: clang cannot decide whether a recursive
@@ -46,13 +47,14 @@ ExportNode run_tree(const Scenario& scenario, const SimulationResult& result);
 
 /// The tree as the bytes of a MAT-file, level 5 (readable by MATLAB, Octave's
 /// `load` and scipy.io.loadmat): each top-level child a variable, groups as
-/// structs, columns as n-by-1 doubles, flags as logicals, integers as int64,
-/// text as char rows. Field names must be at most 31 characters.
+/// structs, number columns as n-by-1 doubles, flags as logicals, integers as
+/// int64, text as char rows (a text column as an n-by-1 cell array). Field names
+/// must be at most 31 characters.
 std::string mat_file(const ExportNode& root);
 
 /// The tree as the bytes of an HDF5 file (built in memory): groups as groups,
-/// values as datasets (text as variable-length UTF-8 strings, flags as h5py's
-/// boolean enum).
+/// values as datasets, columns one-dimensional (text as variable-length UTF-8
+/// strings, flags as h5py's boolean enum).
 std::string hdf5_file(const ExportNode& root);
 
 /// The files of a run folder in `format`: the three classic files for csv;

@@ -2,6 +2,7 @@
 /// Parameter sweeps and Monte Carlo studies: a sweep file expands into numbered
 /// runs, each a scenario with its own deterministic seed (docs/studies.md).
 
+#include "supercav/export.hpp"
 #include "supercav/scenario.hpp"
 
 #include <cstddef>
@@ -125,6 +126,16 @@ std::string resolved_sweep_toml(const SweepPlan& plan);
 /// before divergence); diverged_at is summarised over diverged runs only.
 std::string summary_json(const SweepPlan& plan, std::string_view results_csv);
 
+/// results.h5's tree from the text of a complete results.csv: name, results
+/// (one column per results.csv column: numbers as doubles, diverged_at NaN for
+/// runs that finished; integers as int64; flags as booleans; text as strings),
+/// units (of each column; "-" for run and seed), sweep_toml (the resolved plan)
+/// and, with `trajectories`, runs: one group per run ("run_0042") with the tree
+/// of `supercav simulate --format hdf5`. The trajectories are simulated again
+/// from the plan (runs are deterministic), one after another, and the whole
+/// tree is held in memory.
+ExportNode sweep_tree(const SweepPlan& plan, std::string_view results_csv, bool trajectories);
+
 /// Progress of a running sweep, reported after each chunk.
 struct SweepProgress {
   std::size_t done;             ///< runs in results.csv, including resumed ones
@@ -138,6 +149,8 @@ struct SweepOptions {
   unsigned threads = 0;          ///< 0: all cores
   bool resume = false;           ///< finish the sweep already in the folder
   std::size_t chunk_runs = 0;    ///< runs per committed chunk; 0: 64 per thread
+  bool hdf5 = false;             ///< also write results.h5 (sweep_tree) when done
+  bool trajectories = false;     ///< results.h5 holds every run's trajectory
   std::function<void(const SweepProgress&)> on_progress;  ///< called after each chunk
 };
 
@@ -152,7 +165,8 @@ struct SweepOutcome {
 
 /// Runs the sweep into `dir`: sweep.toml (the resolved plan) first, then
 /// results.csv grown chunk by chunk (each chunk written and fsync'ed before the
-/// next starts), finally results.csv rewritten sorted by run and summary.json.
+/// next starts), finally results.csv rewritten sorted by run, summary.json and,
+/// with `hdf5`, results.h5.
 ///
 /// Without `resume`, a folder that already holds a results.csv is refused. With
 /// `resume`, the folder's sweep.toml must match the plan; complete rows are kept,
