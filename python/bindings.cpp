@@ -52,6 +52,49 @@ py::array_t<double> adopt(std::vector<double>&& values) {
   return py::array_t<double>(static_cast<py::ssize_t>(owned->size()), owned->data(), release);
 }
 
+// The typed analysis tree as Python values: objects as dicts, lists as lists,
+// matrices as 2-D float arrays and eigenvalue lists as complex arrays.
+py::object python_value(const nlohmann::ordered_json& j) {
+  using Type = nlohmann::ordered_json::value_t;
+  switch (j.type()) {
+    case Type::null: return py::none();
+    case Type::boolean: return py::bool_(j.get<bool>());
+    case Type::number_integer: return py::int_(j.get<std::int64_t>());
+    case Type::number_unsigned: return py::int_(j.get<std::uint64_t>());
+    case Type::number_float: return py::float_(j.get<double>());
+    case Type::string: return py::str(j.get_ref<const std::string&>());
+    case Type::array: {
+      py::list out;
+      for (const auto& item : j) out.append(python_value(item));
+      return std::move(out);
+    }
+    case Type::object: {
+      py::dict out;
+      for (const auto& [key, item] : j.items()) out[py::str(key)] = python_value(item);
+      return std::move(out);
+    }
+    case Type::binary:
+      return std::visit(
+          [](const auto& array) -> py::object {
+            if constexpr (std::is_same_v<std::decay_t<decltype(array)>, Eigen::MatrixXd>) {
+              py::array_t<double> out({array.rows(), array.cols()});
+              auto cells = out.mutable_unchecked<2>();
+              for (Eigen::Index r = 0; r < array.rows(); ++r) {
+                for (Eigen::Index c = 0; c < array.cols(); ++c) cells(r, c) = array(r, c);
+              }
+              return std::move(out);
+            } else {
+              py::array_t<std::complex<double>> out(static_cast<py::ssize_t>(array.size()));
+              std::copy(array.begin(), array.end(), out.mutable_data());
+              return std::move(out);
+            }
+          },
+          array_of(j.get_binary()));
+    case Type::discarded: break;
+  }
+  throw std::logic_error("python_value: a discarded JSON value");
+}
+
 py::object field_value(const std::optional<FieldValue>& value) {
   if (!value) return py::none();
   return std::visit([](auto v) -> py::object { return py::cast(v); }, *value);
@@ -268,28 +311,41 @@ PYBIND11_MODULE(_supercav, m) {
       "metrics, name, scenario dict, resolved TOML, unit warnings, planing episodes as start/end/mode columns).");
 
   m.def(
-      "analyze_json",
+      "analyze",
       [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
          const OverrideTriples& sets) {
         const Scenario scenario = read_scenario(toml_text, file, source, sets);
-        py::gil_scoped_release release;
-        return analysis_json(scenario, {.planing_chart = true}).dump();
+        nlohmann::ordered_json typed;
+        {
+          py::gil_scoped_release release;
+          typed = to_typed_json(analyze(scenario, {.planing_chart = true}));
+        }
+        return python_value(typed);
       },
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
-      "What `supercav analyze --json` prints for the scenario, as JSON text.");
+      "What `supercav analyze --json` prints for the scenario, as dicts and lists with every matrix a 2-D float "
+      "array and every eigenvalue list a complex array.");
 
   m.def(
-      "bode_csv",
+      "bode",
       [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
          const OverrideTriples& sets) {
         const Scenario scenario = read_scenario(toml_text, file, source, sets);
-        py::gil_scoped_release release;
-        const VehicleAnalysis analysis = analyze(scenario);
-        if (!analysis.loop) throw InputError(source, "loop", analysis.loop_reason);
-        return bode_csv(bode_points(*analysis.loop));
+        BodeColumns columns;
+        {
+          py::gil_scoped_release release;
+          const VehicleAnalysis analysis = analyze(scenario);
+          if (!analysis.loop) throw InputError(source, "loop", analysis.loop_reason);
+          columns = bode_columns(bode_points(*analysis.loop));
+        }
+        py::dict out;
+        for (std::size_t c = 0; c < columns.columns.size(); ++c) {
+          out[py::str(std::string(BodeColumns::names[c]))] = adopt(std::move(columns.columns[c]));
+        }
+        return out;
       },
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
-      "What `supercav analyze --bode FILE` writes for the scenario, as CSV text.");
+      "The columns of what `supercav analyze --bode FILE` writes, at full precision, as float arrays.");
 
   m.def(
       "sweep_plan",

@@ -112,7 +112,7 @@ std::string optional_text(const std::optional<double>& value, const char* format
 
 }  // namespace
 
-nlohmann::ordered_json to_json(const VehicleAnalysis& a) {
+nlohmann::ordered_json to_typed_json(const VehicleAnalysis& a) {
   using json = nlohmann::ordered_json;
   json undefined = json::object();
   json j;
@@ -232,6 +232,8 @@ nlohmann::ordered_json to_json(const VehicleAnalysis& a) {
   j["undefined"] = std::move(undefined);
   return j;
 }
+
+nlohmann::ordered_json to_json(const VehicleAnalysis& analysis) { return plain_json(to_typed_json(analysis)); }
 
 nlohmann::ordered_json analysis_json(const Scenario& scenario, const AnalysisOptions& options) {
   return to_json(analyze(scenario, options));

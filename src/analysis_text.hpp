@@ -26,9 +26,9 @@ std::string complex_text(std::complex<double> z);
 std::string eigenvalues_text(const std::vector<std::complex<double>>& values);
 /// "  name =" and one bracketed line per row; entries below 1e-12 max|M| print as 0.
 std::string matrix_text(const std::string& name, const Eigen::MatrixXd& M);
-/// A matrix as a list of rows.
+/// A matrix as one binary leaf of the typed analysis tree (array_of reads it back).
 nlohmann::ordered_json matrix_json(const Eigen::MatrixXd& M);
-/// Eigenvalues as [re, im] pairs.
+/// Eigenvalues as one binary leaf of the typed analysis tree.
 nlohmann::ordered_json eigenvalues_json(const std::vector<std::complex<double>>& values);
 /// Orders as numbers, null for a missing one.
 nlohmann::ordered_json orders_json(const std::vector<std::optional<int>>& orders);

@@ -7,6 +7,7 @@
 #include <Eigen/SVD>
 #include <unsupported/Eigen/MatrixFunctions>
 #include <fmt/core.h>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cassert>
@@ -389,20 +390,33 @@ std::vector<BodePoint> bode_points(const LoopAnalysis& analysis, double omega_mi
   return points;
 }
 
-std::string bode_csv(const std::vector<BodePoint>& points) {
-  std::string out = "frequency_rad_s,fin_magnitude_db,fin_phase_deg,cavitator_magnitude_db,cavitator_phase_deg\n";
+BodeColumns bode_columns(const std::vector<BodePoint>& points) {
+  BodeColumns out;
+  for (auto& column : out.columns) column.reserve(points.size());
   double phase[2] = {0.0, 0.0}, previous[2] = {0.0, 0.0};
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Complex values[2] = {points[i].fin, points[i].cavitator};
+    out.columns[0].push_back(points[i].frequency);
     for (int c = 0; c < 2; ++c) {
       const double raw = std::arg(values[c]);
       // Unwrap: add the step to the previous raw angle, taken in (-pi, pi].
       phase[c] = i == 0 ? raw : phase[c] + std::remainder(raw - previous[c], 2.0 * pi);
       previous[c] = raw;
+      out.columns[1 + 2 * c].push_back(20.0 * std::log10(std::abs(values[c])));
+      out.columns[2 + 2 * c].push_back(phase[c] * 180.0 / pi);
     }
-    out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", points[i].frequency,
-                       20.0 * std::log10(std::abs(values[0])), phase[0] * 180.0 / pi,
-                       20.0 * std::log10(std::abs(values[1])), phase[1] * 180.0 / pi);
+  }
+  return out;
+}
+
+std::string bode_csv(const std::vector<BodePoint>& points) {
+  const BodeColumns bode = bode_columns(points);
+  std::string out = fmt::format("{}\n", fmt::join(BodeColumns::names, ","));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    for (std::size_t c = 0; c < bode.columns.size(); ++c) {
+      out += fmt::format("{}{:.9g}", c == 0 ? "" : ",", bode.columns[c][i]);
+    }
+    out += '\n';
   }
   return out;
 }

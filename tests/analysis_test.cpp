@@ -230,6 +230,27 @@ TEST_F(DefaultVehicle, JsonHasTheDocumentedKeysAndShapes) {
   EXPECT_EQ(analysis_json(paper_scenario()).dump(), j.dump());
 }
 
+TEST_F(DefaultVehicle, TypedTreeKeepsEveryArrayBitForBit) {
+  const nlohmann::ordered_json typed = to_typed_json(a());
+  ASSERT_TRUE(typed["A"].is_binary());
+  const auto A = std::get<Eigen::MatrixXd>(array_of(typed["A"].get_binary()));
+  EXPECT_EQ(A.rows(), 4);
+  EXPECT_EQ(A.cols(), 4);
+  EXPECT_TRUE((A.array() == a().A.array()).all());
+  const auto B = std::get<Eigen::MatrixXd>(array_of(typed["B"].get_binary()));
+  EXPECT_TRUE((B.array() == a().B.array()).all());  // 4 x 2: rows and columns not swapped
+  const auto eigenvalues =
+      std::get<std::vector<std::complex<double>>>(array_of(typed["open_loop_eigenvalues"].get_binary()));
+  EXPECT_EQ(eigenvalues, a().open_loop_eigenvalues);
+  // The plain spelling is what --json prints: rows of the matrix, [re, im] pairs.
+  const nlohmann::ordered_json plain = plain_json(typed);
+  EXPECT_EQ(plain, to_json(a()));
+  EXPECT_EQ(plain["B"][3][1].get<double>(), a().B(3, 1));
+  EXPECT_EQ(plain["open_loop_eigenvalues"][0][1].get<double>(), a().open_loop_eigenvalues[0].imag());
+  EXPECT_THROW(array_of(nlohmann::ordered_json::binary({1, 2, 3}, 1).get_binary()), std::invalid_argument);
+  EXPECT_THROW(array_of(nlohmann::ordered_json::binary({1, 2, 3}).get_binary()), std::invalid_argument);
+}
+
 TEST_F(DefaultVehicle, ReportHasOneLinePerClaim) {
   const std::string report = format_report(a());
   EXPECT_NE(report.find("Claims of the paper"), std::string::npos);

@@ -20,6 +20,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 namespace supercav {
@@ -192,6 +193,22 @@ VehicleAnalysis analyze(const Scenario& scenario, const AnalysisOptions& options
 /// undefined (key -> reason). Matrices are lists of rows, eigenvalues [re, im];
 /// an undefined quantity is null and its reason is under "undefined".
 nlohmann::ordered_json to_json(const VehicleAnalysis& analysis);
+
+/// to_json's tree, but with every matrix and eigenvalue list as one binary
+/// leaf that keeps its shape and every bit (array_of reads it): for callers
+/// that want arrays rather than lists of numbers, such as the Python bindings.
+nlohmann::ordered_json to_typed_json(const VehicleAnalysis& analysis);
+
+/// A matrix or an eigenvalue list of to_typed_json.
+using AnalysisArray = std::variant<MatrixXd, std::vector<std::complex<double>>>;
+
+/// The array a binary leaf of to_typed_json holds; throws std::invalid_argument
+/// for any other binary value.
+AnalysisArray array_of(const nlohmann::ordered_json::binary_t& leaf);
+
+/// to_typed_json's tree with each binary leaf spelled in JSON (a matrix as a
+/// list of rows, eigenvalues as [re, im] pairs): to_json.
+nlohmann::ordered_json plain_json(const nlohmann::ordered_json& typed);
 
 /// to_json(analyze(scenario, options)): what `supercav analyze --json` prints.
 nlohmann::ordered_json analysis_json(const Scenario& scenario, const AnalysisOptions& options = {});

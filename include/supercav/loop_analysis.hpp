@@ -13,10 +13,12 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <complex>
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace supercav {
@@ -250,8 +252,17 @@ struct BodePoint {
 /// L_fin and L_cavitator of `analysis` on frequency_grid(omega_min, T, per_decade).
 std::vector<BodePoint> bode_points(const LoopAnalysis& analysis, double omega_min = 1e-1, int per_decade = 50);
 
-/// CSV with the header frequency_rad_s, fin_magnitude_db, fin_phase_deg,
-/// cavitator_magnitude_db, cavitator_phase_deg (phase unwrapped along frequency).
+/// The responses of bode_points as named columns: magnitudes in dB, phases in
+/// degrees unwrapped along frequency.
+struct BodeColumns {
+  static constexpr std::array<std::string_view, 5> names = {
+      "frequency_rad_s", "fin_magnitude_db", "fin_phase_deg", "cavitator_magnitude_db", "cavitator_phase_deg"};
+  std::array<std::vector<double>, names.size()> columns;
+};
+
+BodeColumns bode_columns(const std::vector<BodePoint>& points);
+
+/// bode_columns as CSV, a header of the names and 9 significant digits.
 std::string bode_csv(const std::vector<BodePoint>& points);
 
 // ---------------------------------------------------------------------------

@@ -236,35 +236,17 @@ def tracking_poles(scenario=None, **overrides) -> dict[str, np.ndarray]:
     return _supercav.tracking_poles(text, file, source, _overrides(overrides, "tracking_poles"))
 
 
-def _arrays(value):
-    """Lists of rows become 2-D arrays and eigenvalue lists complex arrays, recursively."""
-    if isinstance(value, dict):
-        return {
-            key: _eigenvalues(item) if key.endswith("eigenvalues") or key == "roots" else _arrays(item)
-            for key, item in value.items()
-        }
-    if isinstance(value, list):
-        if value and all(isinstance(row, list) and row and all(isinstance(x, (int, float)) and not isinstance(x, bool)
-                                                               for x in row) for row in value):
-            return np.array(value, dtype=float)
-        return [_arrays(item) for item in value]
-    return value
-
-
-def _eigenvalues(pairs):
-    return None if pairs is None else np.array([complex(re, im) for re, im in pairs])
-
-
 def analyze(scenario=None, **overrides) -> dict:
     """The controllability analysis of ``supercav analyze --json`` as a dict.
 
     Arguments as in `resolve_scenario` (``**{"discrete.T": 0.01}`` changes the
-    sample time of the discrete system). Matrices are 2-D numpy arrays (lists
-    of rows in the JSON) and eigenvalues complex arrays; a step that is
+    sample time of the discrete system). The engine hands over every matrix as a
+    2-D float array and every eigenvalue list as a complex array, bit for bit
+    (the JSON spells them as lists of rows and [re, im] pairs); a step that is
     undefined for this vehicle is None.
     """
     text, file, source = _source(scenario, "analyze")
-    return _arrays(json.loads(_supercav.analyze_json(text, file, source, _overrides(overrides, "analyze"))))
+    return _supercav.analyze(text, file, source, _overrides(overrides, "analyze"))
 
 
 def bode(scenario=None, **overrides) -> dict[str, np.ndarray]:
@@ -272,13 +254,10 @@ def bode(scenario=None, **overrides) -> dict[str, np.ndarray]:
 
     Arguments as in `resolve_scenario`. Columns: ``frequency_rad_s`` and, for
     ``fin`` and ``cavitator`` (each broken at its actuator input, the other
-    closed), ``*_magnitude_db`` and ``*_phase_deg`` (unwrapped).
+    closed), ``*_magnitude_db`` and ``*_phase_deg`` (unwrapped), as float
+    arrays at full precision (the file has 9 significant digits).
     """
     text, file, source = _source(scenario, "bode")
-    return _csv_columns(_supercav.bode_csv(text, file, source, _overrides(overrides, "bode")))
+    return _supercav.bode(text, file, source, _overrides(overrides, "bode"))
 
 
-def _csv_columns(text: str) -> dict[str, np.ndarray]:
-    header, *rows = text.strip().splitlines()
-    data = np.array([[float(v) for v in row.split(",")] for row in rows])
-    return {name: data[:, i] for i, name in enumerate(header.split(","))}

@@ -34,6 +34,9 @@ def test_analyze_equals_the_cli_json(cli):
 def test_matrices_are_arrays_and_the_paper_claims_come_out():
     report = supercav.analyze()
     assert report["A"].shape == (4, 4) and report["B"].shape == (4, 2)
+    assert report["A"].dtype == np.float64 and report["open_loop_eigenvalues"].dtype == np.complex128
+    # A 1-row matrix stays 2-D: the engine says what is a matrix, not the shape of a list.
+    assert report["planing_loop"]["gradient"]["now"].shape == (1, 4)
     np.testing.assert_allclose(np.sort(report["closed_loop_eigenvalues"].real), [-300, -300, -200, -200], atol=1e-3)
     assert report["relative_degree"] == {"free": [2, 2], "bottom_planing": [2, 2], "top_planing": [2, 2]}
     for zero_dynamics in report["discrete"]["zero_dynamics"]:
@@ -70,6 +73,9 @@ def test_bode_matches_the_cli_file_and_plots(cli, tmp_path):
     response = supercav.bode()
     assert response["frequency_rad_s"][-1] == pytest.approx(np.pi / 1e-4)
     from_file = np.loadtxt(path, delimiter=",", skiprows=1)
-    assert np.array_equal(from_file[:, 1], response["fin_magnitude_db"])
+    assert list(response) == open(path).readline().strip().split(",")
+    for i, column in enumerate(response.values()):
+        assert column.dtype == np.float64 and column.shape == (len(from_file),)
+        np.testing.assert_allclose(column, from_file[:, i], rtol=1e-8, atol=1e-12)
     assert len(supercav.plot.bode(path).axes) == 2
     assert len(supercav.plot.bode(response).axes) == 2
