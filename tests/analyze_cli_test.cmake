@@ -24,8 +24,9 @@ function(expect_json_length json expected)
   endif()
 endfunction()
 
-# The default vehicle.
-run_supercav(json err rc analyze --json)
+# The default vehicle. The planing chart (136 delay spectra, the slowest part)
+# only where it is checked, in the --bode call below.
+run_supercav(json err rc analyze --json --no-planing-chart)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "analyze --json exited with ${rc}: ${err}")
 endif()
@@ -66,14 +67,14 @@ if(NOT sample_time EQUAL 0.024)
 endif()
 
 # --set reaches the analysis.
-run_supercav(json err rc analyze --json --set discrete.T=0.01)
+run_supercav(json err rc analyze --json --no-planing-chart --set discrete.T=0.01)
 string(JSON sample_time GET "${json}" discrete T)
 if(NOT rc EQUAL 0 OR NOT sample_time EQUAL 0.01)
   message(FATAL_ERROR "--set discrete.T=0.01 gave rc ${rc}, T = ${sample_time}")
 endif()
 
 # A singular decoupling matrix: a report with nulls, not a crash.
-run_supercav(json err rc analyze --json --set vehicle.n=1e-12)
+run_supercav(json err rc analyze --json --no-planing-chart --set vehicle.n=1e-12)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "singular case exited with ${rc}: ${err}")
 endif()
@@ -83,7 +84,7 @@ expect_json_type("${json}" STRING undefined closed_loop_matrix)
 if(json MATCHES "NaN|nan|inf")
   message(FATAL_ERROR "non-finite number in the JSON output")
 endif()
-run_supercav(text err rc analyze --set vehicle.n=1e-12)
+run_supercav(text err rc analyze --no-planing-chart --set vehicle.n=1e-12)
 if(NOT rc EQUAL 0 OR NOT text MATCHES "undefined: ")
   message(FATAL_ERROR "singular case report: rc ${rc}\n${text}")
 endif()
