@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <set>
 #include <utility>
 
@@ -55,6 +56,7 @@ class TomlPrecheck {
             in_header_ = true;
             key_started_ = true;
             if (i_ < text_.size() && text_[i_] == '[') ++i_;
+            if (!header_starts_with_key()) refuse("a table header that does not start with a key");
           } else {
             open('[');
           }
@@ -118,6 +120,18 @@ class TomlPrecheck {
     require(depth);
     scopes_.emplace_back(bracket, depth);
     value_depth_ = depth + 1;
+  }
+
+  // toml++ 3.3 asserts, instead of reporting, when the first character after
+  // "[" or "[[" (and blanks) is neither a key's nor "]" ("[\n", "[=]", "[.a]").
+  bool header_starts_with_key() const {
+    std::size_t k = i_;
+    while (k < text_.size() && (text_[k] == ' ' || text_[k] == '\t')) ++k;
+    if (k == text_.size()) return true;  // toml++ reports the unterminated header
+    const char c = text_[k];
+    // '#' is left to its own, clearer refusal below.
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '"' || c == '\'' || c == ']' ||
+           c == '#';
   }
 
   void skip_to_line_end() {

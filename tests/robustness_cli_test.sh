@@ -181,6 +181,9 @@ expect_refusal "tiny dt and duration" \
 # --- 9. input that toml++ 3.3 mishandles in builds with its assertions ---------------------
 printf '[#\n' >hash_header.toml
 expect_refusal "comment in a header" "hash_header.toml: line 1: a comment inside a table header" "$supercav" simulate hash_header.toml
+printf '[vehicle]\nm = 2.0\n[\n[output]\n' >keyless_header.toml
+expect_refusal "header without a key" "keyless_header.toml: line 3: a table header that does not start with a key" \
+  "$supercav" simulate keyless_header.toml
 for character in '¡' 'Ҙ' 'ж'; do
   printf '%s = 1\n' "$character" >unicode.toml
   expect_refusal "non-ASCII key $character" "unicode.toml: line 1: a non-ASCII character outside a string or comment" \

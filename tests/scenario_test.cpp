@@ -336,6 +336,14 @@ TEST(HostileText, CharactersToml33MishandlesAreRefused) {
   // "[#" asserts and U+00A1-U+0499 outside strings reach __builtin_unreachable in toml++ 3.3.
   EXPECT_EQ(error_of("[#\n"), "case.toml: line 1: a comment inside a table header, which supercav does not accept");
   EXPECT_EQ(error_of("[[#]]\n"), "case.toml: line 1: a comment inside a table header, which supercav does not accept");
+  // A header must start with a key: found by make fuzz, an assertion in toml++ 3.3's parse_key.
+  for (const char* text : {"[\n", "[ \n", "[[\n", "[=]\n", "[,]\n", "[{]\n", "[.a]\n", "[\r\n"}) {
+    EXPECT_EQ(error_of(text), "case.toml: line 1: a table header that does not start with a key, which supercav does not accept")
+        << text;
+  }
+  EXPECT_EQ(error_of("[vehicle]\nm = 2\n[\n\n[output]\n"),
+            "case.toml: line 3: a table header that does not start with a key, which supercav does not accept");
+  EXPECT_EQ(error_of("[ \"vehicle\" ]\nm = 2.5\n[-a]\nb = 1\n"), "case.toml: -a.b: unknown key; `supercav keys` lists every key");
   for (const char* text : {"\u00a1 = 1\n", "a = 1\n\u0499\n", "[vehicle]\nm\u0400 = 2\n"}) {
     EXPECT_NE(error_of(text).find("a non-ASCII character outside a string or comment, which supercav does not accept"),
               std::string::npos)
