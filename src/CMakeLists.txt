@@ -53,10 +53,7 @@ target_link_libraries(supercav_core
 if(SUPERCAV_TOML_HEADER_ONLY)
   get_target_property(SUPERCAV_TOML_INCLUDE tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
   target_include_directories(supercav_core SYSTEM PRIVATE ${SUPERCAV_TOML_INCLUDE})
-  # As Debian builds its library: toml++'s internal assertions off. Version 3.3
-  # trips them on some malformed input (a date-time without its digits, "[1, }")
-  # that it otherwise reports as a parse error; the sanitizers still watch it.
-  target_compile_definitions(supercav_core PRIVATE TOML_HEADER_ONLY=1 "TOML_ASSERT(expr)=static_assert(true)")
+  target_compile_definitions(supercav_core PRIVATE TOML_HEADER_ONLY=1)
 else()
   target_link_libraries(supercav_core PRIVATE tomlplusplus::tomlplusplus)
 endif()

@@ -9,7 +9,6 @@
 #include "toml_input.hpp"
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cctype>

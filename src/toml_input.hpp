@@ -4,6 +4,13 @@
 
 #include "supercav/scenario.hpp"
 
+// Compiled from its headers (the sanitizer and fuzz builds), toml++ gets its
+// internal assertions off, as Debian builds its library: 3.3 trips them on some
+// malformed input (a date-time without its digits, "[1, }") that it otherwise
+// reports as a parse error. The sanitizers still watch its memory.
+#if TOML_HEADER_ONLY && !defined(TOML_ASSERT)
+#define TOML_ASSERT(expr) static_assert(true)
+#endif
 #include <toml++/toml.h>
 
 #include <initializer_list>
