@@ -27,7 +27,7 @@ class TomlPrecheck {
     }
     while (i_ < text_.size()) {
       const char c = text_[i_];
-      if (c == '"' || c == '\'') {
+      if ((c == '"' || c == '\'') && may_open_string()) {
         skip_string(c);
         key_started_ = true;
         continue;
@@ -120,6 +120,16 @@ class TomlPrecheck {
     require(depth);
     scopes_.emplace_back(bracket, depth);
     value_depth_ = depth + 1;
+  }
+
+  // A quote opens a string only where a key or value may begin. Right after a
+  // bare value ("0x7\"..."), toml++'s value scan reads on past the quote and
+  // meets what follows as bare text, so the pre-check must too.
+  bool may_open_string() const {
+    if (i_ == 0) return true;
+    const char before = text_[i_ - 1];
+    return before == ' ' || before == '\t' || before == '\r' || before == '\n' || before == '=' || before == '[' ||
+           before == '{' || before == ',' || (before == '.' && in_key_);
   }
 
   // toml++ 3.3 asserts, instead of reporting, when the first character after

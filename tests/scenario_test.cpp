@@ -351,7 +351,15 @@ TEST(HostileText, CharactersToml33MishandlesAreRefused) {
   }
   EXPECT_EQ(error_of("a = 1\n\u0499\n"),
             "case.toml: line 2: a non-ASCII character outside a string or comment, which supercav does not accept");
+  // A quote right after a bare value opens no string for toml++'s value scan (found by make fuzz).
+  for (const char* text : {"a = 0x7\"\u0220\"\n", "a = -inf'x\u00a1'\n", "a = 1.\"\u0499\"\n", "a = \"b\"\"\u00e9\"\n"}) {
+    EXPECT_EQ(error_of(text),
+              "case.toml: line 1: a non-ASCII character outside a string or comment, which supercav does not accept")
+        << text;
+  }
   // Inside strings and comments any UTF-8 is fine.
+  EXPECT_TRUE(error_of("a = [\"\u00e9\",\"\u0220\", '\u00fc']\nb = {c=\"\u00e9\"}\n\"\u00e9\".\"\u00fc\" = 1\n")
+                  .starts_with("case.toml: a: "));
   EXPECT_TRUE(error_of("# \u00a1 \u0499\n\"\u00a1\" = 1\n").starts_with("case.toml: \u00a1: unknown key"));
 }
 
