@@ -122,6 +122,15 @@ class TomlPrecheck {
     value_depth_ = depth + 1;
   }
 
+  // toml++ 3.3 tests the character after a backslash, or after the blanks and
+  // line breaks a line-ending backslash skips, for Unicode whitespace: undefined
+  // behaviour for U+00A1 to U+0499 (valid TOML, "a \\<newline>\u00e9", included).
+  bool backslash_meets_non_ascii() const {
+    std::size_t k = i_ + 1;
+    while (k < text_.size() && (text_[k] == ' ' || text_[k] == '\t' || text_[k] == '\r' || text_[k] == '\n')) ++k;
+    return k < text_.size() && static_cast<unsigned char>(text_[k]) >= 0x80;
+  }
+
   // A quote opens a string only where a key or value may begin. Right after a
   // bare value ("0x7\"..."), toml++'s value scan reads on past the quote and
   // meets what follows as bare text, so the pre-check must too.
@@ -157,6 +166,9 @@ class TomlPrecheck {
       if (c == '\n') {
         if (!multi_line) return;  // toml++ reports the unterminated string
         ++line_;
+      }
+      if (c == '\\' && quote == '"' && backslash_meets_non_ascii()) {
+        refuse("a non-ASCII character after a backslash in a string");
       }
       if (c == '\\' && quote == '"' && i_ + 1 < text_.size() && text_[i_ + 1] != '\n') {
         i_ += 2;

@@ -357,6 +357,13 @@ TEST(HostileText, CharactersToml33MishandlesAreRefused) {
               "case.toml: line 1: a non-ASCII character outside a string or comment, which supercav does not accept")
         << text;
   }
+  // After a backslash, toml++ 3.3 asks whether the next character is Unicode whitespace (found by make fuzz).
+  for (const char* text : {"a = \"\"\"0\\\ufe7f\"\"\"\n", "a = \"\"\"x \\\n\n  \u00e9\"\"\"\n", "a = \"x\\ \u0220\"\n"}) {
+    EXPECT_EQ(error_of(text),
+              "case.toml: line 1: a non-ASCII character after a backslash in a string, which supercav does not accept")
+        << text;
+  }
+  EXPECT_TRUE(error_of("a = \"x\\\\\u00e9\"\n").starts_with("case.toml: a: "));  // an escaped backslash, then text
   // Inside strings and comments any UTF-8 is fine.
   EXPECT_TRUE(error_of("a = [\"\u00e9\",\"\u0220\", '\u00fc']\nb = {c=\"\u00e9\"}\n\"\u00e9\".\"\u00fc\" = 1\n")
                   .starts_with("case.toml: a: "));
