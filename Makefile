@@ -62,9 +62,13 @@ sanitize: | deps
 # replayed, then each target fuzzes for FUZZ_SECONDS on inputs of at most
 # FUZZ_MAX_LEN bytes (the 100 KB regressions would otherwise set the length).
 # New corpus entries stay in build-asan/corpus; crashes land in build-asan/
-# (keep them in fuzz/regressions/).
+# (keep them in fuzz/regressions/). FUZZ_RUNS bounds the inputs per target and
+# FUZZ_SEED fixes libFuzzer's random choices (0: a new seed each time): CI uses
+# both, so that from a fresh clone it tries the same inputs on every machine.
 FUZZ_SECONDS ?= 60
 FUZZ_MAX_LEN ?= 4096
+FUZZ_RUNS ?= -1
+FUZZ_SEED ?= 0
 FUZZ_TARGETS = scenario sweep set
 fuzz: | deps
 	$(CONFIGURE_ASAN)
@@ -72,7 +76,8 @@ fuzz: | deps
 	for target in $(FUZZ_TARGETS); do \
 	  build-asan/fuzz/$${target}_fuzz fuzz/regressions/$$target/* || exit 1; \
 	  mkdir -p build-asan/corpus/$$target; \
-	  build-asan/fuzz/$${target}_fuzz -max_total_time=$(FUZZ_SECONDS) -max_len=$(FUZZ_MAX_LEN) -timeout=30 \
+	  build-asan/fuzz/$${target}_fuzz -max_total_time=$(FUZZ_SECONDS) -runs=$(FUZZ_RUNS) -seed=$(FUZZ_SEED) \
+	    -max_len=$(FUZZ_MAX_LEN) -timeout=30 \
 	    -rss_limit_mb=2048 -dict=fuzz/toml.dict -artifact_prefix=build-asan/$${target}- -print_final_stats=1 \
 	    build-asan/corpus/$$target fuzz/corpus/$$target fuzz/regressions/$$target || exit 1; \
 	done
