@@ -88,6 +88,7 @@ class TomlPrecheck {
           break;
         default:
           key_started_ = true;
+          if (!in_key_) skip_bare_value();
       }
     }
   }
@@ -129,6 +130,18 @@ class TomlPrecheck {
     std::size_t k = i_ + 1;
     while (k < text_.size() && (text_[k] == ' ' || text_[k] == '\t' || text_[k] == '\r' || text_[k] == '\n')) ++k;
     return k < text_.size() && static_cast<unsigned char>(text_[k]) >= 0x80;
+  }
+
+  // The rest of a bare value (number, boolean, date): toml++ scans it up to a
+  // space, line break, ']', '}', ',' or '#', quotes and '=' included, testing
+  // each character for Unicode whitespace (undefined behaviour for U+00A1 to
+  // U+0499), so nothing non-ASCII may come before that end.
+  void skip_bare_value() {
+    for (; i_ < text_.size(); ++i_) {
+      const char c = text_[i_];
+      if (c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == ']' || c == '}' || c == ',' || c == '#') return;
+      if (static_cast<unsigned char>(c) >= 0x80) refuse("a non-ASCII character outside a string or comment");
+    }
   }
 
   // A quote opens a string only where a key or value may begin. Right after a

@@ -352,7 +352,8 @@ TEST(HostileText, CharactersToml33MishandlesAreRefused) {
   EXPECT_EQ(error_of("a = 1\n\u0499\n"),
             "case.toml: line 2: a non-ASCII character outside a string or comment, which supercav does not accept");
   // A quote right after a bare value opens no string for toml++'s value scan (found by make fuzz).
-  for (const char* text : {"a = 0x7\"\u0220\"\n", "a = -inf'x\u00a1'\n", "a = 1.\"\u0499\"\n", "a = \"b\"\"\u00e9\"\n"}) {
+  for (const char* text : {"a = 0x7\"\u0220\"\n", "a = -inf'x\u00a1'\n", "a = 1.\"\u0499\"\n", "a = \"b\"\"\u00e9\"\n",
+                           "\".m\"= 28.\".m\"=\"\u018a\\tun 28.0"}) {
     EXPECT_EQ(error_of(text),
               "case.toml: line 1: a non-ASCII character outside a string or comment, which supercav does not accept")
         << text;
