@@ -332,8 +332,7 @@ std::vector<std::pair<std::string, std::string>> run_files(const Scenario& scena
                                                            ExportFormat format) {
   switch (format) {
     case ExportFormat::csv:
-      return {{"trajectory.csv", trajectory_csv(result.trajectory)},
-              {"planing_episodes.csv", planing_episodes_csv(result.planing_episodes)},
+      return {{"planing_episodes.csv", planing_episodes_csv(result.planing_episodes)},
               {"metrics.json", metrics_json(result.metrics).dump(2) + "\n"},
               {"scenario.toml", to_toml(scenario)}};
     case ExportFormat::mat:

@@ -68,23 +68,17 @@ void write_run(const fs::path& dir, const Scenario& scenario, const SimulationRe
                bool replace) {
   StagedFolder folder(dir, run_folder_kind(), replace);
   if (format == ExportFormat::csv) {
-    {
-      // In blocks, so that a long run's CSV never sits whole in memory.
-      constexpr std::size_t rows_per_block = 4096;
-      DiskFile csv = folder.create("trajectory.csv");
-      csv.append(trajectory_csv_header());
-      const std::size_t rows = result.trajectory.rows();
-      for (std::size_t first = 0; first < rows; first += rows_per_block) {
-        csv.append(trajectory_csv_rows(result.trajectory, first, std::min(rows, first + rows_per_block)));
-      }
-      csv.sync();
+    // In blocks, so that a long run's CSV never sits whole in memory.
+    constexpr std::size_t rows_per_block = 4096;
+    DiskFile csv = folder.create("trajectory.csv");
+    csv.append(trajectory_csv_header());
+    const std::size_t rows = result.trajectory.rows();
+    for (std::size_t first = 0; first < rows; first += rows_per_block) {
+      csv.append(trajectory_csv_rows(result.trajectory, first, std::min(rows, first + rows_per_block)));
     }
-    folder.create("planing_episodes.csv").commit(planing_episodes_csv(result.planing_episodes));
-    folder.create("metrics.json").commit(metrics_json(result.metrics).dump(2) + "\n");
-    folder.create("scenario.toml").commit(to_toml(scenario));
-  } else {
-    for (const auto& [name, contents] : run_files(scenario, result, format)) folder.create(name).commit(contents);
+    csv.sync();
   }
+  for (const auto& [name, contents] : run_files(scenario, result, format)) folder.create(name).commit(contents);
   folder.commit();
 }
 

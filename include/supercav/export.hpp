@@ -57,8 +57,10 @@ std::string mat_file(const ExportNode& root);
 /// strings, flags as h5py's boolean enum).
 std::string hdf5_file(const ExportNode& root);
 
-/// The files of a run folder in `format`: the three classic files for csv;
-/// run.mat or run.h5 plus scenario.toml (so the folder can still be rerun) otherwise.
+/// The files of a run folder in `format` but for trajectory.csv, which
+/// write_run streams in blocks: planing_episodes.csv, metrics.json and
+/// scenario.toml for csv; run.mat or run.h5 plus scenario.toml (so the folder can
+/// still be rerun) otherwise.
 std::vector<std::pair<std::string, std::string>> run_files(const Scenario& scenario, const SimulationResult& result,
                                                            ExportFormat format);
 
