@@ -13,6 +13,7 @@
 #include "supercav/version.hpp"
 
 #include <pybind11/complex.h>
+#include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -77,12 +78,7 @@ py::object python_value(const nlohmann::ordered_json& j) {
       return std::visit(
           [](const auto& array) -> py::object {
             if constexpr (std::is_same_v<std::decay_t<decltype(array)>, Eigen::MatrixXd>) {
-              py::array_t<double> out({array.rows(), array.cols()});
-              auto cells = out.mutable_unchecked<2>();
-              for (Eigen::Index r = 0; r < array.rows(); ++r) {
-                for (Eigen::Index c = 0; c < array.cols(); ++c) cells(r, c) = array(r, c);
-              }
-              return std::move(out);
+              return py::cast(array);  // a copy as a 2-D float64 array (pybind11/eigen.h)
             } else {
               py::array_t<std::complex<double>> out(static_cast<py::ssize_t>(array.size()));
               std::copy(array.begin(), array.end(), out.mutable_data());
