@@ -58,6 +58,25 @@ else()
   target_link_libraries(supercav_core PRIVATE tomlplusplus::tomlplusplus)
 endif()
 target_compile_options(supercav_core PRIVATE -Wall -Wextra -Wpedantic)
+# The batch engine's wider lanes on x86-64 (docs/speed.md): one file per
+# instruction set, compiled for it and called only where the processor has it,
+# so the library itself still runs on any x86-64. They are built when the
+# baseline itself has no AVX (with -march=native the baseline is already wide),
+# and with the baseline's alignment of Eigen's fixed-size types (16 bytes), so
+# that the structures they share with it have one layout.
+include(CheckCXXSourceCompiles)
+check_cxx_source_compiles("#ifdef __AVX__\n#error baseline has AVX\n#endif\nint main() { return 0; }"
+                          SUPERCAV_BASELINE_WITHOUT_AVX)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND SUPERCAV_BASELINE_WITHOUT_AVX)
+  target_sources(supercav_core PRIVATE lane_kernel_avx2.cpp lane_kernel_avx512.cpp)
+  set_source_files_properties(lane_kernel_avx2.cpp lane_kernel_avx512.cpp PROPERTIES
+    COMPILE_DEFINITIONS "SUPERCAV_LANE_KERNEL_FILE;EIGEN_MAX_ALIGN_BYTES=16")
+  set_source_files_properties(lane_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
+  # Eigen refuses AVX-512 without FMA; -ffp-contract=off keeps products and sums apart.
+  set_source_files_properties(lane_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mfma")
+  target_compile_definitions(supercav_core PRIVATE SUPERCAV_WIDE_LANES=1)
+  set(SUPERCAV_WIDE_LANES ON PARENT_SCOPE)
+endif()
 # Fat LTO objects, so that tests can link them without LTO (tests/CMakeLists.txt).
 if(CMAKE_INTERPROCEDURAL_OPTIMIZATION AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set(SUPERCAV_FAT_LTO_OBJECTS ON PARENT_SCOPE)

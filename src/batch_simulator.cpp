@@ -1,103 +1,106 @@
 #include "supercav/batch_simulator.hpp"
 
 #include "supercav/closed_loop.hpp"
-#include "supercav/feedback_linearizing_controller.hpp"
-#include "supercav/integrator.hpp"
 
+#include "lane_kernel.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <array>
+#include <memory>
 #include <stdexcept>
 
 namespace supercav {
 
 namespace {
 
-constexpr std::size_t lanes = Batch::size;
+using detail::LaneDoubles;
+using detail::LaneKernel;
 
-template <int N>
-Eigen::Matrix<double, N, 1> lane_of(const Eigen::Matrix<Batch, N, 1>& v, std::size_t i) {
-  Eigen::Matrix<double, N, 1> out;
-  for (int k = 0; k < N; ++k) out[k] = v[k].get(i);
+std::unique_ptr<LaneKernel> make_kernel(InstructionSet set, const Plant& plant, const ControllerSetup& setup,
+                                        const LaneDoubles& nominal_gap, double dt) {
+  switch (set) {
+#if SUPERCAV_WIDE_LANES
+    case InstructionSet::avx2:
+      return detail::make_avx2_kernel(plant, setup, nominal_gap, dt);
+    case InstructionSet::avx512:
+      return detail::make_avx512_kernel(plant, setup, nominal_gap, dt);
+#endif
+    default:
+      return std::make_unique<detail::BatchLaneKernel<Batch>>(plant, setup, nominal_gap, dt);
+  }
+}
+
+template <std::size_t N>
+Eigen::Matrix<double, static_cast<int>(N), 1> lane_of(const std::array<LaneDoubles, N>& v, std::size_t i) {
+  Eigen::Matrix<double, static_cast<int>(N), 1> out;
+  for (std::size_t k = 0; k < N; ++k) out[static_cast<int>(k)] = v[k][i];
   return out;
 }
 
-Batch batch_of(const std::array<double, lanes>& values) { return Batch::load_unaligned(values.data()); }
-
-template <class F>
-Batch per_lane(F&& f) {
-  std::array<double, lanes> values;
-  for (std::size_t i = 0; i < lanes; ++i) values[i] = f(i);
-  return batch_of(values);
-}
-
-// One group of up to `lanes` runs: the loop of Simulator::step with a Batch
-// state, the paper's law for Batch, and per-lane recorders, noise and stop rule.
+// One group of up to batch_lanes(set) runs: the loop of Simulator::step with the
+// kernel's batch arithmetic, and per-lane recorders, noise and stop rule.
 // Lanes past the group's runs repeat its first run and are dropped.
 class LaneGroup {
  public:
-  explicit LaneGroup(std::span<const Scenario> runs)
+  LaneGroup(std::span<const Scenario> runs, InstructionSet set)
       : loop_(runs[0]),
         plant_(loop_.plant()),
         options_(runs[0].simulation),
         steps_per_sample_(loop_.simulator().steps_per_sample()),
         total_steps_(loop_.simulator().total_steps()),
-        nominal_gap_(per_lane([&](std::size_t i) { return gap_of(runs[i < runs.size() ? i : 0]); })),
-        law_(loop_.controller_setup(), nominal_gap_),
-        memory_(options_.dt, plant_.vehicle().delay, Vec4<Batch>::Constant(Batch(0.0))) {
-    for (std::size_t i = 0; i < lanes; ++i) {
+        lanes_(batch_lanes(set)) {
+    for (std::size_t i = 0; i < lanes_; ++i) {
       const Scenario& run = runs[i < runs.size() ? i : 0];
+      nominal_gap_[i] = gap_of(run);
       noise_.emplace_back(run.noise, options_.dt);
       max_depth_error_[i] = run.simulation.max_depth_error;
       recorders_.emplace_back(plant_.vehicle().params, options_.validity, options_.decimate, total_steps_);
     }
+    kernel_ = make_kernel(set, plant_, loop_.controller_setup(), nominal_gap_, options_.dt);
   }
 
   std::vector<SimulationResult> run(std::size_t count) {
-    const double dt = options_.dt, delay = plant_.vehicle().delay;
+    const double dt = options_.dt;
     const ReferenceTrack track(loop_.controller_setup().maneuver, plant_.vehicle().linear.V);
     const ActuatorParams& actuator = plant_.actuator();
-    Vec6<Batch> y = plant_.initial_state().cast<Batch>();
-    Vec2<Batch> command = y.tail<2>();
+    const detail::LaneValues& v = kernel_->values();
     ReferencePoint reference = track.at(0.0);
-    std::array<bool, lanes> done{};
-    std::size_t running = lanes;
+    std::array<bool, detail::max_lanes> done{};
+    std::size_t running = lanes_;
+    LaneDoubles gap{};
     for (std::size_t step = 0;; ++step) {
       const double t = static_cast<double>(step) * dt;
-      const Batch gap = nominal_gap_ * per_lane([&](std::size_t i) { return 1.0 + noise_[i].advance(); });
+      for (std::size_t i = 0; i < lanes_; ++i) gap[i] = nominal_gap_[i] * (1.0 + noise_[i].advance());
       if (step % steps_per_sample_ == 0) {
-        command = law_.compute(t, y.head<4>());
-        for (std::size_t i = 0; i < lanes; ++i) {
+        kernel_->sample(t);
+        for (std::size_t i = 0; i < lanes_; ++i) {
           if (done[i]) continue;
-          recorders_[i].record_sample(actuator_clips(actuator.fin, y[4].get(i), command[0].get(i)) ||
-                                      actuator_clips(actuator.cavitator, y[5].get(i), command[1].get(i)));
+          recorders_[i].record_sample(actuator_clips(actuator.fin, v.state[4][i], v.command[0][i]) ||
+                                      actuator_clips(actuator.cavitator, v.state[5][i], v.command[1][i]));
         }
       }
-      const BasicPlaningContact<Batch> contact = plant_.contact(y, memory_.hermite(t - delay), gap);
-      const Vec6<Batch> k1 = plant_.rates(y, contact.force, command);
-      memory_.push(y.head<4>(), k1.head<4>());
-      for (std::size_t i = 0; i < lanes; ++i) {
+      kernel_->first_stage(t, gap);
+      for (std::size_t i = 0; i < lanes_; ++i) {
         if (done[i]) continue;
-        const PlaningContact lane_contact{static_cast<PlaningMode>(static_cast<int>(contact.mode.get(i))),
-                                          contact.offset.get(i), contact.immersion.get(i), contact.angle.get(i),
-                                          contact.force.get(i)};
-        recorders_[i].record_step(step, t, lane_of(y, i), lane_of(k1, i), lane_of(command, i), reference,
-                                  lane_contact, gap.get(i));
+        const PlaningContact contact{static_cast<PlaningMode>(static_cast<int>(v.mode[i])), v.offset[i],
+                                     v.immersion[i], v.angle[i], v.force[i]};
+        recorders_[i].record_step(step, t, lane_of(v.state, i), lane_of(v.rates, i), lane_of(v.command, i),
+                                  reference, contact, gap[i]);
       }
       if (step == total_steps_) {
-        for (std::size_t i = 0; i < lanes; ++i) {
+        for (std::size_t i = 0; i < lanes_; ++i) {
           if (!done[i]) recorders_[i].finish(t);
         }
         break;
       }
-      const Vec4<Batch> delayed_mid = memory_.hermite(t + 0.5 * dt - delay);
-      const Vec4<Batch> delayed_end = memory_.hermite(t + dt - delay);
-      y = rk4_step(y, k1, dt, [&](double c, const Vec6<Batch>& stage) {
-        return plant_.derivative(t + c * dt, stage, c < 1.0 ? delayed_mid : delayed_end, gap, command);
-      });
+      kernel_->finish_step(t);
       const double t_next = static_cast<double>(step + 1) * dt;
       reference = track.at(t_next);
-      for (std::size_t i = 0; i < lanes; ++i) {
+      for (std::size_t i = 0; i < lanes_; ++i) {
         if (done[i]) continue;
-        const Vec6<double> lane_state = lane_of(y, i);
+        const Vec6<double> lane_state = lane_of(v.state, i);
         if (divergence_of(lane_state, reference.z, max_depth_error_[i]) != Divergence::none) {
           done[i] = true;
           --running;
@@ -122,15 +125,56 @@ class LaneGroup {
   SimulationOptions options_;
   std::size_t steps_per_sample_;
   std::size_t total_steps_;
-  Batch nominal_gap_;
-  FeedbackLinearizingLaw<Batch> law_;
-  BasicStateHistory<Batch> memory_;
+  std::size_t lanes_;
+  LaneDoubles nominal_gap_{};
+  std::unique_ptr<LaneKernel> kernel_;
   std::vector<WallNoise> noise_;
-  std::array<double, lanes> max_depth_error_{};
+  std::array<double, detail::max_lanes> max_depth_error_{};
   std::vector<Recorder> recorders_;
 };
 
 }  // namespace
+
+namespace detail {
+LaneKernel::~LaneKernel() = default;
+}  // namespace detail
+
+std::vector<InstructionSet> batch_instruction_sets() {
+  std::vector<InstructionSet> sets{InstructionSet::baseline};
+#if SUPERCAV_WIDE_LANES
+  // GCC's and Clang's test also asks whether the system saves the wider registers.
+  if (__builtin_cpu_supports("avx2")) sets.push_back(InstructionSet::avx2);
+  if (__builtin_cpu_supports("avx512f")) sets.push_back(InstructionSet::avx512);
+#endif
+  return sets;
+}
+
+InstructionSet widest_batch_instruction_set() {
+  static const InstructionSet widest = batch_instruction_sets().back();
+  return widest;
+}
+
+std::size_t batch_lanes(InstructionSet set) {
+  switch (set) {
+    case InstructionSet::avx2:
+      return 4;
+    case InstructionSet::avx512:
+      return 8;
+    default:
+      return Batch::size;
+  }
+}
+
+std::string_view instruction_set_name(InstructionSet set) {
+  switch (set) {
+    case InstructionSet::avx2:
+      return "avx2";
+    case InstructionSet::avx512:
+      return "avx512";
+    default:
+      return "baseline";
+  }
+}
 
 bool batchable(const Scenario& scenario) { return scenario.controller.type == "feedback_linearizing"; }
 
@@ -142,7 +186,7 @@ std::string batch_shape(const Scenario& scenario) {
   return to_toml(shape);
 }
 
-std::vector<SimulationResult> simulate_batch(std::span<const Scenario> scenarios) {
+std::vector<SimulationResult> simulate_batch(std::span<const Scenario> scenarios, InstructionSet set) {
   std::vector<SimulationResult> results;
   if (scenarios.empty()) return results;
   const std::string shape = batch_shape(scenarios[0]);
@@ -151,12 +195,22 @@ std::vector<SimulationResult> simulate_batch(std::span<const Scenario> scenarios
       throw std::invalid_argument("simulate_batch: the runs are not batchable runs of one shape");
     }
   }
+  const std::vector<InstructionSet> sets = batch_instruction_sets();
+  if (std::find(sets.begin(), sets.end(), set) == sets.end()) {
+    throw std::invalid_argument(
+        fmt::format("simulate_batch: this processor cannot run {}", instruction_set_name(set)));
+  }
   results.reserve(scenarios.size());
+  const std::size_t lanes = batch_lanes(set);
   for (std::size_t first = 0; first < scenarios.size(); first += lanes) {
     const std::span<const Scenario> group = scenarios.subspan(first, std::min(lanes, scenarios.size() - first));
-    for (SimulationResult& r : LaneGroup(group).run(group.size())) results.push_back(std::move(r));
+    for (SimulationResult& r : LaneGroup(group, set).run(group.size())) results.push_back(std::move(r));
   }
   return results;
+}
+
+std::vector<SimulationResult> simulate_batch(std::span<const Scenario> scenarios) {
+  return simulate_batch(scenarios, widest_batch_instruction_set());
 }
 
 }  // namespace supercav

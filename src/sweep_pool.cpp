@@ -25,11 +25,11 @@ std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::s
   std::atomic<std::size_t> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
-  // Workers pull Batch::size consecutive runs at a time, so uneven runs (early
+  // Workers pull one batch's worth of consecutive runs at a time, so uneven runs (early
   // divergence) do not leave a thread idle; runs of one batch shape among them
   // advance together in the lanes of the batch engine, the others one by one
   // (simulate_batch equals simulate bit for bit). Each row lands in its own slot.
-  const std::size_t lanes = Batch::size;
+  const std::size_t lanes = batch_lanes(widest_batch_instruction_set());
   const auto simulate_group = [&](std::size_t begin, std::size_t end) {
     std::vector<SweepRun> runs;
     std::vector<Scenario> scenarios;

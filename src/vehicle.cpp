@@ -75,6 +75,8 @@ bool has_invertible_decoupling(const LinearModel& model) {
   return std::abs(model.b.determinant()) > 1e-12 * model.b.squaredNorm();
 }
 
-Deflection trim_deflection(const LinearModel& model) { return -model.b.inverse() * model.gv; }
+Matrix2 decoupling_inverse(const LinearModel& model) { return model.b.inverse(); }
+
+Deflection trim_deflection(const LinearModel& model) { return -decoupling_inverse(model) * model.gv; }
 
 }  // namespace supercav

@@ -54,6 +54,12 @@ foreach(name IN LISTS SUPERCAV_TESTS)
   endif()
 endforeach()
 
+# The batch engine's wider instruction sets share no code with the baseline.
+if(SUPERCAV_WIDE_LANES)
+  add_test(NAME wide_lane_objects COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/wide_lane_objects_test.sh
+                                          $<TARGET_OBJECTS:supercav_core>)
+endif()
+
 # The command line as a user calls it: exit codes, messages, files left behind.
 add_test(NAME cli_test
   COMMAND ${CMAKE_COMMAND} -E env SUPERCAV=$<TARGET_FILE:supercav> SOURCE_DIR=${PROJECT_SOURCE_DIR}

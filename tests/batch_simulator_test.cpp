@@ -3,6 +3,7 @@
 #include "supercav/closed_loop.hpp"
 #include "supercav/sweep.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -60,19 +61,26 @@ Scenario lane(double noise_amplitude, double noise_bandwidth, std::uint64_t seed
 TEST(BatchSimulator, MixedLanesEqualTheirSingleRunsBitForBit) {
   // Diverging (depth-error limits of 0.1 and 0.2 mm), planing (the paper's gap
   // or a nearly closed one, with noise) and free runs (a cavity wide enough never
-  // to touch), interleaved so that every batch of two or four holds more than
-  // one kind, and an odd count so that the last batch is partly filled.
+  // to touch), interleaved so that every batch of two, four or eight holds more
+  // than one kind, and an odd count so that the last batch is partly filled.
+  // Every instruction set this processor has is checked (the CI machine's may
+  // lack AVX-512; this test then checks the others).
   const std::vector<Scenario> runs = {
       lane(0.1, 600.0, 1, std::nullopt, 2e-4), lane(0.1, 600.0, 2, std::nullopt, 5.0),
       lane(0.0, 600.0, 3, 0.3, 5.0),           lane(0.9, 60.0, 4, 0.0525, 1e-4),
       lane(0.5, 600.0, 5, std::nullopt, 5.0),  lane(0.1, 60.0, 6, 0.3, 5.0),
       lane(0.9, 60.0, 7, 0.0525, 5.0)};
-  const std::vector<SimulationResult> batched = simulate_batch(runs);
-  ASSERT_EQ(batched.size(), runs.size());
+  std::vector<SimulationResult> singles;
+  for (const Scenario& run : runs) singles.push_back(simulate(run));
+  for (const InstructionSet set : batch_instruction_sets()) {
+    const std::vector<SimulationResult> batched = simulate_batch(runs, set);
+    ASSERT_EQ(batched.size(), runs.size());
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      expect_identical(batched[i], singles[i], fmt::format("{} run {}", instruction_set_name(set), i));
+    }
+  }
   int diverged = 0, planing = 0, free = 0;
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    const SimulationResult single = simulate(runs[i]);
-    expect_identical(batched[i], single, "run " + std::to_string(i));
+  for (const SimulationResult& single : singles) {
     const Metrics& m = single.metrics;
     diverged += m.diverged ? 1 : 0;
     planing += !m.diverged && m.planing_fraction > 0.0 ? 1 : 0;
@@ -81,6 +89,18 @@ TEST(BatchSimulator, MixedLanesEqualTheirSingleRunsBitForBit) {
   EXPECT_GE(diverged, 2);
   EXPECT_GE(planing, 2);
   EXPECT_GE(free, 2);
+}
+
+TEST(BatchSimulator, InstructionSetsStartAtTheBaselineAndWiden) {
+  const std::vector<InstructionSet> sets = batch_instruction_sets();
+  ASSERT_FALSE(sets.empty());
+  EXPECT_EQ(sets.front(), InstructionSet::baseline);
+  EXPECT_EQ(batch_lanes(InstructionSet::baseline), Batch::size);
+  for (std::size_t k = 1; k < sets.size(); ++k) EXPECT_GT(batch_lanes(sets[k]), batch_lanes(sets[k - 1]));
+  EXPECT_EQ(widest_batch_instruction_set(), sets.back());
+  // A set the processor does not list is refused, not run in the wrong lanes.
+  const std::vector<Scenario> one = {paper_scenario()};
+  EXPECT_THROW(simulate_batch(one, static_cast<InstructionSet>(7)), std::invalid_argument);
 }
 
 TEST(BatchSimulator, ShapeIgnoresOnlyTheLaneKeys) {

@@ -6,11 +6,27 @@
 #include "supercav/scenario.hpp"
 #include "supercav/simulator.hpp"
 
+#include <cstddef>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace supercav {
+
+/// The vector instruction sets the batch engine is compiled for: the build's
+/// own (`baseline`: SSE2 on x86-64, 2 lanes) and, on x86-64, AVX2 (4 lanes)
+/// and AVX-512F (8 lanes), each used only where the processor has it.
+enum class InstructionSet { baseline, avx2, avx512 };
+
+/// The sets this processor can run, narrowest first (always `baseline`).
+std::vector<InstructionSet> batch_instruction_sets();
+/// The last of batch_instruction_sets(): what simulate_batch uses by default.
+InstructionSet widest_batch_instruction_set();
+/// Runs one batch of `set` carries.
+std::size_t batch_lanes(InstructionSet set);
+/// "baseline", "avx2" or "avx512".
+std::string_view instruction_set_name(InstructionSet set);
 
 /// Whether `scenario` can run in a batch: its controller is the paper's
 /// (controller.type = "feedback_linearizing"), whose law is written for Batch.
@@ -25,9 +41,12 @@ bool batchable(const Scenario& scenario);
 std::string batch_shape(const Scenario& scenario);
 
 /// Simulates `scenarios`, which must all be batchable and of one batch shape
-/// (std::invalid_argument otherwise), Batch::size runs at a time; returns the
-/// results in order, each equal to simulate(scenario) bit for bit. Throws
-/// InputError as simulate() does.
+/// (std::invalid_argument otherwise), batch_lanes(set) runs at a time; returns
+/// the results in order, each equal to simulate(scenario) bit for bit whatever
+/// the set. `set` must be one of batch_instruction_sets(). Throws InputError as
+/// simulate() does.
+std::vector<SimulationResult> simulate_batch(std::span<const Scenario> scenarios, InstructionSet set);
+/// simulate_batch with the widest set.
 std::vector<SimulationResult> simulate_batch(std::span<const Scenario> scenarios);
 
 }  // namespace supercav

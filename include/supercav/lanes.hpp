@@ -15,25 +15,31 @@
 
 namespace supercav {
 
+/// Doubles in the lanes of one instruction set's vector register: 2 for
+/// SSE2, 4 for AVX2, 8 for AVX-512.
+template <class Arch>
+using BatchOf = xsimd::batch<double, Arch>;
+#ifndef SUPERCAV_LANE_KERNEL_FILE
 /// Doubles in the widest vector register the build targets (2 lanes on
-/// baseline x86-64, which has SSE2).
-using Batch = xsimd::batch<double>;
-/// Per-lane truth values of a Batch comparison.
-using BatchMask = xsimd::batch_bool<double>;
-
-/// Number of runs one value of type T carries: 1 for double.
-template <class T>
-inline constexpr std::size_t lane_count = 1;
-template <>
-inline constexpr std::size_t lane_count<Batch> = Batch::size;
+/// baseline x86-64, which has SSE2); wider instruction sets are chosen at run
+/// time (batch_simulator.hpp). Not defined in the files compiled for those
+/// sets, where the build's widest register is another.
+using Batch = BatchOf<xsimd::default_arch>;
+#endif
 
 /// `a` where `mask` holds, else `b` (per lane).
 inline double select(bool mask, double a, double b) { return mask ? a : b; }
-inline Batch select(const BatchMask& mask, const Batch& a, const Batch& b) { return xsimd::select(mask, a, b); }
+template <class Arch>
+BatchOf<Arch> select(const xsimd::batch_bool<double, Arch>& mask, const BatchOf<Arch>& a, const BatchOf<Arch>& b) {
+  return xsimd::select(mask, a, b);
+}
 
 /// Whether the mask holds in any lane.
 inline bool any(bool mask) { return mask; }
-inline bool any(const BatchMask& mask) { return xsimd::any(mask); }
+template <class Arch>
+bool any(const xsimd::batch_bool<double, Arch>& mask) {
+  return xsimd::any(mask);
+}
 
 /// std::max and std::min, lane by lane, with their exact semantics
 /// ((a < b) ? b : a and (b < a) ? b : a, NaN included).
@@ -48,11 +54,10 @@ T min_of(const T& a, const T& b) {
 
 /// |x| (clears the sign bit in both versions).
 inline double abs_of(double x) { return std::abs(x); }
-inline Batch abs_of(const Batch& x) { return xsimd::abs(x); }
-
-/// Lane `i` of x.
-inline double lane(double x, std::size_t /*i*/) { return x; }
-inline double lane(const Batch& x, std::size_t i) { return x.get(i); }
+template <class Arch>
+BatchOf<Arch> abs_of(const BatchOf<Arch>& x) {
+  return xsimd::abs(x);
+}
 
 /// Fixed-size vectors of T: Eigen's for double, the same template for Batch.
 template <class T>
@@ -65,13 +70,13 @@ using Vec6 = Eigen::Matrix<T, 6, 1>;
 }  // namespace supercav
 
 namespace Eigen {
-/// Lets Eigen's fixed-size vectors hold Batch elements (element-wise arithmetic only).
-template <>
-struct NumTraits<supercav::Batch> : GenericNumTraits<double> {
-  using Real = supercav::Batch;
-  using NonInteger = supercav::Batch;
-  using Nested = supercav::Batch;
-  using Literal = supercav::Batch;
+/// Lets Eigen's fixed-size vectors hold batches (element-wise arithmetic only).
+template <class Arch>
+struct NumTraits<supercav::BatchOf<Arch>> : GenericNumTraits<double> {
+  using Real = supercav::BatchOf<Arch>;
+  using NonInteger = supercav::BatchOf<Arch>;
+  using Nested = supercav::BatchOf<Arch>;
+  using Literal = supercav::BatchOf<Arch>;
   enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 0, ReadCost = 1, AddCost = 1, MulCost = 1 };
 };
 }  // namespace Eigen

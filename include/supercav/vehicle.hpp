@@ -102,6 +102,8 @@ Vehicle make_vehicle(const VehicleParams& p, std::optional<double> transom_radiu
 /// be negligible against b's entries (it is singular when the fins have no
 /// effect, n = 0). The inversion controller and the trim need it.
 bool has_invertible_decoupling(const LinearModel& model);
+/// b^-1 for a model with has_invertible_decoupling.
+Matrix2 decoupling_inverse(const LinearModel& model);
 
 /// Level-flight trim u = -(M^-1 B_wq)^-1 M^-1 F_g, rad: the deflections that hold
 /// x = 0 against gravity.
