@@ -99,9 +99,9 @@ class BatchLaneKernel final : public LaneKernel {
 
  private:
   static B load(const LaneDoubles& values) { return B::load_unaligned(values.data()); }
-  template <int N, std::size_t M>
-  static void store(const Eigen::Matrix<B, N, 1>& v, std::array<LaneDoubles, M>& out) {
-    for (int k = 0; k < N; ++k) v[k].store_unaligned(out[static_cast<std::size_t>(k)].data());
+  template <class Vector, std::size_t M>
+  static void store(const Vector& v, std::array<LaneDoubles, M>& out) {
+    for (std::size_t k = 0; k < M; ++k) v[static_cast<Eigen::Index>(k)].store_unaligned(out[k].data());
   }
 
   const Plant& plant_;

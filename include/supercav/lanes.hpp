@@ -59,7 +59,7 @@ BatchOf<Arch> abs_of(const BatchOf<Arch>& x) {
   return xsimd::abs(x);
 }
 
-/// Fixed-size vectors of T: Eigen's for double, the same template for Batch.
+/// Fixed-size vectors of T: Eigen's for double, the same template for a batch.
 template <class T>
 using Vec2 = Eigen::Matrix<T, 2, 1>;
 template <class T>
@@ -79,4 +79,14 @@ struct NumTraits<supercav::BatchOf<Arch>> : GenericNumTraits<double> {
   using Literal = supercav::BatchOf<Arch>;
   enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 0, ReadCost = 1, AddCost = 1, MulCost = 1 };
 };
+namespace internal {
+/// Matrices of batches keep the batch's own alignment. Eigen's default would be
+/// its build-wide packet alignment, which the files compiled for wider sets
+/// hold at the baseline's 16 bytes (batch_simulator.hpp), less than an AVX
+/// batch needs.
+template <class Arch, int Size>
+struct compute_default_alignment<supercav::BatchOf<Arch>, Size> {
+  enum { value = 0 };
+};
+}  // namespace internal
 }  // namespace Eigen
