@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <set>
 
 namespace supercav {
 
@@ -39,24 +40,44 @@ std::string one_of(const std::vector<std::string>& keys) {
   return text;
 }
 
+// The candidates nearest to `name` within two edits (or a quarter of its length).
+std::vector<std::string> closest(std::string_view name, const std::vector<std::string>& candidates) {
+  std::vector<std::string> close;
+  std::size_t best = std::max<std::size_t>(2, name.size() / 4);
+  for (const std::string& candidate : candidates) {
+    const std::size_t distance = edit_distance(name, candidate);
+    if (distance < best) close.clear(), best = distance;
+    if (distance == best) close.push_back(candidate);
+  }
+  return close;
+}
+
 }  // namespace
 
 std::string key_suggestion(std::string_view key) {
   const std::vector<std::string> keys = scenario_keys();
-  std::vector<std::string> close, ending, same_leaf;
-  std::size_t best = std::max<std::size_t>(2, key.size() / 4);
+  std::vector<std::string> ending, same_leaf;
   for (const std::string& candidate : keys) {
-    const std::size_t distance = edit_distance(key, candidate);
-    if (distance < best) close.clear(), best = distance;
-    if (distance == best) close.push_back(candidate);
     if (candidate.size() > key.size() && candidate.ends_with(key) && candidate[candidate.size() - key.size() - 1] == '.') {
       ending.push_back(candidate);
     }
     if (leaf_of(candidate) == leaf_of(key)) same_leaf.push_back(candidate);
   }
+  const std::vector<std::string> close = closest(key, keys);
   const std::vector<std::string>& guesses = !close.empty() ? close : !ending.empty() ? ending : same_leaf;
   if (guesses.empty()) return "`supercav keys` lists every key";
   return fmt::format("did you mean {}?", one_of(guesses));
+}
+
+std::string table_suggestion(std::string_view table) {
+  std::set<std::string> tables;
+  for (const std::string& key : scenario_keys()) {
+    for (auto dot = key.find('.'); dot != std::string::npos; dot = key.find('.', dot + 1)) tables.insert(key.substr(0, dot));
+  }
+  std::vector<std::string> close = closest(table, {tables.begin(), tables.end()});
+  if (close.empty()) return key_suggestion(table);
+  for (std::string& name : close) name = "[" + name + "]";
+  return fmt::format("did you mean {}?", one_of(close));
 }
 
 std::optional<FieldProblem> find_unit_problem(const Scenario& scenario) {

@@ -432,6 +432,9 @@ Scenario parse_layer(std::string_view toml_text, std::string_view source, std::s
   Scenario scenario = base_layer(base, base_dir, source, depth);
   KeyOrigins origin;
   for (const TomlEntry& entry : dotted_entries(table, source)) {
+    if (const auto* header = entry.node->as_table(); header && header->empty() && !header->is_inline()) {
+      throw InputError(std::string(source), entry.key, "unknown table; " + table_suggestion(entry.key));
+    }
     set_field(scenario, entry.key, scalar_value(*entry.node, source, entry.key), source);
     origin[entry.key] = std::string(source);
   }

@@ -232,6 +232,18 @@ FieldValue scalar_value(const toml::node& node, std::string_view source, std::st
                    fmt::format("expected a number, boolean or name, got {}", kind));
 }
 
+namespace {
+
+// Whether some scenario key lies under `prefix` ("vehicle" for vehicle.m).
+bool names_scenario_table(std::string_view prefix) {
+  const std::vector<std::string> keys = scenario_keys();
+  return std::any_of(keys.begin(), keys.end(), [&](const std::string& key) {
+    return key.size() > prefix.size() && key.starts_with(prefix) && key[prefix.size()] == '.';
+  });
+}
+
+}  // namespace
+
 std::vector<TomlEntry> dotted_entries(const toml::table& table, std::string_view source,
                                       std::initializer_list<std::string_view> value_words) {
   std::vector<TomlEntry> entries;
@@ -246,8 +258,13 @@ std::vector<TomlEntry> dotted_entries(const toml::table& table, std::string_view
       const bool is_value = sub && ((sub->empty() && sub->is_inline()) ||
                                     std::any_of(value_words.begin(), value_words.end(),
                                                 [&](std::string_view w) { return sub->contains(w); }));
-      if (sub && !is_value) pending.emplace_back(std::move(key), sub);
-      else entries.push_back({std::move(key), &node, name.source().begin});
+      if (sub && !is_value && sub->empty() && !names_scenario_table(key)) {
+        entries.push_back({std::move(key), &node, name.source().begin});  // a misspelt [header] with no keys
+      } else if (sub && !is_value) {
+        pending.emplace_back(std::move(key), sub);
+      } else {
+        entries.push_back({std::move(key), &node, name.source().begin});
+      }
     }
   }
   std::stable_sort(entries.begin(), entries.end(), [](const TomlEntry& a, const TomlEntry& b) {

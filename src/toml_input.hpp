@@ -46,6 +46,9 @@ struct TomlEntry {
 /// The leaves of `table` as dotted keys, in document order. A sub-table is
 /// walked into, unless it is empty and inline (`{}`) or holds one of
 /// `value_words` (a sweep's { from, to, count }): then it is itself a value.
+/// An empty [header] is skipped when scenario keys lie under it ([vehicle]
+/// with nothing yet) and is an entry otherwise, so that a misspelt table
+/// ([actuators]) meets the caller's unknown-key check.
 /// Throws InputError(source, key, ...) for a key spelled twice, quoted and dotted.
 std::vector<TomlEntry> dotted_entries(const toml::table& table, std::string_view source,
                                       std::initializer_list<std::string_view> value_words = {});

@@ -21,6 +21,13 @@ TEST(KeySuggestion, SpellingSectionAndLeaf) {
   EXPECT_EQ(key_suggestion("vehicle.speed"), "`supercav keys` lists every key");
 }
 
+TEST(TableSuggestion, NearestTablesElseKeys) {
+  EXPECT_EQ(table_suggestion("actuators"), "did you mean [actuator]?");
+  EXPECT_EQ(table_suggestion("cavity.noize"), "did you mean [cavity.noise]?");
+  // Nothing within two edits: the key suggestion's fallbacks.
+  EXPECT_EQ(table_suggestion("noise.amplitude"), "did you mean cavity.noise.amplitude?");
+}
+
 TEST(UnitProblem, RadiansAboveAQuarterTurnAreRefused) {
   Scenario s = paper_scenario();
   s.actuator.max_deflection = 1.5;

@@ -156,6 +156,13 @@ TEST(BadInput, UnknownKeysInTheFileAndInSet) {
   EXPECT_EQ(error_of("", {"vehicle.speed=75"}), "--set: vehicle.speed: unknown key; `supercav keys` lists every key");
 }
 
+// A misspelt table with no keys under it used to pass unseen; a known one is harmless.
+TEST(BadInput, EmptyTablesMustBeKnown) {
+  EXPECT_EQ(error_of("[actuators]\n"), "case.toml: actuators: unknown table; did you mean [actuator]?");
+  EXPECT_EQ(error_of("[cavity.nosie]\n"), "case.toml: cavity.nosie: unknown table; did you mean [cavity.noise]?");
+  EXPECT_EQ(error_of("[vehicle]\n[actuator]\nbandwidth = 150.0\n"), "no error");
+}
+
 TEST(BadInput, WrongTypes) {
   EXPECT_EQ(error_of("[vehicle]\nV = \"fast\"\n"), "case.toml: vehicle.V: expected a number, got \"fast\"");
   EXPECT_EQ(error_of("[vehicle]\nV = true\n"), "case.toml: vehicle.V: expected a number, got true");

@@ -563,6 +563,8 @@ TEST(BadInput, UnknownScenarioKeys) {
             "study.toml: actuator.bandwith: unknown key in [grid]: not a scenario key; did you mean actuator.bandwidth?");
   EXPECT_EQ(message_of("[set]\nactuator.speed = 3\n"),
             "study.toml: actuator.speed: unknown key in [set]: not a scenario key; `supercav keys` lists every key");
+  EXPECT_EQ(message_of("[set.actuators]\n"),
+            "study.toml: actuators: unknown key in [set]: not a scenario key; `supercav keys` lists every key");
   EXPECT_EQ(message_of("[monte_carlo]\nruns = 2\n\"vehicle.mass\" = { uniform = [1, 2] }\n"),
             "study.toml: vehicle.mass: unknown key in [monte_carlo]: not a scenario key; did you mean vehicle.m?");
   EXPECT_EQ(message_of("[monte_carlo]\nruns = 2\n\"cavity.noise.amplitude\" = { gaussian = [0.1, 0.02] }\n"),

@@ -22,6 +22,9 @@ std::size_t edit_distance(std::string_view a, std::string_view b);
 /// cavity.noise.amplitude or maneuver.amplitude); without any, a pointer to
 /// `supercav keys`.
 std::string key_suggestion(std::string_view key);
+/// The same for an unknown table name: "did you mean [actuator]?" among the
+/// tables that hold scenario keys, else key_suggestion(table).
+std::string table_suggestion(std::string_view table);
 
 /// An angle in radians beyond pi/2: almost certainly degrees. The reason names
 /// the degree value the number would be and the radians it probably meant.
