@@ -2,10 +2,12 @@
 
 Both controllers fly the limited-actuator scenario (scenarios/constrained.toml:
 6 s, divergence at 20 m of depth error) over a grid of deflection limits and two
-rate limits, 20 wall-noise seeds per point. The section shows, against the
+rate limits, with several wall-noise seeds per point. The section shows, against the
 deflection limit and per controller and rate limit, the share of runs that do not
 diverge, the tracking error, the immersion and the share of controller samples
-the actuators had to clip; and both controllers' trajectories at +-15 deg.
+the actuators had to clip; and both controllers' trajectories under one pair of
+limits. Seeds per point, limits and seed are read from the study's results and
+the runs' scenario files, so the text follows the study files.
 
 ``constraint_figures(root)`` and ``constraint_section(root, figure)`` take the
 folder ``make report`` writes (studies/constraints/results.csv,
@@ -14,6 +16,8 @@ trajectories/constrained_*/trajectory.csv).
 
 from __future__ import annotations
 
+import math
+import tomllib
 from collections.abc import Callable
 from pathlib import Path
 
@@ -28,7 +32,7 @@ STUDY = "constraints"
 LIMIT, RATE, CONTROLLER = "actuator.max_deflection", "actuator.max_rate", "controller.type"
 #: Display names of the controllers, in drawing order.
 CONTROLLERS = {"feedback_linearizing": "paper's controller", "receding_horizon": "receding horizon"}
-#: trajectories/<folder> of the +-15 deg runs, by controller.
+#: trajectories/<folder> of the runs drawn over time, by controller.
 TRAJECTORIES = {"feedback_linearizing": "constrained_feedback_linearizing", "receding_horizon": "constrained_receding_horizon"}
 #: The body radius R, m: immersion beyond it puts the whole tail section into the wall.
 BODY_RADIUS = 0.0508
@@ -43,6 +47,34 @@ PANELS: list[tuple[str, str, Callable[[pd.Series], float]]] = [
 
 def load_study(root: Path) -> pd.DataFrame:
     return pd.read_csv(root / "studies" / STUDY / "results.csv")
+
+
+def seeds_per_point(results: pd.DataFrame) -> str:
+    """'20 seeds per point' from the runs of each controller, rate and deflection limit."""
+    counts = results.groupby([CONTROLLER, RATE, LIMIT]).size()
+    low, high = int(counts.min()), int(counts.max())
+    return f"{low} seeds per point" if low == high else f"{low}-{high} seeds per point"
+
+
+def trajectory_scenario(root: Path) -> dict:
+    """The scenario of the runs drawn over time, from their scenario files; the
+    two controllers' runs must agree on the limits, the seed and the time grid."""
+    scenarios = []
+    for folder in TRAJECTORIES.values():
+        with open(root / "trajectories" / folder / "scenario.toml", "rb") as file:
+            scenarios.append(tomllib.load(file))
+    shared = {(s["actuator"]["max_deflection"], s["actuator"]["max_rate"], s["cavity"]["noise"]["seed"],
+               s["simulation"]["duration"], s["simulation"]["max_depth_error"]) for s in scenarios}
+    if len(shared) != 1:
+        raise ValueError(f"the trajectory runs differ in limits, seed or duration: {sorted(shared)}")
+    return scenarios[0]
+
+
+def limits_text(scenario: dict) -> str:
+    """'+-15 deg (0.2618 rad) and 10 rad/s, noise seed 1'."""
+    limit, rate = scenario["actuator"]["max_deflection"], scenario["actuator"]["max_rate"]
+    seed = scenario["cavity"]["noise"]["seed"]
+    return f"+-{math.degrees(limit):.0f} deg ({limit:g} rad) and {rate:g} rad/s, noise seed {seed}"
 
 
 def limit_panels(results: pd.DataFrame) -> Figure:
@@ -67,7 +99,7 @@ def limit_panels(results: pd.DataFrame) -> Figure:
         ax.set_ylabel(label, fontsize=8)
         ax.grid(True, alpha=0.3)
     axes.flat[0].legend(fontsize=7)
-    fig.suptitle("both controllers under deflection and rate limits (20 seeds per point; dotted: body radius R)")
+    fig.suptitle(f"both controllers under deflection and rate limits ({seeds_per_point(results)}; dotted: body radius R)")
     fig.tight_layout()
     return fig
 
@@ -81,7 +113,7 @@ def constraint_figures(root: Path) -> dict[str, Figure]:
     return {
         "constraints": limit_panels(load_study(root)),
         "constrained_trajectories": study_plots.trajectory_overlay(
-            trajectories, title="+-15 deg and 10 rad/s on both channels (scenarios/constrained.toml, seed 1)"
+            trajectories, title=f"{limits_text(trajectory_scenario(root))}, both channels (scenarios/constrained.toml)"
         ),
     }
 
@@ -136,24 +168,27 @@ def trajectory_text(root: Path) -> str:
 def constraint_section(root: Path, figure: Callable[[str, str], str], number: int) -> str:
     """The Markdown section; ``figure(stem, caption)`` renders a figure link."""
     results = load_study(root)
+    scenario = trajectory_scenario(root)
+    case = limits_text(scenario)
+    simulation = scenario["simulation"]
     return f"""## {number}. Control under actuator limits
 
 The paper's open problem: the paper's controller does not know the actuators'
 limits, so a command they cannot follow is clipped and the inversion it relies
 on breaks. The receding-horizon controller (`controller.type =
 "receding_horizon"`, docs/control.md) plans within the limits. Both fly
-`scenarios/constrained.toml` (6 s, divergence only beyond 20 m of depth error)
-with the limits of `studies/constraints.toml` on both channels; 20 wall-noise
-seeds per point. The *clamped fraction* is the share of controller samples whose
+`scenarios/constrained.toml` ({simulation["duration"]:g} s, divergence only beyond {simulation["max_depth_error"]:g} m of depth error)
+with the limits of `studies/constraints.toml` on both channels; {seeds_per_point(results)}
+(wall-noise seeds). The *clamped fraction* is the share of controller samples whose
 command the actuators had to clip.
 
 {figure("constraints", "Against the deflection limit, per controller (colour) and rate limit (line style): share of runs that do not diverge, tracking error, immersion and clamped fraction.")}
 
 {summary_table(results)}
 
-At +-15 deg (0.2618 rad) and 10 rad/s, noise seed 1:
+At {case}:
 
 {trajectory_text(root)}
 
-{figure("constrained_trajectories", "Both controllers at +-15 deg and 10 rad/s: height and reference, immersion, deflections.")}
+{figure("constrained_trajectories", f"Both controllers at {case}: height and reference, immersion, deflections.")}
 """

@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 
 import supercav
+from supercav import report_constraints
 from supercav import report_findings as rf
 from supercav.quantities import all_quantities
 from supercav.report_data import Data
@@ -184,3 +185,34 @@ def test_noise_deflections_compare_the_values_of_the_sweep_and_case_files(data_f
         base, high = medians.loc[0.1, metric], medians.loc[0.3, metric]
         assert f"{base:.3f} -> {high:.3f} rad" in part.evidence
         assert part.holds == (high / base - 1 > 0.1)
+
+
+def test_constraint_section_reads_seeds_limits_and_duration_from_the_runs(cli, source_dir, tmp_path):
+    # The two trajectory runs as `make report` writes them, shortened: the text
+    # must follow their scenario files, not the study's values at the time of writing.
+    for controller, folder in report_constraints.TRAJECTORIES.items():
+        subprocess.run([cli, "simulate", str(source_dir / "scenarios" / "constrained.toml"),
+                        "--set", f"controller.type={controller}", "--set", "actuator.max_deflection=0.35",
+                        "--set", "actuator.max_rate=12", "--set", "simulation.duration=0.2",
+                        "--out", str(tmp_path / "trajectories" / folder)], check=True, capture_output=True)
+    scenario = report_constraints.trajectory_scenario(tmp_path)
+    assert report_constraints.limits_text(scenario) == "+-20 deg (0.35 rad) and 12 rad/s, noise seed 1"
+    assert scenario["simulation"]["duration"] == 0.2
+    results = pd.DataFrame({report_constraints.CONTROLLER: ["receding_horizon"] * 5,
+                            report_constraints.RATE: [10.0] * 5, report_constraints.LIMIT: [0.2] * 3 + [0.3] * 2})
+    assert report_constraints.seeds_per_point(results) == "2-3 seeds per point"
+    assert report_constraints.seeds_per_point(results.iloc[:3]) == "3 seeds per point"
+    study = tmp_path / "studies" / report_constraints.STUDY
+    study.mkdir(parents=True)
+    results.assign(diverged=False, max_abs_z_error=1e-3, max_immersion=0.02, clamped_fraction=0.0).to_csv(
+        study / "results.csv", index=False)
+    section = report_constraints.constraint_section(tmp_path, lambda stem, caption: f"[{stem}: {caption}]", 7)
+    assert "(0.2 s, divergence only beyond 20 m of depth error)" in section
+    assert "2-3 seeds per point" in section
+    assert "At +-20 deg (0.35 rad) and 12 rad/s, noise seed 1:" in section
+    # Runs that disagree are refused rather than described by one of them.
+    subprocess.run([cli, "simulate", str(source_dir / "scenarios" / "constrained.toml"), "--set", "simulation.duration=0.2",
+                    "--out", str(tmp_path / "trajectories" / report_constraints.TRAJECTORIES["receding_horizon"]),
+                    "--force"], check=True, capture_output=True)
+    with pytest.raises(ValueError, match="differ in limits, seed or duration"):
+        report_constraints.trajectory_scenario(tmp_path)
