@@ -154,6 +154,7 @@ RecedingHorizonController::RecedingHorizonController(const ControllerSetup& setu
   // Where each step's delayed state comes from: t_k - tau_hat = t + (k - tau_hat/h) h.
   const double lag = assumed_delay_ / h;
   delayed_.resize(static_cast<std::size_t>(steps_) + 1);
+  remembered_.resize(delayed_.size());
   for (int k = 0; k <= steps_; ++k) {
     const double position = k - lag;
     DelayedSource& d = delayed_[static_cast<std::size_t>(k)];
@@ -211,16 +212,21 @@ void RecedingHorizonController::plan(double t, const Vector6& y0) {
 
   // Linearisation trajectory y_k (the previous plan through the nonlinear
   // prediction) and the sensitivities S_k = dy_k/dU of the linearised prediction.
+  // The delayed states the measurement memory gives, read once for the
+  // prediction and for the immersion rows.
+  for (int k = 0; k <= N; ++k) {
+    if (!delayed_[static_cast<std::size_t>(k)].predicted) {
+      remembered_[static_cast<std::size_t>(k)] = memory_.linear(std::min(t, t + k * h - assumed_delay_));
+    }
+  }
   nominal_.col(0) = y0;
   sensitivity_.topRows<6>().setZero();
   for (int k = 0; k < N; ++k) {
     const DelayedSource& d = delayed_[static_cast<std::size_t>(k)];
-    PlantState delayed;
-    if (d.predicted) {
-      delayed = (1.0 - d.weight) * nominal_.col(d.index).head<4>() + d.weight * nominal_.col(d.index + 1).head<4>();
-    } else {
-      delayed = memory_.linear(std::min(t, t + k * h - assumed_delay_));
-    }
+    const PlantState delayed =
+        d.predicted ? PlantState((1.0 - d.weight) * nominal_.col(d.index).head<4>() +
+                                 d.weight * nominal_.col(d.index + 1).head<4>())
+                    : remembered_[static_cast<std::size_t>(k)];
     const PlaningContact contact = planing_contact(vehicle_.params, PlantState(nominal_.col(k).head<4>()), delayed, gap);
     const PlaningForceGradient force = planing_force_gradient(vehicle_.params, gap, contact.immersion, contact.angle);
     const int move = move_of(k);
@@ -326,7 +332,7 @@ void RecedingHorizonController::plan(double t, const Vector6& y0) {
       e_row -= (1.0 - d.weight) * sensitivity_.row(6 * a) + d.weight * sensitivity_.row(6 * b);
       e_offset -= (1.0 - d.weight) * offset_of(a)[0] + d.weight * offset_of(b)[0];
     } else {
-      e_offset -= memory_.linear(std::min(t, t + k * h - assumed_delay_))[0];
+      e_offset -= remembered_[static_cast<std::size_t>(k)][0];
     }
     p.G.row(row).head(nu) = e_row;
     p.G(row, nu) = -1.0;

@@ -116,6 +116,7 @@ class RecedingHorizonController final : public Controller {
   Eigen::MatrixXd sensitivity_;  // rows 6k..6k+5: dy_k/dU
   Eigen::MatrixXd nominal_;      // column k: the linearisation trajectory y_k
   Eigen::MatrixXd offsets_;      // column k: c_k in y_k = c_k + S_k U
+  std::vector<PlantState> remembered_;  // per step 0..N not predicted: x(t_k - tau_hat) from the memory
   Eigen::VectorXd previous_moves_;
   Eigen::MatrixXd residual_;     // weighted cost residuals, affine in U
   Eigen::VectorXd residual_offset_;
