@@ -90,16 +90,18 @@ SUPERCAV ?= $(BUILD)/apps/supercav
 # A run tracks when it does not diverge and max |z - z_ref| stays below this (m).
 TRACKING_LIMIT ?= 0.05
 BOUNDARY_SEEDS ?= --seeds 20 --stable-fraction 0.9 --max-z-error $(TRACKING_LIMIT)
-# $(call boundary,name,arguments): exit code 2 means the bracket does not
-# bracket, which is a result the report states; any other failure stops make.
-boundary = echo '$(2) $(BOUNDARY_SEEDS)' > $(REPORT)/boundaries/$(1).args; \
-	$(SUPERCAV) boundary $(2) $(BOUNDARY_SEEDS) --json > $(REPORT)/boundaries/$(1).json 2> $(REPORT)/boundaries/$(1).err; \
-	rc=$$?; [ $$rc -eq 0 ] || [ $$rc -eq 2 ] || { cat $(REPORT)/boundaries/$(1).err; exit $$rc; }
+# $(call boundary,path,arguments): `supercav boundary arguments --json` into
+# $(REPORT)/path.json, with its arguments and messages beside it. Exit code 2
+# means the bracket does not bracket, which is a result the report states; any
+# other failure stops make.
+boundary = echo '$(2)' > $(REPORT)/$(1).args; \
+	$(SUPERCAV) boundary $(2) --json > $(REPORT)/$(1).json 2> $(REPORT)/$(1).err; \
+	rc=$$?; [ $$rc -eq 0 ] || [ $$rc -eq 2 ] || { cat $(REPORT)/$(1).err; exit $$rc; }
 
 .PHONY: report
 report: build
 	rm -rf $(REPORT)
-	mkdir -p $(REPORT)/studies $(REPORT)/trajectories $(REPORT)/boundaries
+	mkdir -p $(REPORT)/studies $(REPORT)/trajectories $(REPORT)/boundaries $(REPORT)/loop
 	for study in studies/*.toml; do \
 	  $(SUPERCAV) sweep $$study --out $(REPORT)/studies/$$(basename $$study .toml) || exit 1; done
 	for scenario in paper no_noise high_noise slow_noise; do \
@@ -110,11 +112,10 @@ report: build
 	for amplitude in 15 18 20; do \
 	  $(SUPERCAV) simulate --set maneuver.amplitude=$$amplitude \
 	    --out $(REPORT)/trajectories/amplitude_$$amplitude > /dev/null || exit 1; done
-	@$(call boundary,actuator_bandwidth,--key actuator.bandwidth --from 40 --to 400)
-	mkdir -p $(REPORT)/loop
-	$(SUPERCAV) boundary scenarios/no_noise.toml --key actuator.bandwidth --from 100 --to 200 --tol 0.05 \
-	  --max-z-error $(TRACKING_LIMIT) --json > $(REPORT)/loop/actuator_bandwidth_no_noise.json || [ $$? -eq 2 ]
-	@$(call boundary,delay_error_positive,--key controller.delay_error --from 0 --to 0.5)
-	@$(call boundary,delay_error_negative,--key controller.delay_error --from 0 --to -0.5)
+	@$(call boundary,boundaries/actuator_bandwidth,--key actuator.bandwidth --from 40 --to 400 $(BOUNDARY_SEEDS))
+	@$(call boundary,loop/actuator_bandwidth_no_noise,scenarios/no_noise.toml --key actuator.bandwidth \
+	  --from 100 --to 200 --tol 0.05 --max-z-error $(TRACKING_LIMIT))
+	@$(call boundary,boundaries/delay_error_positive,--key controller.delay_error --from 0 --to 0.5 $(BOUNDARY_SEEDS))
+	@$(call boundary,boundaries/delay_error_negative,--key controller.delay_error --from 0 --to -0.5 $(BOUNDARY_SEEDS))
 	MPLBACKEND=Agg $(PYTHON) -m supercav.report $(REPORT) --out $(REPORT)/report.md \
 	  --publish docs/results.md --max-z-error $(TRACKING_LIMIT)
