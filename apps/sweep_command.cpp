@@ -1,5 +1,6 @@
 #include "commands.hpp"
 
+#include "supercav/batch_simulator.hpp"
 #include "supercav/sweep.hpp"
 
 #include <fmt/core.h>
@@ -106,10 +107,15 @@ void add_sweep_command(CLI::App& app, Action& action) {
       if (interactive) options.on_progress = print_progress;
       const SweepOutcome outcome = run_sweep(plan, dir, options);
       const std::size_t simulated = outcome.total - outcome.resumed;
-      fmt::print(stderr, "{}sweep '{}': {} runs ({} diverged, {} resumed) in {:.2f} s, {:.0f} runs/s on {} thread{} -> {}\n",
+      // The lanes say which of the processor's vector units the batched runs used.
+      const InstructionSet lanes = widest_batch_instruction_set();
+      fmt::print(stderr,
+                 "{}sweep '{}': {} runs ({} diverged, {} resumed) in {:.2f} s, {:.0f} runs/s on {} thread{} "
+                 "({} lanes of {}) -> {}\n",
                  interactive ? "\r\x1b[K" : "", plan.name, outcome.total, outcome.diverged, outcome.resumed,
                  outcome.elapsed, outcome.elapsed > 0.0 ? static_cast<double>(simulated) / outcome.elapsed : 0.0,
-                 outcome.threads, outcome.threads == 1 ? "" : "s", dir.string());
+                 outcome.threads, outcome.threads == 1 ? "" : "s", batch_lanes(lanes), instruction_set_name(lanes),
+                 dir.string());
       return 0;
     };
   });
