@@ -60,14 +60,21 @@ endif()
 target_compile_options(supercav_core PRIVATE -Wall -Wextra -Wpedantic)
 # The batch engine's wider lanes on x86-64 (docs/speed.md): one file per
 # instruction set, compiled for it and called only where the processor has it,
-# so the library itself still runs on any x86-64. They are built when the
-# baseline itself has no AVX (with -march=native the baseline is already wide),
-# and with the baseline's alignment of Eigen's fixed-size types (16 bytes), so
-# that the structures they share with it have one layout.
+# so the library itself still runs on any x86-64. They are built
+# - when the baseline itself has no AVX (with -march=native it is already wide;
+#   batch_simulator.cpp checks this with the real flags),
+# - with the baseline's alignment of Eigen's fixed-size types (16 bytes), so
+#   that the structures they share with it have one layout,
+# - in optimised builds only: unoptimised or sanitizer builds (-O0, clang -O1)
+#   leave Eigen's double accessors out of line in them, which the linker could
+#   then hand to the baseline code (tests/wide_lane_objects_test.sh).
 include(CheckCXXSourceCompiles)
+unset(SUPERCAV_BASELINE_WITHOUT_AVX CACHE)
 check_cxx_source_compiles("#ifdef __AVX__\n#error baseline has AVX\n#endif\nint main() { return 0; }"
                           SUPERCAV_BASELINE_WITHOUT_AVX)
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND SUPERCAV_BASELINE_WITHOUT_AVX)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND SUPERCAV_BASELINE_WITHOUT_AVX
+   AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|MinSizeRel)$")
+  message(STATUS "supercav: batch engine with AVX2 and AVX-512 lanes chosen at run time")
   target_sources(supercav_core PRIVATE lane_kernel_avx2.cpp lane_kernel_avx512.cpp)
   set_source_files_properties(lane_kernel_avx2.cpp lane_kernel_avx512.cpp PROPERTIES
     COMPILE_DEFINITIONS "SUPERCAV_LANE_KERNEL_FILE;EIGEN_MAX_ALIGN_BYTES=16")

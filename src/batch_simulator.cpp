@@ -6,7 +6,6 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <array>
 #include <memory>
 #include <stdexcept>
@@ -18,18 +17,43 @@ namespace {
 using detail::LaneDoubles;
 using detail::LaneKernel;
 
-std::unique_ptr<LaneKernel> make_kernel(InstructionSet set, const Plant& plant, const ControllerSetup& setup,
-                                        const LaneDoubles& nominal_gap, double dt) {
-  switch (set) {
-#if SUPERCAV_WIDE_LANES
-    case InstructionSet::avx2:
-      return detail::make_avx2_kernel(plant, setup, nominal_gap, dt);
-    case InstructionSet::avx512:
-      return detail::make_avx512_kernel(plant, setup, nominal_gap, dt);
+#if SUPERCAV_WIDE_LANES && defined(__AVX__)
+#error "the wide lanes need a baseline without AVX (src/CMakeLists.txt); reconfigure the build from scratch"
 #endif
-    default:
-      return std::make_unique<detail::BatchLaneKernel<Batch>>(plant, setup, nominal_gap, dt);
+
+std::unique_ptr<LaneKernel> make_baseline_kernel(const Plant& plant, const ControllerSetup& setup,
+                                                 const LaneDoubles& nominal_gap, double dt) {
+  return std::make_unique<detail::BatchLaneKernel<Batch>>(plant, setup, nominal_gap, dt);
+}
+
+// Everything the engine knows of an instruction set, in one place.
+struct LaneSet {
+  InstructionSet set;
+  std::string_view name;
+  std::size_t lanes;
+  bool (*available)();  // whether this processor (and its system) can run it
+  std::unique_ptr<LaneKernel> (*make)(const Plant&, const ControllerSetup&, const LaneDoubles&, double);
+};
+
+// Narrowest first. __builtin_cpu_supports also asks whether the system saves
+// the wider registers; the AVX-512 file is compiled with FMA as well.
+constexpr LaneSet lane_sets[] = {
+    {InstructionSet::baseline, "baseline", Batch::size, [] { return true; }, make_baseline_kernel},
+#if SUPERCAV_WIDE_LANES
+    {InstructionSet::avx2, "avx2", 4, [] { return __builtin_cpu_supports("avx2") != 0; }, detail::make_avx2_kernel},
+    {InstructionSet::avx512, "avx512", 8,
+     [] { return __builtin_cpu_supports("avx512f") != 0 && __builtin_cpu_supports("fma") != 0; },
+     detail::make_avx512_kernel},
+#endif
+};
+
+// The entry of `set`; std::invalid_argument for a set this build does not have.
+const LaneSet& lane_set(InstructionSet set) {
+  for (const LaneSet& entry : lane_sets) {
+    if (entry.set == set) return entry;
   }
+  throw std::invalid_argument(fmt::format("simulate_batch: instruction set {} is not built into this library",
+                                          static_cast<int>(set)));
 }
 
 template <std::size_t N>
@@ -58,7 +82,7 @@ class LaneGroup {
       max_depth_error_[i] = run.simulation.max_depth_error;
       recorders_.emplace_back(plant_.vehicle().params, options_.validity, options_.decimate, total_steps_);
     }
-    kernel_ = make_kernel(set, plant_, loop_.controller_setup(), nominal_gap_, options_.dt);
+    kernel_ = lane_set(set).make(plant_, loop_.controller_setup(), nominal_gap_, options_.dt);
   }
 
   std::vector<SimulationResult> run(std::size_t count) {
@@ -140,12 +164,10 @@ LaneKernel::~LaneKernel() = default;
 }  // namespace detail
 
 std::vector<InstructionSet> batch_instruction_sets() {
-  std::vector<InstructionSet> sets{InstructionSet::baseline};
-#if SUPERCAV_WIDE_LANES
-  // GCC's and Clang's test also asks whether the system saves the wider registers.
-  if (__builtin_cpu_supports("avx2")) sets.push_back(InstructionSet::avx2);
-  if (__builtin_cpu_supports("avx512f")) sets.push_back(InstructionSet::avx512);
-#endif
+  std::vector<InstructionSet> sets;
+  for (const LaneSet& entry : lane_sets) {
+    if (entry.available()) sets.push_back(entry.set);
+  }
   return sets;
 }
 
@@ -154,27 +176,9 @@ InstructionSet widest_batch_instruction_set() {
   return widest;
 }
 
-std::size_t batch_lanes(InstructionSet set) {
-  switch (set) {
-    case InstructionSet::avx2:
-      return 4;
-    case InstructionSet::avx512:
-      return 8;
-    default:
-      return Batch::size;
-  }
-}
+std::size_t batch_lanes(InstructionSet set) { return lane_set(set).lanes; }
 
-std::string_view instruction_set_name(InstructionSet set) {
-  switch (set) {
-    case InstructionSet::avx2:
-      return "avx2";
-    case InstructionSet::avx512:
-      return "avx512";
-    default:
-      return "baseline";
-  }
-}
+std::string_view instruction_set_name(InstructionSet set) { return lane_set(set).name; }
 
 bool batchable(const Scenario& scenario) { return scenario.controller.type == "feedback_linearizing"; }
 
@@ -195,8 +199,7 @@ std::vector<SimulationResult> simulate_batch(std::span<const Scenario> scenarios
       throw std::invalid_argument("simulate_batch: the runs are not batchable runs of one shape");
     }
   }
-  const std::vector<InstructionSet> sets = batch_instruction_sets();
-  if (std::find(sets.begin(), sets.end(), set) == sets.end()) {
+  if (!lane_set(set).available()) {
     throw std::invalid_argument(
         fmt::format("simulate_batch: this processor cannot run {}", instruction_set_name(set)));
   }

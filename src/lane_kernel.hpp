@@ -56,6 +56,8 @@ class LaneKernel {
 /// initial state.
 template <class B>
 class BatchLaneKernel final : public LaneKernel {
+  static_assert(B::size <= max_lanes, "LaneValues holds at most max_lanes lanes");
+
  public:
   BatchLaneKernel(const Plant& plant, const ControllerSetup& setup, const LaneDoubles& nominal_gap, double dt)
       : plant_(plant),

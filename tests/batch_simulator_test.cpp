@@ -98,9 +98,11 @@ TEST(BatchSimulator, InstructionSetsStartAtTheBaselineAndWiden) {
   EXPECT_EQ(batch_lanes(InstructionSet::baseline), Batch::size);
   for (std::size_t k = 1; k < sets.size(); ++k) EXPECT_GT(batch_lanes(sets[k]), batch_lanes(sets[k - 1]));
   EXPECT_EQ(widest_batch_instruction_set(), sets.back());
-  // A set the processor does not list is refused, not run in the wrong lanes.
+  // A set the build does not have is refused, not run in the wrong lanes.
   const std::vector<Scenario> one = {paper_scenario()};
-  EXPECT_THROW(simulate_batch(one, static_cast<InstructionSet>(7)), std::invalid_argument);
+  const auto unknown = static_cast<InstructionSet>(7);
+  EXPECT_THROW(simulate_batch(one, unknown), std::invalid_argument);
+  EXPECT_THROW(batch_lanes(unknown), std::invalid_argument);
 }
 
 TEST(BatchSimulator, ShapeIgnoresOnlyTheLaneKeys) {

@@ -23,9 +23,10 @@ enum class InstructionSet { baseline, avx2, avx512 };
 std::vector<InstructionSet> batch_instruction_sets();
 /// The last of batch_instruction_sets(): what simulate_batch uses by default.
 InstructionSet widest_batch_instruction_set();
-/// Runs one batch of `set` carries.
+/// Runs one batch of `set` carries; std::invalid_argument for a set this build
+/// does not have (the wide sets exist on x86-64 only).
 std::size_t batch_lanes(InstructionSet set);
-/// "baseline", "avx2" or "avx512".
+/// "baseline", "avx2" or "avx512"; std::invalid_argument as batch_lanes.
 std::string_view instruction_set_name(InstructionSet set);
 
 /// Whether `scenario` can run in a batch: its controller is the paper's
@@ -43,8 +44,8 @@ std::string batch_shape(const Scenario& scenario);
 /// Simulates `scenarios`, which must all be batchable and of one batch shape
 /// (std::invalid_argument otherwise), batch_lanes(set) runs at a time; returns
 /// the results in order, each equal to simulate(scenario) bit for bit whatever
-/// the set. `set` must be one of batch_instruction_sets(). Throws InputError as
-/// simulate() does.
+/// the set. std::invalid_argument for a set this build or this processor does
+/// not have; InputError as simulate() throws it.
 std::vector<SimulationResult> simulate_batch(std::span<const Scenario> scenarios, InstructionSet set);
 /// simulate_batch with the widest set.
 std::vector<SimulationResult> simulate_batch(std::span<const Scenario> scenarios);
