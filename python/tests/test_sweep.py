@@ -67,3 +67,24 @@ def test_bad_sweep_input_raises_value_error(tmp_path):
                                 "did you mean actuator.bandwidth?")
     with pytest.raises(ValueError, match=r"no/such\.toml: file: cannot be opened"):
         supercav.sweep("no/such.toml")
+
+
+def test_batched_sweep_rows_equal_their_single_runs_bit_for_bit():
+    # The module is the LTO link that users run: its sweep advances same-shape
+    # runs in the widest lanes the processor has (diverging, planing and free
+    # ones in one batch here, 20 runs so that the last batch is partly filled),
+    # and every metric must equal the single run's exactly.
+    spec = {"set": {"simulation.duration": 1.0},
+            "grid": {"simulation.max_depth_error": [5.0, 2e-4], "cavity.Rc": [0.0525, 0.3]},
+            "monte_carlo": {"runs": 5, "seed": 11, "cavity.noise.seed": "per-run",
+                            "cavity.noise.amplitude": {"uniform": [0.05, 0.9]}}}
+    rows = supercav.sweep(spec)
+    assert rows["diverged"].any() and (rows["planing_fraction"] > 0).any() and (rows["planing_fraction"] == 0).any()
+    keys = ["simulation.max_depth_error", "cavity.Rc", "cavity.noise.seed", "cavity.noise.amplitude"]
+    for _, row in rows.iterrows():
+        single = supercav.simulate(**{"simulation.duration": 1.0},
+                                   **{key: row[key] for key in keys}).metrics
+        for name, value in single.items():
+            if isinstance(value, str) or value is None:
+                continue
+            assert float(row[name]) == float(value), (row["run"], name)
