@@ -15,11 +15,13 @@
 namespace supercav {
 
 /// The vector instruction sets the batch engine is compiled for: the build's
-/// own (`baseline`: SSE2 on x86-64, 2 lanes) and, on x86-64, AVX2 (4 lanes)
-/// and AVX-512F (8 lanes), each used only where the processor has it.
+/// own (`baseline`: SSE2 on x86-64, 2 lanes) and, in optimised x86-64 builds,
+/// AVX2 (4 lanes) and AVX-512F (8 lanes), each used only where the processor
+/// has it (docs/speed.md).
 enum class InstructionSet { baseline, avx2, avx512 };
 
-/// The sets this processor can run, narrowest first (always `baseline`).
+/// The sets this build has and this processor can run, narrowest first (always
+/// `baseline`).
 std::vector<InstructionSet> batch_instruction_sets();
 /// The last of batch_instruction_sets(): what simulate_batch uses by default.
 InstructionSet widest_batch_instruction_set();
