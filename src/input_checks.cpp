@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <set>
 
 namespace supercav {
 
@@ -70,11 +69,7 @@ std::string key_suggestion(std::string_view key) {
 }
 
 std::string table_suggestion(std::string_view table) {
-  std::set<std::string> tables;
-  for (const std::string& key : scenario_keys()) {
-    for (auto dot = key.find('.'); dot != std::string::npos; dot = key.find('.', dot + 1)) tables.insert(key.substr(0, dot));
-  }
-  std::vector<std::string> close = closest(table, {tables.begin(), tables.end()});
+  std::vector<std::string> close = closest(table, scenario_tables());
   if (close.empty()) return key_suggestion(table);
   for (std::string& name : close) name = "[" + name + "]";
   return fmt::format("did you mean {}?", one_of(close));

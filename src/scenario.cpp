@@ -15,6 +15,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
 #include <type_traits>
 
 namespace supercav {
@@ -131,6 +132,14 @@ InputError::InputError(std::string source, std::string key, std::string reason)
       source_(std::move(source)),
       key_(std::move(key)),
       reason_(std::move(reason)) {}
+
+std::vector<std::string> scenario_tables() {
+  std::set<std::string> tables;
+  for (const std::string& key : scenario_keys()) {
+    for (auto dot = key.find('.'); dot != std::string::npos; dot = key.find('.', dot + 1)) tables.insert(key.substr(0, dot));
+  }
+  return {tables.begin(), tables.end()};
+}
 
 std::vector<std::string> scenario_keys() {
   std::vector<std::string> keys;

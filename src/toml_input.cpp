@@ -234,12 +234,9 @@ FieldValue scalar_value(const toml::node& node, std::string_view source, std::st
 
 namespace {
 
-// Whether some scenario key lies under `prefix` ("vehicle" for vehicle.m).
-bool names_scenario_table(std::string_view prefix) {
-  const std::vector<std::string> keys = scenario_keys();
-  return std::any_of(keys.begin(), keys.end(), [&](const std::string& key) {
-    return key.size() > prefix.size() && key.starts_with(prefix) && key[prefix.size()] == '.';
-  });
+bool is_scenario_table(const std::string& name) {
+  const std::vector<std::string> tables = scenario_tables();
+  return std::binary_search(tables.begin(), tables.end(), name);
 }
 
 }  // namespace
@@ -258,13 +255,11 @@ std::vector<TomlEntry> dotted_entries(const toml::table& table, std::string_view
       const bool is_value = sub && ((sub->empty() && sub->is_inline()) ||
                                     std::any_of(value_words.begin(), value_words.end(),
                                                 [&](std::string_view w) { return sub->contains(w); }));
-      if (sub && !is_value && sub->empty() && !names_scenario_table(key)) {
-        entries.push_back({std::move(key), &node, name.source().begin});  // a misspelt [header] with no keys
-      } else if (sub && !is_value) {
-        pending.emplace_back(std::move(key), sub);
-      } else {
-        entries.push_back({std::move(key), &node, name.source().begin});
-      }
+      // An empty [header] that holds no scenario keys is misspelt: an entry, for
+      // the caller's unknown-key check.
+      const bool misspelt_header = sub && !is_value && sub->empty() && !is_scenario_table(key);
+      if (sub && !is_value && !misspelt_header) pending.emplace_back(std::move(key), sub);
+      else entries.push_back({std::move(key), &node, name.source().begin});
     }
   }
   std::stable_sort(entries.begin(), entries.end(), [](const TomlEntry& a, const TomlEntry& b) {

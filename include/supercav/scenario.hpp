@@ -160,6 +160,9 @@ void for_each_field(S& s, F&& f) {
 
 /// All scenario keys, in file order.
 std::vector<std::string> scenario_keys();
+/// The tables that hold scenario keys, sorted: "actuator", "actuator.fin",
+/// "cavity", "cavity.noise", ... (every prefix of a key up to a dot).
+std::vector<std::string> scenario_tables();
 
 /// A value for one key before it is checked against the key's type.
 using FieldValue = std::variant<bool, std::int64_t, double, std::string>;
