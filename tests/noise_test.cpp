@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <random>
 #include <vector>
 
 namespace {
@@ -61,5 +64,53 @@ TEST(WallNoise, SlowerFilterMeansStrongerCorrelation) {
   };
   EXPECT_GT(lag1(slow), lag1(fast) + 0.3);
 }
+
+#if defined(__GLIBCXX__)
+// The draw is written to reproduce libstdc++'s, so that library is the reference.
+
+// An engine that returns one fixed word, to feed std::generate_canonical.
+struct FixedWord {
+  using result_type = std::uint64_t;
+  static constexpr result_type min() { return 0; }
+  static constexpr result_type max() { return std::numeric_limits<result_type>::max(); }
+  result_type word;
+  result_type operator()() const { return word; }
+};
+
+TEST(UnitInterval, EqualsTheLibrarysCanonicalDoubleOfTheSameWord) {
+  std::vector<std::uint64_t> words = {0,
+                                      1,
+                                      (std::uint64_t{1} << 53) - 1,
+                                      std::uint64_t{1} << 53,
+                                      (std::uint64_t{1} << 63) - 1,
+                                      std::uint64_t{1} << 63,
+                                      (std::uint64_t{1} << 63) + 1,
+                                      ~std::uint64_t{0} - 1024,  // 2^64 - 1025 rounds down to 2^64 - 2^11
+                                      ~std::uint64_t{0} - 1023,  // 2^64 - 2^10, a tie: rounds to even, 2^64
+                                      ~std::uint64_t{0}};
+  // Words whose low 11 bits sit at and around the rounding half-way point.
+  std::mt19937_64 bits(5);
+  for (int i = 0; i < 100000; ++i) {
+    const std::uint64_t high = bits() & ~std::uint64_t{0x7ff};
+    for (std::uint64_t low : {0x3ffU, 0x400U, 0x401U, 0x7ffU}) words.push_back(high | low);
+    words.push_back(bits());
+  }
+  for (std::uint64_t word : words) {
+    FixedWord engine{word};
+    const double expected = std::generate_canonical<double, std::numeric_limits<double>::digits>(engine);
+    ASSERT_EQ(unit_interval(word), expected) << "word " << word;
+  }
+  EXPECT_EQ(unit_interval(~std::uint64_t{0}), std::nextafter(1.0, 0.0));
+}
+
+TEST(StandardNormal, EqualsTheLibrarysNormalDistributionDrawForDraw) {
+  for (std::uint64_t seed : {std::uint64_t{1}, std::uint64_t{42}, ~std::uint64_t{0}}) {
+    StandardNormal normal(seed);
+    std::mt19937_64 engine(seed);
+    std::normal_distribution<double> reference;
+    for (int i = 0; i < 1000000; ++i) ASSERT_EQ(normal(), reference(engine)) << "seed " << seed << ", draw " << i;
+  }
+}
+#endif
 
 }  // namespace

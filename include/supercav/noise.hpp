@@ -20,9 +20,32 @@ struct NoiseParams {
   std::optional<FieldProblem> validate() const;
 };
 
+/// Standard normal draws equal to those of libstdc++'s
+/// std::normal_distribution<double> over std::mt19937_64 (the polar method,
+/// the second value of each accepted pair kept for the next call; only a zero's
+/// sign may differ). Written out so that the draw is the same with any standard
+/// library, and so that the uniform avoids the unpredictable branch compilers
+/// emit for the top bit of a 64-bit word (a third of the draw's time).
+class StandardNormal {
+ public:
+  explicit StandardNormal(std::uint64_t seed) : engine_(seed) {}
+
+  double operator()();
+
+ private:
+  std::mt19937_64 engine_;
+  double saved_ = 0.0;
+  bool saved_available_ = false;
+};
+
+/// The double in [0, 1) that libstdc++'s std::generate_canonical<double, 53>
+/// makes of one 64-bit word: bits / 2^64 rounded to nearest, and 1 - 2^-53 where
+/// that rounds up to 1.
+double unit_interval(std::uint64_t bits);
+
 /// Exact discretisation of the OU process on a fixed step dt:
 /// xi <- phi xi + (1/3) sqrt(1 - phi^2) N(0, 1), phi = exp(-omega_n dt), xi(0) = 0.
-/// Deterministic for a given seed (mt19937_64 with libstdc++'s normal_distribution).
+/// Deterministic for a given seed (StandardNormal).
 class WallNoise {
  public:
   WallNoise(const NoiseParams& params, double dt);
@@ -35,8 +58,7 @@ class WallNoise {
   double phi_;
   double innovation_scale_;
   double xi_ = 0.0;
-  std::mt19937_64 engine_;
-  std::normal_distribution<double> normal_;
+  StandardNormal normal_;
 };
 
 }  // namespace supercav
