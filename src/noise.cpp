@@ -22,6 +22,28 @@ WallNoise::WallNoise(const NoiseParams& params, double dt)
       innovation_scale_(std::sqrt(1.0 - phi_ * phi_) / 3.0),
       normal_(params.seed) {}
 
+MersenneTwister64::MersenneTwister64(std::uint64_t seed) {
+  state_[0] = seed;
+  for (std::size_t i = 1; i < words; ++i) {
+    state_[i] = 6364136223846793005ULL * (state_[i - 1] ^ (state_[i - 1] >> 62)) + i;
+  }
+}
+
+void MersenneTwister64::twist() {
+  constexpr std::size_t shift = 156;  // the recurrence's middle term
+  // The upper 33 bits of one word and the lower 31 of the next, shifted once,
+  // with the twist matrix added where the dropped bit was set.
+  const auto mixed = [](std::uint64_t upper, std::uint64_t lower, std::uint64_t far) {
+    const std::uint64_t y = (upper & 0xffff'ffff'8000'0000ULL) | (lower & 0x7fff'ffffULL);
+    return far ^ (y >> 1) ^ ((0 - (y & 1)) & 0xb502'6f5a'a966'19e9ULL);
+  };
+  std::size_t k = 0;
+  for (; k < words - shift; ++k) state_[k] = mixed(state_[k], state_[k + 1], state_[k + shift]);
+  for (; k < words - 1; ++k) state_[k] = mixed(state_[k], state_[k + 1], state_[k + shift - words]);
+  state_[words - 1] = mixed(state_[words - 1], state_[0], state_[shift - 1]);
+  next_ = 0;
+}
+
 double unit_interval(std::uint64_t bits) {
   // Both halves convert exactly, so their sum is the word rounded once to
   // nearest, as the library's unsigned conversion rounds it; scaling by a power

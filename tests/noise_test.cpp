@@ -65,6 +65,20 @@ TEST(WallNoise, SlowerFilterMeansStrongerCorrelation) {
   EXPECT_GT(lag1(slow), lag1(fast) + 0.3);
 }
 
+TEST(MersenneTwister64, EqualsTheStandardEngineWordForWord) {
+  // The standard fixes the 10000th word of a default-seeded std::mt19937_64.
+  MersenneTwister64 standard_seed(5489);
+  std::uint64_t word = 0;
+  for (int i = 0; i < 10000; ++i) word = standard_seed();
+  EXPECT_EQ(word, 9981545732273789042ULL);
+  // Several twists of the state, for seeds with few and with all bits set.
+  for (std::uint64_t seed : {std::uint64_t{0}, std::uint64_t{1}, std::uint64_t{42}, ~std::uint64_t{0}}) {
+    MersenneTwister64 engine(seed);
+    std::mt19937_64 reference(seed);
+    for (int i = 0; i < 100000; ++i) ASSERT_EQ(engine(), reference()) << "seed " << seed << ", word " << i;
+  }
+}
+
 #if defined(__GLIBCXX__)
 // The draw is written to reproduce libstdc++'s, so that library is the reference.
 

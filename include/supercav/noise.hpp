@@ -3,8 +3,9 @@
 
 #include "supercav/field_problem.hpp"
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
-#include <random>
 
 namespace supercav {
 
@@ -20,12 +21,37 @@ struct NoiseParams {
   std::optional<FieldProblem> validate() const;
 };
 
+/// The 64-bit Mersenne Twister, word for word std::mt19937_64 of the same seed.
+/// Written out because libstdc++'s twist branches on the low bit of every word,
+/// which a processor mispredicts half the time; here it is a mask (3.5 times
+/// faster on the development machine, docs/speed.md).
+class MersenneTwister64 {
+ public:
+  explicit MersenneTwister64(std::uint64_t seed);
+
+  std::uint64_t operator()() {
+    if (next_ == words) twist();
+    std::uint64_t x = state_[next_++];
+    x ^= (x >> 29) & 0x5555'5555'5555'5555ULL;
+    x ^= (x << 17) & 0x71d6'7fff'eda6'0000ULL;
+    x ^= (x << 37) & 0xfff7'eee0'0000'0000ULL;
+    return x ^ (x >> 43);
+  }
+
+ private:
+  static constexpr std::size_t words = 312;
+  void twist();
+
+  std::array<std::uint64_t, words> state_;
+  std::size_t next_ = words;
+};
+
 /// Standard normal draws equal to those of libstdc++'s
 /// std::normal_distribution<double> over std::mt19937_64 (the polar method,
 /// the second value of each accepted pair kept for the next call; only a zero's
 /// sign may differ). Written out so that the draw is the same with any standard
 /// library, and so that the uniform avoids the unpredictable branch compilers
-/// emit for the top bit of a 64-bit word (a third of the draw's time).
+/// emit for the top bit of a 64-bit word.
 class StandardNormal {
  public:
   explicit StandardNormal(std::uint64_t seed) : engine_(seed) {}
@@ -33,7 +59,7 @@ class StandardNormal {
   double operator()();
 
  private:
-  std::mt19937_64 engine_;
+  MersenneTwister64 engine_;
   double saved_ = 0.0;
   bool saved_available_ = false;
 };
