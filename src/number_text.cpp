@@ -4,10 +4,11 @@
 
 namespace supercav {
 
+char* write_number(char* out, double value) { return std::to_chars(out, out + max_number_chars, value).ptr; }
+
 void append_number(std::string& out, double value) {
   char digits[max_number_chars];
-  const auto end = std::to_chars(digits, digits + sizeof digits, value).ptr;
-  out.append(digits, end);
+  out.append(digits, write_number(digits, value));
 }
 
 }  // namespace supercav

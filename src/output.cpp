@@ -28,26 +28,29 @@ std::string trajectory_csv_header() {
   return out;
 }
 
-std::string trajectory_csv_rows(const Trajectory& trajectory, std::size_t first, std::size_t end) {
+void append_trajectory_csv_rows(std::string& out, const Trajectory& trajectory, std::size_t first, std::size_t end) {
   constexpr std::size_t mode_column = 11;
   static_assert(trajectory_columns[mode_column] == "mode");
-  std::string out;
-  // One reservation for the block: every cell fits max_number_chars and its separator.
-  out.reserve((end - first) * trajectory_columns.size() * (max_number_chars + 1));
+  // Room for every cell at its longest with its separator; the numbers are
+  // written in place and the text cut to what they took.
+  const std::size_t start = out.size();
+  out.resize(start + (end - first) * trajectory_columns.size() * (max_number_chars + 1));
+  char* cursor = out.data() + start;
   for (std::size_t r = first; r < end; ++r) {
     for (std::size_t c = 0; c < trajectory_columns.size(); ++c) {
       const double v = trajectory.columns[c][r];
-      if (c) out += ',';
-      if (c == mode_column) append_integer(out, static_cast<long long>(v));
-      else append_number(out, v);
+      if (c) *cursor++ = ',';
+      cursor = c == mode_column ? write_integer(cursor, static_cast<long long>(v)) : write_number(cursor, v);
     }
-    out += '\n';
+    *cursor++ = '\n';
   }
-  return out;
+  out.resize(static_cast<std::size_t>(cursor - out.data()));
 }
 
 std::string trajectory_csv(const Trajectory& trajectory) {
-  return trajectory_csv_header() + trajectory_csv_rows(trajectory, 0, trajectory.rows());
+  std::string out = trajectory_csv_header();
+  append_trajectory_csv_rows(out, trajectory, 0, trajectory.rows());
+  return out;
 }
 
 std::string planing_episodes_csv(std::span<const PlaningEpisode> episodes) {
@@ -68,14 +71,19 @@ void write_run(const fs::path& dir, const Scenario& scenario, const SimulationRe
                bool replace) {
   StagedFolder folder(dir, run_folder_kind(), replace);
   if (format == ExportFormat::csv) {
-    // In blocks, so that a long run's CSV never sits whole in memory.
-    constexpr std::size_t rows_per_block = 4096;
+    // In blocks of one buffer, small enough to stay in the cache and in the
+    // allocator's heap: a fresh megabyte costs more in page faults than its
+    // numbers take to spell.
+    constexpr std::size_t rows_per_block = 256;
     DiskFile csv = folder.create("trajectory.csv");
-    csv.append(trajectory_csv_header());
+    std::string block = trajectory_csv_header();
     const std::size_t rows = result.trajectory.rows();
     for (std::size_t first = 0; first < rows; first += rows_per_block) {
-      csv.append(trajectory_csv_rows(result.trajectory, first, std::min(rows, first + rows_per_block)));
+      append_trajectory_csv_rows(block, result.trajectory, first, std::min(rows, first + rows_per_block));
+      csv.append(block);
+      block.clear();
     }
+    csv.append(block);  // the header alone when there are no rows
     csv.sync();
   }
   for (const auto& [name, contents] : run_files(scenario, result, format)) folder.create(name).commit(contents);

@@ -121,8 +121,11 @@ TEST_F(OutputTest, PaperTrajectoryCellsReadBackAsTheRecordedDoubles) {
 TEST_F(OutputTest, RowsInBlocksJoinToTheWholeCsv) {
   Trajectory t;
   for (auto& c : t.columns) c = {0.5, 0.25, 0.125};
-  EXPECT_EQ(trajectory_csv(t), trajectory_csv_header() + trajectory_csv_rows(t, 0, 2) + trajectory_csv_rows(t, 2, 3));
-  EXPECT_EQ(trajectory_csv_rows(t, 1, 1), "");
+  std::string blocks = trajectory_csv_header();
+  append_trajectory_csv_rows(blocks, t, 0, 2);
+  append_trajectory_csv_rows(blocks, t, 2, 2);  // an empty block adds nothing
+  append_trajectory_csv_rows(blocks, t, 2, 3);
+  EXPECT_EQ(trajectory_csv(t), blocks);
 }
 
 TEST_F(OutputTest, StreamedTrajectoryMatchesTheWholeCsv) {
@@ -130,7 +133,7 @@ TEST_F(OutputTest, StreamedTrajectoryMatchesTheWholeCsv) {
   s.simulation.duration = 3.0;
   s.simulation.decimate = 1;  // more rows than one block
   const SimulationResult r = simulate(s);
-  ASSERT_GT(r.trajectory.rows(), 8192u);
+  ASSERT_GT(r.trajectory.rows(), 1000u);  // many blocks
   write_run(dir / "run", s, r, ExportFormat::csv, false);
   EXPECT_EQ(read(dir / "run/trajectory.csv"), trajectory_csv(r.trajectory));
 }

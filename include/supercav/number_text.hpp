@@ -12,16 +12,29 @@ namespace supercav {
 /// Longest shortest-round-trip spelling of a double ("-2.2250738585072014e-308").
 inline constexpr std::size_t max_number_chars = 24;
 
-/// Appends the shortest decimal spelling of `value` that parses back to it exactly
-/// (std::to_chars without a precision; "inf", "-inf", "nan" for non-finite values).
+/// Longest decimal spelling of an integer: 20 digits of a 64-bit value and a sign.
+inline constexpr std::size_t max_integer_chars = 21;
+
+/// Writes the shortest decimal spelling of `value` that parses back to it exactly
+/// (std::to_chars without a precision; "inf", "-inf", "nan" for non-finite values)
+/// at `out`, which has room for max_number_chars; returns the end of the spelling.
+char* write_number(char* out, double value);
+
+/// Writes the decimal spelling of an integer at `out`, which has room for
+/// max_integer_chars; returns the end of the spelling.
+template <std::integral I>
+char* write_integer(char* out, I value) {
+  return std::to_chars(out, out + max_integer_chars, value).ptr;
+}
+
+/// write_number at the end of a text.
 void append_number(std::string& out, double value);
 
-/// Appends the decimal spelling of an integer of any width or signedness.
+/// write_integer at the end of a text.
 template <std::integral I>
 void append_integer(std::string& out, I value) {
-  char digits[24];  // 20 digits of a 64-bit value and a sign
-  const auto end = std::to_chars(digits, digits + sizeof digits, value).ptr;
-  out.append(digits, end);
+  char digits[max_integer_chars];
+  out.append(digits, write_integer(digits, value));
 }
 
 }  // namespace supercav

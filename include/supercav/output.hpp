@@ -22,8 +22,8 @@ nlohmann::ordered_json metrics_json(const Metrics& metrics);
 /// The CSV header line of `trajectory_columns`, with its newline.
 std::string trajectory_csv_header();
 
-/// Rows [first, end) of the trajectory as CSV lines; mode as an integer.
-std::string trajectory_csv_rows(const Trajectory& trajectory, std::size_t first, std::size_t end);
+/// Appends rows [first, end) of the trajectory to `out` as CSV lines; mode as an integer.
+void append_trajectory_csv_rows(std::string& out, const Trajectory& trajectory, std::size_t first, std::size_t end);
 
 /// The whole trajectory as CSV: the header, then every row.
 std::string trajectory_csv(const Trajectory& trajectory);
