@@ -21,9 +21,8 @@ using detail::LaneKernel;
 #error "the wide lanes need a baseline without AVX (src/CMakeLists.txt); reconfigure the build from scratch"
 #endif
 
-std::unique_ptr<LaneKernel> make_baseline_kernel(const Plant& plant, const ControllerSetup& setup,
-                                                 const LaneDoubles& nominal_gap, double dt) {
-  return std::make_unique<detail::BatchLaneKernel<Batch>>(plant, setup, nominal_gap, dt);
+std::unique_ptr<LaneKernel> make_baseline_kernel(const detail::LaneKernelSetup& setup) {
+  return std::make_unique<detail::BatchLaneKernel<Batch>>(setup);
 }
 
 // Everything the engine knows of an instruction set, in one place.
@@ -32,7 +31,7 @@ struct LaneSet {
   std::string_view name;
   std::size_t lanes;
   bool (*available)();  // whether this processor (and its system) can run it
-  std::unique_ptr<LaneKernel> (*make)(const Plant&, const ControllerSetup&, const LaneDoubles&, double);
+  std::unique_ptr<LaneKernel> (*make)(const detail::LaneKernelSetup&);
 };
 
 // Narrowest first. __builtin_cpu_supports also asks whether the system saves
@@ -64,8 +63,8 @@ Eigen::Matrix<double, static_cast<int>(N), 1> lane_of(const std::array<LaneDoubl
 }
 
 // One group of up to batch_lanes(set) runs: the loop of Simulator::step with the
-// kernel's batch arithmetic, and per-lane recorders, noise and stop rule.
-// Lanes past the group's runs repeat its first run and are dropped.
+// kernel's batch arithmetic and step totals, and per-lane noise, recorder events
+// and stop rule. Lanes past the group's runs repeat its first run and are dropped.
 class LaneGroup {
  public:
   LaneGroup(std::span<const Scenario> runs, InstructionSet set)
@@ -82,7 +81,7 @@ class LaneGroup {
       max_depth_error_[i] = run.simulation.max_depth_error;
       recorders_.emplace_back(plant_.vehicle().params, options_.validity, options_.decimate, total_steps_);
     }
-    kernel_ = lane_set(set).make(plant_, loop_.controller_setup(), nominal_gap_, options_.dt);
+    kernel_ = lane_set(set).make({plant_, loop_.controller_setup(), nominal_gap_, options_.dt, options_.validity});
   }
 
   std::vector<SimulationResult> run(std::size_t count) {
@@ -92,7 +91,16 @@ class LaneGroup {
     const detail::LaneValues& v = kernel_->values();
     ReferencePoint reference = track.at(0.0);
     std::array<bool, detail::max_lanes> done{};
+    std::array<double, detail::max_lanes> stop_time{};
+    std::array<std::string, detail::max_lanes> stop_reason;
     std::size_t running = lanes_;
+    const auto stop = [&](std::size_t i, double t, std::string reason) {
+      done[i] = true;
+      --running;
+      stop_time[i] = t;
+      stop_reason[i] = std::move(reason);
+      kernel_->stop_lane(i);
+    };
     LaneDoubles gap{};
     for (std::size_t step = 0;; ++step) {
       const double t = static_cast<double>(step) * dt;
@@ -105,17 +113,16 @@ class LaneGroup {
                                       actuator_clips(actuator.cavitator, v.state[5][i], v.command[1][i]));
         }
       }
-      kernel_->first_stage(t, gap);
+      const bool events = kernel_->first_stage(t, gap, reference);
       for (std::size_t i = 0; i < lanes_; ++i) {
-        if (done[i]) continue;
+        if (done[i] || !((events && v.events[i] != 0.0) || recorders_[i].records_row(step))) continue;
         const PlaningContact contact{static_cast<PlaningMode>(static_cast<int>(v.mode[i])), v.offset[i],
                                      v.immersion[i], v.angle[i], v.force[i]};
-        recorders_[i].record_step(step, t, lane_of(v.state, i), lane_of(v.rates, i), lane_of(v.command, i),
-                                  reference, contact, gap[i]);
+        recorders_[i].record_events(step, t, lane_of(v.state, i), lane_of(v.command, i), reference, contact, gap[i]);
       }
       if (step == total_steps_) {
         for (std::size_t i = 0; i < lanes_; ++i) {
-          if (!done[i]) recorders_[i].finish(t);
+          if (!done[i]) stop(i, t, {});
         }
         break;
       }
@@ -126,12 +133,18 @@ class LaneGroup {
         if (done[i]) continue;
         const Vec6<double> lane_state = lane_of(v.state, i);
         if (divergence_of(lane_state, reference.z, max_depth_error_[i]) != Divergence::none) {
-          done[i] = true;
-          --running;
-          recorders_[i].finish(t_next, divergence_reason(lane_state, reference.z, max_depth_error_[i]));
+          stop(i, t_next, divergence_reason(lane_state, reference.z, max_depth_error_[i]));
         }
       }
       if (running == 0) break;
+    }
+    kernel_->store_totals();
+    for (std::size_t i = 0; i < lanes_; ++i) {
+      StepTotals<double> totals;
+      std::size_t k = 0;
+      totals.for_each([&](double& total) { total = v.totals[k++][i]; });
+      recorders_[i].set_step_totals(totals);
+      recorders_[i].finish(stop_time[i], std::move(stop_reason[i]));
     }
     std::vector<SimulationResult> results;
     for (std::size_t i = 0; i < count; ++i) {

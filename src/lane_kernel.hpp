@@ -13,6 +13,8 @@
 #include "supercav/history.hpp"
 #include "supercav/integrator.hpp"
 #include "supercav/plant.hpp"
+#include "supercav/recorder.hpp"
+#include "supercav/validity.hpp"
 
 #include <array>
 #include <cstddef>
@@ -31,9 +33,20 @@ struct LaneValues {
   std::array<LaneDoubles, 6> rates;    ///< y' at the step start (the first RK4 stage)
   std::array<LaneDoubles, 2> command;  ///< the held command [delta_f, delta_c]
   LaneDoubles mode, offset, immersion, angle, force;  ///< the planing contact at the step start
+  LaneDoubles events;  ///< 1 where the step start begins or ends planing or first leaves the envelope
+  std::array<LaneDoubles, StepTotals<double>::size> totals;  ///< StepTotals in for_each order, once stored
 };
 
-/// One group's batch state and the three parts of its step that the per-lane
+/// What a group's kernel is built from.
+struct LaneKernelSetup {
+  const Plant& plant;
+  ControllerSetup controller;
+  LaneDoubles nominal_gap;  ///< m, per lane
+  double dt;                ///< s
+  ValidityEnvelope envelope;
+};
+
+/// One group's batch state and the parts of its step that the per-lane
 /// bookkeeping interleaves with; each writes its results to values().
 class LaneKernel {
  public:
@@ -41,10 +54,16 @@ class LaneKernel {
   /// The paper's law on the state at t: a new held command.
   virtual void sample(double t) = 0;
   /// The contact and rates at the step start t with the wall gap (m) of each lane
-  /// held over the step; stores the state in the cavity memory.
-  virtual void first_stage(double t, const LaneDoubles& gap) = 0;
+  /// held over the step; stores the state in the cavity memory and adds the
+  /// step to the running lanes' totals against `reference`. Returns whether a
+  /// running lane has an event (values().events).
+  virtual bool first_stage(double t, const LaneDoubles& gap, const ReferencePoint& reference) = 0;
   /// The other RK4 stages: the state at t + dt.
   virtual void finish_step(double t) = 0;
+  /// Freezes the totals of a lane whose run stopped.
+  virtual void stop_lane(std::size_t lane) = 0;
+  /// Writes the totals to values().totals.
+  virtual void store_totals() = 0;
 
   const LaneValues& values() const { return values_; }
 
@@ -57,15 +76,18 @@ class LaneKernel {
 template <class B>
 class BatchLaneKernel final : public LaneKernel {
   static_assert(B::size <= max_lanes, "LaneValues holds at most max_lanes lanes");
+  using Mask = typename B::batch_bool_type;
 
  public:
-  BatchLaneKernel(const Plant& plant, const ControllerSetup& setup, const LaneDoubles& nominal_gap, double dt)
-      : plant_(plant),
-        dt_(dt),
-        delay_(plant.vehicle().delay),
-        law_(setup, load(nominal_gap)),
-        memory_(dt, delay_, Vec4<B>::Constant(B(0.0))),
-        y_(plant.initial_state().cast<B>()),
+  explicit BatchLaneKernel(const LaneKernelSetup& setup)
+      : plant_(setup.plant),
+        envelope_(setup.envelope),
+        newtons_per_unit_force_(force_scale(plant_.vehicle().params)),
+        dt_(setup.dt),
+        delay_(plant_.vehicle().delay),
+        law_(setup.controller, load(setup.nominal_gap)),
+        memory_(dt_, delay_, Vec4<B>::Constant(B(0.0))),
+        y_(plant_.initial_state().template cast<B>()),
         command_(y_.template tail<2>()) {
     store(y_, values_.state);
     store(command_, values_.command);
@@ -76,7 +98,7 @@ class BatchLaneKernel final : public LaneKernel {
     store(command_, values_.command);
   }
 
-  void first_stage(double t, const LaneDoubles& gap) override {
+  bool first_stage(double t, const LaneDoubles& gap, const ReferencePoint& reference) override {
     gap_ = load(gap);
     const BasicPlaningContact<B> contact = plant_.contact(y_, memory_.hermite(t - delay_), gap_);
     k1_ = plant_.rates(y_, contact.force, command_);
@@ -87,6 +109,18 @@ class BatchLaneKernel final : public LaneKernel {
     contact.immersion.store_unaligned(values_.immersion.data());
     contact.angle.store_unaligned(values_.angle.data());
     contact.force.store_unaligned(values_.force.data());
+
+    const Mask running = active_ != B(0.0);
+    totals_.add(running, y_, k1_, B(reference.z), B(reference.theta), contact, newtons_per_unit_force_);
+    const Vec4<B> x = y_.template head<4>();
+    const Vec2<B> deflection = y_.template tail<2>();
+    const Mask outside = outside_envelope(envelope_checks(envelope_, plant_.vehicle().params, x, deflection, contact));
+    const Mask planing = contact.mode != B(0.0);
+    const Mask events = running && ((planing ^ was_planing_) || (valid_ && outside));
+    was_planing_ = planing;
+    valid_ = valid_ && !outside;
+    select(events, B(1.0), B(0.0)).store_unaligned(values_.events.data());
+    return any(events);
   }
 
   void finish_step(double t) override {
@@ -99,6 +133,18 @@ class BatchLaneKernel final : public LaneKernel {
     store(y_, values_.state);
   }
 
+  void stop_lane(std::size_t lane) override {
+    LaneDoubles active{};
+    active_.store_unaligned(active.data());
+    active[lane] = 0.0;
+    active_ = load(active);
+  }
+
+  void store_totals() override {
+    std::size_t k = 0;
+    totals_.for_each([&](const B& total) { total.store_unaligned(values_.totals[k++].data()); });
+  }
+
  private:
   static B load(const LaneDoubles& values) { return B::load_unaligned(values.data()); }
   template <class Vector, std::size_t M>
@@ -107,6 +153,8 @@ class BatchLaneKernel final : public LaneKernel {
   }
 
   const Plant& plant_;
+  ValidityEnvelope envelope_;
+  double newtons_per_unit_force_;
   double dt_;
   double delay_;
   FeedbackLinearizingLaw<B> law_;
@@ -115,14 +163,15 @@ class BatchLaneKernel final : public LaneKernel {
   Vec2<B> command_;
   Vec6<B> k1_;
   B gap_;
+  StepTotals<B> totals_;
+  B active_ = B(1.0);  // 1 in the lanes whose run goes on
+  Mask was_planing_ = Mask(false);
+  Mask valid_ = Mask(true);  // not yet outside the envelope
 };
 
 // Kernels of the wider x86-64 instruction sets, each defined in a file compiled
-// for its set (lane_kernel_avx2.cpp, lane_kernel_avx512.cpp); arguments as
-// BatchLaneKernel's.
-std::unique_ptr<LaneKernel> make_avx2_kernel(const Plant& plant, const ControllerSetup& setup,
-                                             const LaneDoubles& nominal_gap, double dt);
-std::unique_ptr<LaneKernel> make_avx512_kernel(const Plant& plant, const ControllerSetup& setup,
-                                               const LaneDoubles& nominal_gap, double dt);
+// for its set (lane_kernel_avx2.cpp, lane_kernel_avx512.cpp).
+std::unique_ptr<LaneKernel> make_avx2_kernel(const LaneKernelSetup& setup);
+std::unique_ptr<LaneKernel> make_avx512_kernel(const LaneKernelSetup& setup);
 
 }  // namespace supercav::detail

@@ -4,9 +4,8 @@
 
 namespace supercav::detail {
 
-std::unique_ptr<LaneKernel> make_avx2_kernel(const Plant& plant, const ControllerSetup& setup,
-                                             const LaneDoubles& nominal_gap, double dt) {
-  return std::make_unique<BatchLaneKernel<BatchOf<xsimd::avx2>>>(plant, setup, nominal_gap, dt);
+std::unique_ptr<LaneKernel> make_avx2_kernel(const LaneKernelSetup& setup) {
+  return std::make_unique<BatchLaneKernel<BatchOf<xsimd::avx2>>>(setup);
 }
 
 }  // namespace supercav::detail

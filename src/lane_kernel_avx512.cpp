@@ -4,9 +4,8 @@
 
 namespace supercav::detail {
 
-std::unique_ptr<LaneKernel> make_avx512_kernel(const Plant& plant, const ControllerSetup& setup,
-                                               const LaneDoubles& nominal_gap, double dt) {
-  return std::make_unique<BatchLaneKernel<BatchOf<xsimd::avx512f>>>(plant, setup, nominal_gap, dt);
+std::unique_ptr<LaneKernel> make_avx512_kernel(const LaneKernelSetup& setup) {
+  return std::make_unique<BatchLaneKernel<BatchOf<xsimd::avx512f>>>(setup);
 }
 
 }  // namespace supercav::detail

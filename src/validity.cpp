@@ -18,20 +18,13 @@ std::optional<FieldProblem> ValidityEnvelope::validate() const {
 std::optional<ValidityViolation> validity_violation(const ValidityEnvelope& envelope, const VehicleParams& vehicle,
                                                     const PlantState& x, const Deflection& delta,
                                                     const PlaningContact& contact) {
-  using Check = ValidityViolation::Check;
-  const double fin = (x[2] + vehicle.L * x[3]) / vehicle.V + delta[0];
-  const double cavitator = x[2] / vehicle.V + delta[1];
-  const std::pair<Check, double> values[] = {{Check::planing_angle, contact.angle},
-                                             {Check::pitch, x[1]},
-                                             {Check::fin_angle_of_attack, fin},
-                                             {Check::cavitator_angle_of_attack, cavitator}};
-  const double max_immersion = envelope.max_immersion.value_or(vehicle.R);
-  if (contact.immersion > max_immersion) return ValidityViolation{Check::immersion, contact.immersion, max_immersion};
-  for (const auto& [check, value] : values) {
-    const double limit = check == Check::planing_angle ? envelope.max_planing_angle
-                         : check == Check::pitch       ? envelope.max_pitch
-                                                       : envelope.max_angle_of_attack;
-    if (std::abs(value) > limit) return ValidityViolation{check, value, limit};
+  static_assert(static_cast<std::size_t>(ValidityViolation::Check::cavitator_angle_of_attack) == 4,
+                "envelope_checks lists the checks in their order");
+  const auto checks = envelope_checks(envelope, vehicle, x, delta, contact);
+  for (std::size_t k = 0; k < checks.size(); ++k) {
+    if (check_fails(checks[k], k)) {
+      return ValidityViolation{static_cast<ValidityViolation::Check>(k), checks[k].value, checks[k].limit};
+    }
   }
   return std::nullopt;
 }

@@ -36,6 +36,11 @@ void expect_identical(const SimulationResult& batched, const SimulationResult& s
       EXPECT_TRUE(same_bits(static_cast<double>(value), numbers[number++])) << what << ": " << name;
     }
   });
+  ASSERT_EQ(batched.planing_episodes.size(), single.planing_episodes.size()) << what;
+  for (std::size_t k = 0; k < single.planing_episodes.size(); ++k) {
+    const PlaningEpisode &b = batched.planing_episodes[k], &s = single.planing_episodes[k];
+    EXPECT_TRUE(same_bits(b.start, s.start) && same_bits(b.end, s.end) && b.mode == s.mode) << what << ": episode " << k;
+  }
   ASSERT_EQ(batched.trajectory.rows(), single.trajectory.rows()) << what;
   for (std::size_t c = 0; c < single.trajectory.columns.size(); ++c) {
     for (std::size_t r = 0; r < single.trajectory.rows(); ++r) {
@@ -79,16 +84,20 @@ TEST(BatchSimulator, MixedLanesEqualTheirSingleRunsBitForBit) {
       expect_identical(batched[i], singles[i], fmt::format("{} run {}", instruction_set_name(set), i));
     }
   }
-  int diverged = 0, planing = 0, free = 0;
+  int diverged = 0, planing = 0, free = 0, invalid = 0;
   for (const SimulationResult& single : singles) {
     const Metrics& m = single.metrics;
     diverged += m.diverged ? 1 : 0;
+    invalid += m.valid ? 0 : 1;
     planing += !m.diverged && m.planing_fraction > 0.0 ? 1 : 0;
     free += !m.diverged && m.planing_fraction == 0.0 ? 1 : 0;
   }
   EXPECT_GE(diverged, 2);
   EXPECT_GE(planing, 2);
   EXPECT_GE(free, 2);
+  // Runs that leave the validity envelope, and runs that stay inside it.
+  EXPECT_GE(invalid, 1);
+  EXPECT_LT(invalid, static_cast<int>(runs.size()));
 }
 
 TEST(BatchSimulator, InstructionSetsStartAtTheBaselineAndWiden) {
@@ -139,7 +148,7 @@ seed = 5
     Scenario s = sweep_run(plan, row.run).scenario;
     s.simulation.decimate = std::numeric_limits<int>::max();
     SimulationResult single = simulate(s);
-    SimulationResult batched{row.metrics, single.trajectory};
+    SimulationResult batched{row.metrics, single.trajectory, single.planing_episodes};  // rows hold metrics only
     expect_identical(batched, single, "run " + std::to_string(row.run));
   }
 }

@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <vector>
 
 namespace supercav {
@@ -91,6 +92,58 @@ void for_each_metric(M&& m, F&& f) {
   f("max_abs_q", m.max_abs_q);
 }
 
+/// What every step adds to the metrics: step counts (doubles count exactly
+/// below 2^53), the sum of squared depth errors and the maxima; per lane for a
+/// Batch, so that the batch engine accumulates them in its lanes.
+template <class T>
+struct StepTotals {
+  T steps = T(0.0), planing_steps = T(0.0), top_steps = T(0.0);
+  T sum_sq_z_error = T(0.0);  ///< m^2
+  T max_abs_z_error = T(0.0), max_abs_theta_error = T(0.0), max_immersion = T(0.0), max_abs_planing_force = T(0.0);
+  T max_abs_delta_f = T(0.0), max_abs_delta_c = T(0.0), max_abs_delta_f_rate = T(0.0), max_abs_delta_c_rate = T(0.0);
+  T max_abs_q = T(0.0);
+
+  /// How many totals for_each visits.
+  static constexpr std::size_t size = 13;
+
+  /// Calls f(total) for every total, in one fixed order.
+  template <class F>
+  void for_each(F&& f) {
+    std::apply(
+        [&](auto&... total) {
+          static_assert(sizeof...(total) == size);
+          (f(total), ...);
+        },
+               std::tie(steps, planing_steps, top_steps, sum_sq_z_error, max_abs_z_error, max_abs_theta_error,
+                        max_immersion, max_abs_planing_force, max_abs_delta_f, max_abs_delta_c, max_abs_delta_f_rate,
+                        max_abs_delta_c_rate, max_abs_q));
+  }
+
+  /// Adds the step that starts at y (with its rates y') against the reference
+  /// depth and pitch, in wall contact `contact`; `newtons` is the force scale.
+  /// Lanes outside `active` keep their totals.
+  template <class Mask>
+  void add(const Mask& active, const Vec6<T>& y, const Vec6<T>& rates, const T& z_ref, const T& theta_ref,
+           const BasicPlaningContact<T>& contact, double newtons) {
+    const T z_error = y[0] - z_ref;
+    const auto count = [&](T& total, const auto& counted) { total = total + select(active && counted, T(1.0), T(0.0)); };
+    const auto raise = [&](T& maximum, const T& value) { maximum = select(active, max_of(maximum, value), maximum); };
+    count(steps, active);
+    count(planing_steps, contact.mode != ModeOf<T>(0));
+    count(top_steps, contact.mode == ModeOf<T>(2));
+    sum_sq_z_error = select(active, sum_sq_z_error + z_error * z_error, sum_sq_z_error);
+    raise(max_abs_z_error, abs_of(z_error));
+    raise(max_abs_theta_error, abs_of(y[1] - theta_ref));
+    raise(max_immersion, contact.immersion);
+    raise(max_abs_planing_force, abs_of(contact.force * T(newtons)));
+    raise(max_abs_delta_f, abs_of(y[4]));
+    raise(max_abs_delta_c, abs_of(y[5]));
+    raise(max_abs_delta_f_rate, abs_of(rates[4]));
+    raise(max_abs_delta_c_rate, abs_of(rates[5]));
+    raise(max_abs_q, abs_of(y[3]));
+  }
+};
+
 /// Accumulates the metrics and the planing episodes of every step and the
 /// trajectory of every `decimate`-th step (and the last), and checks every step
 /// against the validity envelope until the first violation. The trajectory is
@@ -116,13 +169,27 @@ class Recorder {
                    const Deflection& command, const ReferencePoint& reference, const PlaningContact& contact,
                    double gap);
 
+  /// What record_step notes beyond the step totals: planing episodes, the
+  /// validity check and the decimated row. The batch engine, which keeps the
+  /// totals in its lanes, calls it only at row steps and at steps that begin or
+  /// end planing or first leave the envelope, which is all it needs.
+  void record_events(std::size_t step, double t, const Plant::State& y, const Deflection& command,
+                     const ReferencePoint& reference, const PlaningContact& contact, double gap);
+
+  /// Whether step `step` has a row in the trajectory: every decimate-th from
+  /// step 0, and the last.
+  bool records_row(std::size_t step) const { return step == next_row_step_ || step == total_steps_; }
+
+  /// Replaces the step totals by a lane's of the batch engine, before finish().
+  void set_step_totals(const StepTotals<double>& totals) { totals_ = totals; }
+
   /// A controller sample; `clamped` when the limits clipped its command.
   void record_sample(bool clamped) { clamped_samples_ += clamped ? 1 : 0, ++controller_samples_; }
 
   /// Ends the run at time t; a non-empty `stop_reason` marks it diverged.
   void finish(double t, std::string stop_reason = {});
 
-  /// Metrics so far; complete (valid and invalid_reason included) once finish() was called.
+  /// The metrics; complete once finish() was called (the step totals enter there).
   const Metrics& metrics() const { return metrics_; }
   /// Moves the trajectory out (the recorder is then empty until reset()).
   Trajectory take_trajectory() { return std::move(trajectory_); }
@@ -147,8 +214,7 @@ class Recorder {
   std::optional<ValidityViolation> violation_;  // the first one; formatted by finish()
   std::vector<PlaningEpisode> episodes_;
   bool was_planing_ = false;
-  double sum_sq_z_error_ = 0.0;
-  std::size_t steps_ = 0, planing_steps_ = 0, top_steps_ = 0;
+  StepTotals<double> totals_;
   std::size_t controller_samples_ = 0, clamped_samples_ = 0;
   std::size_t next_row_step_ = 0;  // the next multiple of decimate_, counted rather than divided for
 };

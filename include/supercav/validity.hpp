@@ -6,6 +6,8 @@
 #include "supercav/planing.hpp"
 #include "supercav/vehicle.hpp"
 
+#include <array>
+#include <cstddef>
 #include <optional>
 #include <string>
 
@@ -31,6 +33,44 @@ struct ValidityViolation {
   double value;  ///< m or rad
   double limit;  ///< m or rad
 };
+
+/// One quantity the envelope limits (m or rad, per lane for a Batch) and its limit.
+template <class T>
+struct EnvelopeCheck {
+  T value;
+  double limit;
+};
+
+/// The envelope's checks of the state x with deflections `delta` and wall
+/// contact `contact`, in the order of ValidityViolation::Check: the immersion
+/// (limited above; R when the envelope sets none), the planing angle, the pitch
+/// and the fin's (w + L q)/V + delta_f and cavitator's w/V + delta_c angles of
+/// attack (limited in magnitude).
+template <class T>
+std::array<EnvelopeCheck<T>, 5> envelope_checks(const ValidityEnvelope& envelope, const VehicleParams& vehicle,
+                                                const Vec4<T>& x, const Vec2<T>& delta,
+                                                const BasicPlaningContact<T>& contact) {
+  return {{{contact.immersion, envelope.max_immersion.value_or(vehicle.R)},
+           {contact.angle, envelope.max_planing_angle},
+           {x[1], envelope.max_pitch},
+           {(x[2] + vehicle.L * x[3]) / vehicle.V + delta[0], envelope.max_angle_of_attack},
+           {x[2] / vehicle.V + delta[1], envelope.max_angle_of_attack}}};
+}
+
+/// Whether the k-th of envelope_checks fails (per lane for a Batch).
+template <class T>
+auto check_fails(const EnvelopeCheck<T>& check, std::size_t k) {
+  return (k == 0 ? check.value : abs_of(check.value)) > T(check.limit);
+}
+
+/// Whether any check fails (per lane for a Batch): where validity_violation
+/// finds a violation.
+template <class T>
+auto outside_envelope(const std::array<EnvelopeCheck<T>, 5>& checks) {
+  auto outside = check_fails(checks[0], 0);
+  for (std::size_t k = 1; k < checks.size(); ++k) outside = outside || check_fails(checks[k], k);
+  return outside;
+}
 
 /// The first check of `envelope` that the state x with deflections `delta` and
 /// wall contact `contact` violates (in the order of ValidityViolation::Check);
