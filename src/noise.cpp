@@ -71,9 +71,12 @@ double StandardNormal::operator()() {
   return y * scale;
 }
 
-double WallNoise::advance() {
-  xi_ = phi_ * xi_ + innovation_scale_ * normal_();
-  return amplitude_ * std::clamp(xi_, -1.0, 1.0);
+void WallNoise::draw_block() {
+  for (double& value : values_) {
+    xi_ = phi_ * xi_ + innovation_scale_ * normal_();
+    value = amplitude_ * std::clamp(xi_, -1.0, 1.0);
+  }
+  next_ = 0;
 }
 
 }  // namespace supercav

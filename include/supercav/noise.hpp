@@ -71,20 +71,31 @@ double unit_interval(std::uint64_t bits);
 
 /// Exact discretisation of the OU process on a fixed step dt:
 /// xi <- phi xi + (1/3) sqrt(1 - phi^2) N(0, 1), phi = exp(-omega_n dt), xi(0) = 0.
-/// Deterministic for a given seed (StandardNormal).
+/// Deterministic for a given seed (StandardNormal). The values are drawn ahead
+/// in blocks: the sequence is the same, and a block's draws, which do not depend
+/// on each other, overlap in the processor instead of queueing behind a step's
+/// arithmetic (docs/speed.md).
 class WallNoise {
  public:
   WallNoise(const NoiseParams& params, double dt);
 
-  /// Draws the value for the next step and returns nu = A_n clamp(xi, -1, 1).
-  double advance();
+  /// The value for the next step: nu = A_n clamp(xi, -1, 1).
+  double advance() {
+    if (next_ == block) draw_block();
+    return values_[next_++];
+  }
 
  private:
+  static constexpr std::size_t block = 64;
+  void draw_block();
+
   double amplitude_;
   double phi_;
   double innovation_scale_;
   double xi_ = 0.0;
   StandardNormal normal_;
+  std::array<double, block> values_;
+  std::size_t next_ = block;
 };
 
 }  // namespace supercav
