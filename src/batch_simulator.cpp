@@ -81,7 +81,8 @@ class LaneGroup {
       max_depth_error_[i] = run.simulation.max_depth_error;
       recorders_.emplace_back(plant_.vehicle().params, options_.validity, options_.decimate, total_steps_);
     }
-    kernel_ = lane_set(set).make({plant_, loop_.controller_setup(), nominal_gap_, options_.dt, options_.validity});
+    kernel_ = lane_set(set).make(
+        {plant_, loop_.controller_setup(), nominal_gap_, options_.dt, options_.validity, max_depth_error_});
   }
 
   std::vector<SimulationResult> run(std::size_t count) {
@@ -126,14 +127,13 @@ class LaneGroup {
         }
         break;
       }
-      kernel_->finish_step(t);
       const double t_next = static_cast<double>(step + 1) * dt;
       reference = track.at(t_next);
-      for (std::size_t i = 0; i < lanes_; ++i) {
-        if (done[i]) continue;
-        const Vec6<double> lane_state = lane_of(v.state, i);
-        if (divergence_of(lane_state, reference.z, max_depth_error_[i]) != Divergence::none) {
-          stop(i, t_next, divergence_reason(lane_state, reference.z, max_depth_error_[i]));
+      if (kernel_->finish_step(t, reference.z)) {
+        for (std::size_t i = 0; i < lanes_; ++i) {
+          if (v.diverging[i] != 0.0) {
+            stop(i, t_next, divergence_reason(lane_of(v.state, i), reference.z, max_depth_error_[i]));
+          }
         }
       }
       if (running == 0) break;
@@ -166,7 +166,7 @@ class LaneGroup {
   LaneDoubles nominal_gap_{};
   std::unique_ptr<LaneKernel> kernel_;
   std::vector<WallNoise> noise_;
-  std::array<double, detail::max_lanes> max_depth_error_{};
+  LaneDoubles max_depth_error_{};
   std::vector<Recorder> recorders_;
 };
 

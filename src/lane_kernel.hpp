@@ -14,6 +14,7 @@
 #include "supercav/integrator.hpp"
 #include "supercav/plant.hpp"
 #include "supercav/recorder.hpp"
+#include "supercav/simulator.hpp"
 #include "supercav/validity.hpp"
 
 #include <array>
@@ -33,7 +34,8 @@ struct LaneValues {
   std::array<LaneDoubles, 6> rates;    ///< y' at the step start (the first RK4 stage)
   std::array<LaneDoubles, 2> command;  ///< the held command [delta_f, delta_c]
   LaneDoubles mode, offset, immersion, angle, force;  ///< the planing contact at the step start
-  LaneDoubles events;  ///< 1 where the step start begins or ends planing or first leaves the envelope
+  LaneDoubles events;     ///< 1 where the step start begins or ends planing or first leaves the envelope
+  LaneDoubles diverging;  ///< 1 where the state at t + dt breaks a divergence rule
   std::array<LaneDoubles, StepTotals<double>::size> totals;  ///< StepTotals in for_each order, once stored
 };
 
@@ -44,6 +46,7 @@ struct LaneKernelSetup {
   LaneDoubles nominal_gap;  ///< m, per lane
   double dt;                ///< s
   ValidityEnvelope envelope;
+  LaneDoubles max_depth_error;  ///< m, per lane
 };
 
 /// One group's batch state and the parts of its step that the per-lane
@@ -58,8 +61,10 @@ class LaneKernel {
   /// step to the running lanes' totals against `reference`. Returns whether a
   /// running lane has an event (values().events).
   virtual bool first_stage(double t, const LaneDoubles& gap, const ReferencePoint& reference) = 0;
-  /// The other RK4 stages: the state at t + dt.
-  virtual void finish_step(double t) = 0;
+  /// The other RK4 stages: the state at t + dt, checked against the reference
+  /// depth z_next (m) there. Returns whether a running lane diverges
+  /// (values().diverging).
+  virtual bool finish_step(double t, double z_next) = 0;
   /// Freezes the totals of a lane whose run stopped.
   virtual void stop_lane(std::size_t lane) = 0;
   /// Writes the totals to values().totals.
@@ -85,6 +90,7 @@ class BatchLaneKernel final : public LaneKernel {
         newtons_per_unit_force_(force_scale(plant_.vehicle().params)),
         dt_(setup.dt),
         delay_(plant_.vehicle().delay),
+        max_depth_error_(load(setup.max_depth_error)),
         law_(setup.controller, load(setup.nominal_gap)),
         memory_(dt_, delay_, Vec4<B>::Constant(B(0.0))),
         y_(plant_.initial_state().template cast<B>()),
@@ -123,7 +129,7 @@ class BatchLaneKernel final : public LaneKernel {
     return any(events);
   }
 
-  void finish_step(double t) override {
+  bool finish_step(double t, double z_next) override {
     // Stages 2 and 3 share their time, so they share the delayed state.
     const Vec4<B> delayed_mid = memory_.hermite(t + 0.5 * dt_ - delay_);
     const Vec4<B> delayed_end = memory_.hermite(t + dt_ - delay_);
@@ -131,6 +137,10 @@ class BatchLaneKernel final : public LaneKernel {
       return plant_.derivative(t + c * dt_, stage, c < 1.0 ? delayed_mid : delayed_end, gap_, command_);
     });
     store(y_, values_.state);
+    const auto broken = divergence_rules(y_, B(z_next), max_depth_error_);
+    const Mask diverging = (active_ != B(0.0)) && (broken[0] || broken[1] || broken[2]);
+    select(diverging, B(1.0), B(0.0)).store_unaligned(values_.diverging.data());
+    return any(diverging);
   }
 
   void stop_lane(std::size_t lane) override {
@@ -157,6 +167,7 @@ class BatchLaneKernel final : public LaneKernel {
   double newtons_per_unit_force_;
   double dt_;
   double delay_;
+  B max_depth_error_;
   FeedbackLinearizingLaw<B> law_;
   BasicStateHistory<B> memory_;
   Vec6<B> y_;

@@ -59,6 +59,13 @@ BatchOf<Arch> abs_of(const BatchOf<Arch>& x) {
   return xsimd::abs(x);
 }
 
+/// Whether x is finite (neither infinite nor NaN), lane by lane.
+inline bool is_finite_of(double x) { return std::isfinite(x); }
+template <class Arch>
+auto is_finite_of(const BatchOf<Arch>& x) {
+  return xsimd::isfinite(x);
+}
+
 /// Fixed-size vectors of T: Eigen's for double, the same template for a batch.
 template <class T>
 using Vec2 = Eigen::Matrix<T, 2, 1>;

@@ -11,6 +11,7 @@
 #include "supercav/reference.hpp"
 #include "supercav/validity.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <string>
@@ -51,12 +52,23 @@ enum class Divergence {
   pitch,       ///< |theta| > divergence_pitch
 };
 
+/// Whether the state y at a step start breaks each rule, in the order of
+/// Divergence after `none`, against the reference depth z_ref (m); per lane
+/// for a Batch.
+template <class T>
+auto divergence_rules(const Vec6<T>& y, const T& z_ref, const T& max_depth_error) {
+  auto finite = is_finite_of(y[0]);
+  for (int k = 1; k < 6; ++k) finite = finite && is_finite_of(y[k]);
+  return std::array{!finite, abs_of(y[0] - z_ref) > max_depth_error, abs_of(y[1]) > T(divergence_pitch)};
+}
+
 /// The first rule the state y at a step start breaks against the reference
 /// depth z_ref (m). Inline and without text, since it runs every step.
 inline Divergence divergence_of(const Plant::State& y, double z_ref, double max_depth_error) {
-  if (!y.allFinite()) return Divergence::not_finite;
-  if (std::abs(y[0] - z_ref) > max_depth_error) return Divergence::depth;
-  if (std::abs(y[1]) > divergence_pitch) return Divergence::pitch;
+  const auto broken = divergence_rules(y, z_ref, max_depth_error);
+  for (std::size_t k = 0; k < broken.size(); ++k) {
+    if (broken[k]) return static_cast<Divergence>(k + 1);
+  }
   return Divergence::none;
 }
 
