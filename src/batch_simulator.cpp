@@ -63,7 +63,7 @@ Eigen::Matrix<double, static_cast<int>(N), 1> lane_of(const std::array<LaneDoubl
 }
 
 // One group of up to batch_lanes(set) runs: the loop of Simulator::step with the
-// kernel's batch arithmetic and step totals, and per-lane noise, recorder events
+// kernel's batch arithmetic and running totals, and per-lane noise, recorder events
 // and stop rule. Lanes past the group's runs repeat its first run and are dropped.
 class LaneGroup {
  public:
@@ -88,7 +88,6 @@ class LaneGroup {
   std::vector<SimulationResult> run(std::size_t count) {
     const double dt = options_.dt;
     const ReferenceTrack track(loop_.controller_setup().maneuver, plant_.vehicle().linear.V);
-    const ActuatorParams& actuator = plant_.actuator();
     const detail::LaneValues& v = kernel_->values();
     ReferencePoint reference = track.at(0.0);
     std::array<bool, detail::max_lanes> done{};
@@ -106,14 +105,7 @@ class LaneGroup {
     for (std::size_t step = 0;; ++step) {
       const double t = static_cast<double>(step) * dt;
       for (std::size_t i = 0; i < lanes_; ++i) gap[i] = nominal_gap_[i] * (1.0 + noise_[i].advance());
-      if (step % steps_per_sample_ == 0) {
-        kernel_->sample(t);
-        for (std::size_t i = 0; i < lanes_; ++i) {
-          if (done[i]) continue;
-          recorders_[i].record_sample(actuator_clips(actuator.fin, v.state[4][i], v.command[0][i]) ||
-                                      actuator_clips(actuator.cavitator, v.state[5][i], v.command[1][i]));
-        }
-      }
+      if (step % steps_per_sample_ == 0) kernel_->sample(t);
       const bool events = kernel_->first_stage(t, gap, reference);
       for (std::size_t i = 0; i < lanes_; ++i) {
         if (done[i] || !((events && v.events[i] != 0.0) || recorders_[i].records_row(step))) continue;
@@ -140,10 +132,10 @@ class LaneGroup {
     }
     kernel_->store_totals();
     for (std::size_t i = 0; i < lanes_; ++i) {
-      StepTotals<double> totals;
+      RunningTotals<double> totals;
       std::size_t k = 0;
       totals.for_each([&](double& total) { total = v.totals[k++][i]; });
-      recorders_[i].set_step_totals(totals);
+      recorders_[i].set_running_totals(totals);
       recorders_[i].finish(stop_time[i], std::move(stop_reason[i]));
     }
     std::vector<SimulationResult> results;

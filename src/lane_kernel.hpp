@@ -36,7 +36,7 @@ struct LaneValues {
   LaneDoubles mode, offset, immersion, angle, force;  ///< the planing contact at the step start
   LaneDoubles events;     ///< 1 where the step start begins or ends planing or first leaves the envelope
   LaneDoubles diverging;  ///< 1 where the state at t + dt breaks a divergence rule
-  std::array<LaneDoubles, StepTotals<double>::size> totals;  ///< StepTotals in for_each order, once stored
+  std::array<LaneDoubles, RunningTotals<double>::size> totals;  ///< RunningTotals in for_each order, once stored
 };
 
 /// What a group's kernel is built from.
@@ -54,7 +54,8 @@ struct LaneKernelSetup {
 class LaneKernel {
  public:
   virtual ~LaneKernel();
-  /// The paper's law on the state at t: a new held command.
+  /// The paper's law on the state at t: a new held command, counted in the
+  /// running lanes' totals.
   virtual void sample(double t) = 0;
   /// The contact and rates at the step start t with the wall gap (m) of each lane
   /// held over the step; stores the state in the cavity memory and adds the
@@ -102,6 +103,9 @@ class BatchLaneKernel final : public LaneKernel {
   void sample(double t) override {
     command_ = law_.compute(t, y_.template head<4>());
     store(command_, values_.command);
+    const ActuatorParams& actuator = plant_.actuator();
+    totals_.add_sample(active_ != B(0.0), actuator_clips(actuator.fin, y_[4], command_[0]) ||
+                                              actuator_clips(actuator.cavitator, y_[5], command_[1]));
   }
 
   bool first_stage(double t, const LaneDoubles& gap, const ReferencePoint& reference) override {
@@ -174,7 +178,7 @@ class BatchLaneKernel final : public LaneKernel {
   Vec2<B> command_;
   Vec6<B> k1_;
   B gap_;
-  StepTotals<B> totals_;
+  RunningTotals<B> totals_;
   B active_ = B(1.0);  // 1 in the lanes whose run goes on
   Mask was_planing_ = Mask(false);
   Mask valid_ = Mask(true);  // not yet outside the envelope

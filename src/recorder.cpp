@@ -20,8 +20,7 @@ void Recorder::reset() {
   metrics_ = Metrics{};
   violation_.reset();
   was_planing_ = false;
-  totals_ = StepTotals<double>{};
-  controller_samples_ = clamped_samples_ = 0;
+  totals_ = RunningTotals<double>{};
   next_row_step_ = 0;
   episodes_.clear();
   episodes_.reserve(reserved_episodes);
@@ -64,7 +63,7 @@ void Recorder::record_events(std::size_t step, double t, const Plant::State& y, 
 
 void Recorder::finish(double t, std::string stop_reason) {
   if (was_planing_) episodes_.back().end = t;  // the run ends in contact
-  const StepTotals<double>& s = totals_;
+  const RunningTotals<double>& s = totals_;
   const double n = std::max(s.steps, 1.0);
   metrics_.diverged = !stop_reason.empty();
   metrics_.diverged_at = metrics_.diverged ? t : 0.0;
@@ -84,8 +83,7 @@ void Recorder::finish(double t, std::string stop_reason) {
   metrics_.max_abs_delta_f_rate = s.max_abs_delta_f_rate;
   metrics_.max_abs_delta_c_rate = s.max_abs_delta_c_rate;
   metrics_.max_abs_q = s.max_abs_q;
-  metrics_.clamped_fraction =
-      static_cast<double>(clamped_samples_) / static_cast<double>(std::max<std::size_t>(controller_samples_, 1));
+  metrics_.clamped_fraction = s.clamped_samples / std::max(s.samples, 1.0);
 }
 
 }  // namespace supercav

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <string>
@@ -50,6 +51,22 @@ void expect_identical(const SimulationResult& batched, const SimulationResult& s
   }
 }
 
+// simulate_batch of `runs` in every instruction set this processor has (the CI
+// machine's may lack AVX-512; the others are then checked) against their single
+// runs, which it returns.
+std::vector<SimulationResult> expect_batches_equal_single_runs(const std::vector<Scenario>& runs) {
+  std::vector<SimulationResult> singles;
+  for (const Scenario& run : runs) singles.push_back(simulate(run));
+  for (const InstructionSet set : batch_instruction_sets()) {
+    const std::vector<SimulationResult> batched = simulate_batch(runs, set);
+    EXPECT_EQ(batched.size(), runs.size());
+    for (std::size_t i = 0; i < std::min(batched.size(), runs.size()); ++i) {
+      expect_identical(batched[i], singles[i], fmt::format("{} run {}", instruction_set_name(set), i));
+    }
+  }
+  return singles;
+}
+
 // Paper-scenario runs that differ only in the keys a lane may vary.
 Scenario lane(double noise_amplitude, double noise_bandwidth, std::uint64_t seed, std::optional<double> rc,
               double max_depth_error) {
@@ -68,22 +85,12 @@ TEST(BatchSimulator, MixedLanesEqualTheirSingleRunsBitForBit) {
   // or a nearly closed one, with noise) and free runs (a cavity wide enough never
   // to touch), interleaved so that every batch of two, four or eight holds more
   // than one kind, and an odd count so that the last batch is partly filled.
-  // Every instruction set this processor has is checked (the CI machine's may
-  // lack AVX-512; this test then checks the others).
   const std::vector<Scenario> runs = {
       lane(0.1, 600.0, 1, std::nullopt, 2e-4), lane(0.1, 600.0, 2, std::nullopt, 5.0),
       lane(0.0, 600.0, 3, 0.3, 5.0),           lane(0.9, 60.0, 4, 0.0525, 1e-4),
       lane(0.5, 600.0, 5, std::nullopt, 5.0),  lane(0.1, 60.0, 6, 0.3, 5.0),
       lane(0.9, 60.0, 7, 0.0525, 5.0)};
-  std::vector<SimulationResult> singles;
-  for (const Scenario& run : runs) singles.push_back(simulate(run));
-  for (const InstructionSet set : batch_instruction_sets()) {
-    const std::vector<SimulationResult> batched = simulate_batch(runs, set);
-    ASSERT_EQ(batched.size(), runs.size());
-    for (std::size_t i = 0; i < runs.size(); ++i) {
-      expect_identical(batched[i], singles[i], fmt::format("{} run {}", instruction_set_name(set), i));
-    }
-  }
+  const std::vector<SimulationResult> singles = expect_batches_equal_single_runs(runs);
   int diverged = 0, planing = 0, free = 0, invalid = 0;
   for (const SimulationResult& single : singles) {
     const Metrics& m = single.metrics;
@@ -98,6 +105,20 @@ TEST(BatchSimulator, MixedLanesEqualTheirSingleRunsBitForBit) {
   // Runs that leave the validity envelope, and runs that stay inside it.
   EXPECT_GE(invalid, 1);
   EXPECT_LT(invalid, static_cast<int>(runs.size()));
+}
+
+TEST(BatchSimulator, LanesCountTheirClampedSamplesAsTheirSingleRuns) {
+  // A rate limit the paper's law runs into, more or less often with each lane's noise.
+  std::vector<Scenario> runs;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    runs.push_back(lane(0.1 * static_cast<double>(seed), 600.0, seed, std::nullopt, 5.0));
+    runs.back().actuator.max_rate = 20.0;
+  }
+  const std::vector<SimulationResult> singles = expect_batches_equal_single_runs(runs);
+  std::vector<double> fractions;
+  for (const SimulationResult& single : singles) fractions.push_back(single.metrics.clamped_fraction);
+  EXPECT_GT(*std::min_element(fractions.begin(), fractions.end()), 0.0);
+  EXPECT_NE(*std::min_element(fractions.begin(), fractions.end()), *std::max_element(fractions.begin(), fractions.end()));
 }
 
 TEST(BatchSimulator, InstructionSetsStartAtTheBaselineAndWiden) {

@@ -64,10 +64,11 @@ Vec2<T> actuator_rates(const ActuatorParams& actuator, const Vec2<T>& delta, con
 }
 
 /// Whether either clip of `actuator_rate` changes the command at this instant
-/// (inline: the simulator asks at every controller sample).
-inline bool actuator_clips(const ActuatorChannel& channel, double delta, double command) {
-  const double limited = clip(command, channel.max_deflection);
-  const double rate = channel.bandwidth * (limited - delta);
+/// (per lane for a Batch; inline: the simulator asks at every controller sample).
+template <class T>
+auto actuator_clips(const ActuatorChannel& channel, const T& delta, const T& command) {
+  const T limited = clip(command, channel.max_deflection);
+  const T rate = T(channel.bandwidth * (limited - delta));
   return limited != command || clip(rate, channel.max_rate) != rate;
 }
 

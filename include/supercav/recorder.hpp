@@ -92,19 +92,20 @@ void for_each_metric(M&& m, F&& f) {
   f("max_abs_q", m.max_abs_q);
 }
 
-/// What every step adds to the metrics: step counts (doubles count exactly
-/// below 2^53), the sum of squared depth errors and the maxima; per lane for a
-/// Batch, so that the batch engine accumulates them in its lanes.
+/// What every step and every controller sample add to the metrics: counts
+/// (doubles count exactly below 2^53), the sum of squared depth errors and the
+/// maxima; per lane for a Batch, so that the batch engine keeps them in its lanes.
 template <class T>
-struct StepTotals {
+struct RunningTotals {
   T steps = T(0.0), planing_steps = T(0.0), top_steps = T(0.0);
+  T samples = T(0.0), clamped_samples = T(0.0);
   T sum_sq_z_error = T(0.0);  ///< m^2
   T max_abs_z_error = T(0.0), max_abs_theta_error = T(0.0), max_immersion = T(0.0), max_abs_planing_force = T(0.0);
   T max_abs_delta_f = T(0.0), max_abs_delta_c = T(0.0), max_abs_delta_f_rate = T(0.0), max_abs_delta_c_rate = T(0.0);
   T max_abs_q = T(0.0);
 
   /// How many totals for_each visits.
-  static constexpr std::size_t size = 13;
+  static constexpr std::size_t size = 15;
 
   /// Calls f(total) for every total, in one fixed order.
   template <class F>
@@ -114,9 +115,16 @@ struct StepTotals {
           static_assert(sizeof...(total) == size);
           (f(total), ...);
         },
-               std::tie(steps, planing_steps, top_steps, sum_sq_z_error, max_abs_z_error, max_abs_theta_error,
-                        max_immersion, max_abs_planing_force, max_abs_delta_f, max_abs_delta_c, max_abs_delta_f_rate,
-                        max_abs_delta_c_rate, max_abs_q));
+        std::tie(steps, planing_steps, top_steps, samples, clamped_samples, sum_sq_z_error, max_abs_z_error,
+                 max_abs_theta_error, max_immersion, max_abs_planing_force, max_abs_delta_f, max_abs_delta_c,
+                 max_abs_delta_f_rate, max_abs_delta_c_rate, max_abs_q));
+  }
+
+  /// Adds a controller sample whose command the limits clipped where `clamped`.
+  template <class Mask>
+  void add_sample(const Mask& active, const Mask& clamped) {
+    samples = samples + select(active, T(1.0), T(0.0));
+    clamped_samples = clamped_samples + select(active && clamped, T(1.0), T(0.0));
   }
 
   /// Adds the step that starts at y (with its rates y') against the reference
@@ -169,7 +177,7 @@ class Recorder {
                    const Deflection& command, const ReferencePoint& reference, const PlaningContact& contact,
                    double gap);
 
-  /// What record_step notes beyond the step totals: planing episodes, the
+  /// What record_step notes beyond the running totals: planing episodes, the
   /// validity check and the decimated row. The batch engine, which keeps the
   /// totals in its lanes, calls it only at row steps and at steps that begin or
   /// end planing or first leave the envelope, which is all it needs.
@@ -180,16 +188,17 @@ class Recorder {
   /// step 0, and the last.
   bool records_row(std::size_t step) const { return step == next_row_step_ || step == total_steps_; }
 
-  /// Replaces the step totals by a lane's of the batch engine, before finish().
-  void set_step_totals(const StepTotals<double>& totals) { totals_ = totals; }
+  /// Replaces the running totals (steps and samples) by a lane's of the batch
+  /// engine, before finish().
+  void set_running_totals(const RunningTotals<double>& totals) { totals_ = totals; }
 
   /// A controller sample; `clamped` when the limits clipped its command.
-  void record_sample(bool clamped) { clamped_samples_ += clamped ? 1 : 0, ++controller_samples_; }
+  void record_sample(bool clamped) { totals_.add_sample(true, clamped); }
 
   /// Ends the run at time t; a non-empty `stop_reason` marks it diverged.
   void finish(double t, std::string stop_reason = {});
 
-  /// The metrics; complete once finish() was called (the step totals enter there).
+  /// The metrics; complete once finish() was called (the running totals enter there).
   const Metrics& metrics() const { return metrics_; }
   /// Moves the trajectory out (the recorder is then empty until reset()).
   Trajectory take_trajectory() { return std::move(trajectory_); }
@@ -214,8 +223,7 @@ class Recorder {
   std::optional<ValidityViolation> violation_;  // the first one; formatted by finish()
   std::vector<PlaningEpisode> episodes_;
   bool was_planing_ = false;
-  StepTotals<double> totals_;
-  std::size_t controller_samples_ = 0, clamped_samples_ = 0;
+  RunningTotals<double> totals_;
   std::size_t next_row_step_ = 0;  // the next multiple of decimate_, counted rather than divided for
 };
 
