@@ -102,7 +102,8 @@ class Simulator {
   /// Steps between controller samples, and the index of the last step.
   std::size_t steps_per_sample() const { return steps_per_sample_; }
   std::size_t total_steps() const { return total_steps_; }
-  /// Metrics so far; complete once step() has returned false.
+  /// The run's metrics; complete once step() has returned false (the running
+  /// totals enter when the run finishes).
   const Metrics& metrics() const { return recorder_.metrics(); }
 
  private:
