@@ -6,6 +6,7 @@
 #include "supercav/closed_loop.hpp"
 #include "supercav/output.hpp"
 #include "supercav/controller_factory.hpp"
+#include "supercav/noise.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -54,6 +55,19 @@ void BM_TrajectoryCsv(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(trajectory_csv(trajectory));
 }
 BENCHMARK(BM_TrajectoryCsv)->Unit(benchmark::kMillisecond);
+
+// The wall noise of one paper run: 40 000 Ornstein-Uhlenbeck steps over polar
+// normal draws.
+void BM_WallNoise(benchmark::State& state) {
+  const Scenario scenario = paper_scenario();
+  for (auto _ : state) {
+    WallNoise noise(scenario.noise, scenario.simulation.dt);
+    double sum = 0.0;
+    for (int k = 0; k < 40000; ++k) sum += noise.advance();
+    benchmark::DoNotOptimize(sum);
+  }
+}
+BENCHMARK(BM_WallNoise)->Unit(benchmark::kMicrosecond);
 
 // The paper run flown by the receding-horizon controller with moderate limits
 // (+-0.7 rad, 50 rad/s on both channels), as README.md measures it.

@@ -90,6 +90,9 @@ if(CMAKE_INTERPROCEDURAL_OPTIMIZATION AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(supercav_core PRIVATE -ffat-lto-objects)
 endif()
 set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS SUPERCAV_VERSION="${PROJECT_VERSION}")
+# No code reads errno; without it the noise draw's square roots need no library
+# call for negative arguments and vectorise (docs/speed.md). Values are unchanged.
+set_source_files_properties(noise.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # Batched runs equal single runs bit for bit only if every lane rounds as the
 # scalar code does: no fused multiply-add contraction (nor -ffast-math) anywhere
 # the physics is instantiated, which is every target that links the core.

@@ -1,6 +1,7 @@
 #include "supercav/noise.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -45,37 +46,76 @@ void MersenneTwister64::twist() {
 }
 
 double unit_interval(std::uint64_t bits) {
-  // Both halves convert exactly, so their sum is the word rounded once to
-  // nearest, as the library's unsigned conversion rounds it; scaling by a power
-  // of two is exact.
-  const double high = static_cast<double>(static_cast<std::int64_t>(bits >> 32)) * 0x1p32;
-  const double low = static_cast<double>(static_cast<std::int64_t>(bits & 0xffff'ffffU));
-  const double u = (high + low) * 0x1p-64;
-  return u < 1.0 ? u : 0x1.fffffffffffffp-1;
+  // Each 32-bit half becomes a double exactly (as the low bits of 2^52's
+  // significand, a conversion that vectorises), so their sum is the word rounded
+  // once to nearest, as the library's unsigned conversion rounds it; scaling by
+  // a power of two is exact.
+  const auto exact = [](std::uint64_t half) { return std::bit_cast<double>(0x4330'0000'0000'0000ULL | half) - 0x1p52; };
+  const double u = (exact(bits >> 32) * 0x1p32 + exact(bits & 0xffff'ffffU)) * 0x1p-64;
+  return std::min(u, 0x1.fffffffffffffp-1);  // below 1, u is at most 1 - 2^-53 already
 }
 
-double StandardNormal::operator()() {
-  if (saved_available_) {
-    saved_available_ = false;
-    return saved_;
+void MersenneTwister64::fill(std::span<std::uint64_t> out) {
+  while (!out.empty()) {
+    if (next_ == words) twist();
+    const std::size_t count = std::min(out.size(), words - next_);
+    for (std::size_t i = 0; i < count; ++i) out[i] = tempered(state_[next_ + i]);
+    next_ += count;
+    out = out.subspan(count);
   }
-  double x, y, r2;
-  do {
-    x = 2.0 * unit_interval(engine_()) - 1.0;
-    y = 2.0 * unit_interval(engine_()) - 1.0;
-    r2 = x * x + y * y;
-  } while (r2 > 1.0 || r2 == 0.0);
-  const double scale = std::sqrt(-2.0 * std::log(r2) / r2);
-  saved_ = x * scale;
-  saved_available_ = true;
-  return y * scale;
+}
+
+void StandardNormal::draw_group() {
+  std::array<std::uint64_t, 2 * candidates> words;
+  engine_.fill(words);
+  std::array<double, 2 * candidates> coordinates;
+  for (std::size_t i = 0; i < coordinates.size(); ++i) coordinates[i] = 2.0 * unit_interval(words[i]) - 1.0;
+  std::array<double, candidates> x, y, r2;
+  for (std::size_t c = 0; c < candidates; ++c) {
+    x[c] = coordinates[2 * c];
+    y[c] = coordinates[2 * c + 1];
+    r2[c] = x[c] * x[c] + y[c] * y[c];
+  }
+  // The accepted candidates, in order, moved to the front.
+  std::size_t accepted = 0;
+  for (std::size_t c = 0; c < candidates; ++c) {
+    x[accepted] = x[c];
+    y[accepted] = y[c];
+    r2[accepted] = r2[c];
+    accepted += static_cast<std::size_t>(r2[c] <= 1.0 && r2[c] != 0.0);
+  }
+  std::array<double, candidates> log_r2;
+  for (std::size_t i = 0; i < accepted; ++i) log_r2[i] = std::log(r2[i]);
+  for (std::size_t i = 0; i < accepted; ++i) {
+    const double scale = std::sqrt(-2.0 * log_r2[i] / r2[i]);
+    values_[2 * i] = y[i] * scale;
+    values_[2 * i + 1] = x[i] * scale;
+  }
+  drawn_ = 2 * accepted;
+  next_ = 0;
+}
+
+void StandardNormal::fill(std::span<double> out) {
+  while (!out.empty()) {
+    while (next_ == drawn_) draw_group();
+    const std::size_t count = std::min(out.size(), drawn_ - next_);
+    std::copy_n(values_.begin() + static_cast<std::ptrdiff_t>(next_), count, out.begin());
+    next_ += count;
+    out = out.subspan(count);
+  }
 }
 
 void WallNoise::draw_block() {
-  for (double& value : values_) {
-    xi_ = phi_ * xi_ + innovation_scale_ * normal_();
-    value = amplitude_ * std::clamp(xi_, -1.0, 1.0);
+  std::array<double, block> normals;
+  normal_.fill(normals);
+  // Locals, so that the filter's chain of products and sums stays in registers.
+  const double phi = phi_, innovation_scale = innovation_scale_, amplitude = amplitude_;
+  double xi = xi_;
+  for (std::size_t k = 0; k < block; ++k) {
+    xi = phi * xi + innovation_scale * normals[k];
+    values_[k] = amplitude * std::min(std::max(xi, -1.0), 1.0);
   }
+  xi_ = xi;
   next_ = 0;
 }
 

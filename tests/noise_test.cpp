@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -79,6 +80,20 @@ TEST(MersenneTwister64, EqualsTheStandardEngineWordForWord) {
   }
 }
 
+TEST(MersenneTwister64, FillsSpansWithTheWordsOfSingleCalls) {
+  MersenneTwister64 engine(7);
+  std::mt19937_64 reference(7);
+  std::vector<std::uint64_t> words;
+  // Spans shorter than, equal to and longer than the 312-word state, mixed with
+  // single calls, so that fills start and end on both sides of a twist.
+  for (std::size_t size : {1U, 5U, 311U, 312U, 313U, 1000U, 64U}) {
+    words.resize(size);
+    engine.fill(words);
+    for (std::size_t i = 0; i < size; ++i) ASSERT_EQ(words[i], reference()) << "span of " << size << ", word " << i;
+    ASSERT_EQ(engine(), reference()) << "after a span of " << size;
+  }
+}
+
 #if defined(__GLIBCXX__)
 // The draw is written to reproduce libstdc++'s, so that library is the reference.
 
@@ -124,6 +139,39 @@ TEST(StandardNormal, EqualsTheLibrarysNormalDistributionDrawForDraw) {
     std::normal_distribution<double> reference;
     for (int i = 0; i < 1000000; ++i) ASSERT_EQ(normal(), reference(engine)) << "seed " << seed << ", draw " << i;
   }
+}
+
+TEST(StandardNormal, FillsSpansWithTheDrawsOfSingleCalls) {
+  StandardNormal normal(3);
+  std::mt19937_64 engine(3);
+  std::normal_distribution<double> reference;
+  std::vector<double> draws;
+  // Odd sizes, so that spans begin on the second value of a pair, and spans
+  // longer than one group of candidates.
+  for (std::size_t size : {1U, 3U, 64U, 65U, 1000U, 7U}) {
+    draws.resize(size);
+    normal.fill(draws);
+    for (std::size_t i = 0; i < size; ++i) ASSERT_EQ(draws[i], reference(engine)) << "span of " << size << ", draw " << i;
+    ASSERT_EQ(normal(), reference(engine)) << "after a span of " << size;
+  }
+}
+
+TEST(WallNoise, IsTheExactOrnsteinUhlenbeckStepOverTheLibrarysNormalDraws) {
+  const NoiseParams params{0.1, 600.0, 11};
+  const double dt = 1e-4;
+  const double phi = std::exp(-params.bandwidth * dt);
+  const double innovation_scale = std::sqrt(1.0 - phi * phi) / 3.0;
+  std::mt19937_64 engine(params.seed);
+  std::normal_distribution<double> normal;
+  WallNoise noise(params, dt);
+  double xi = 0.0;
+  int clipped = 0;
+  for (int k = 0; k < 200000; ++k) {
+    xi = phi * xi + innovation_scale * normal(engine);
+    clipped += std::abs(xi) > 1.0;
+    ASSERT_EQ(noise.advance(), params.amplitude * std::clamp(xi, -1.0, 1.0)) << "step " << k;
+  }
+  EXPECT_GT(clipped, 0);  // the clamp was exercised
 }
 #endif
 

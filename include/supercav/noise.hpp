@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 
 namespace supercav {
 
@@ -31,16 +32,23 @@ class MersenneTwister64 {
 
   std::uint64_t operator()() {
     if (next_ == words) twist();
-    std::uint64_t x = state_[next_++];
+    return tempered(state_[next_++]);
+  }
+
+  /// The next words.size() words, as that many calls would return them; the
+  /// tempering of a run of state words is a loop the compiler vectorises.
+  void fill(std::span<std::uint64_t> out);
+
+ private:
+  static constexpr std::size_t words = 312;
+  void twist();
+
+  static std::uint64_t tempered(std::uint64_t x) {
     x ^= (x >> 29) & 0x5555'5555'5555'5555ULL;
     x ^= (x << 17) & 0x71d6'7fff'eda6'0000ULL;
     x ^= (x << 37) & 0xfff7'eee0'0000'0000ULL;
     return x ^ (x >> 43);
   }
-
- private:
-  static constexpr std::size_t words = 312;
-  void twist();
 
   std::array<std::uint64_t, words> state_;
   std::size_t next_ = words;
@@ -50,18 +58,30 @@ class MersenneTwister64 {
 /// std::normal_distribution<double> over std::mt19937_64 (the polar method,
 /// the second value of each accepted pair kept for the next call; only a zero's
 /// sign may differ). Written out so that the draw is the same with any standard
-/// library, and so that the uniform avoids the unpredictable branch compilers
-/// emit for the top bit of a 64-bit word.
+/// library, and drawn ahead in groups of candidate pairs: the rejection test
+/// becomes a branch-free compaction instead of a branch the processor
+/// mispredicts about one pair in five, and the group's words, uniforms and
+/// square roots are loops the compiler vectorises (docs/speed.md).
 class StandardNormal {
  public:
   explicit StandardNormal(std::uint64_t seed) : engine_(seed) {}
 
-  double operator()();
+  double operator()() {
+    while (next_ == drawn_) draw_group();
+    return values_[next_++];
+  }
+
+  /// The next out.size() draws, as that many calls would return them.
+  void fill(std::span<double> out);
 
  private:
+  static constexpr std::size_t candidates = 32;
+  void draw_group();
+
   MersenneTwister64 engine_;
-  double saved_ = 0.0;
-  bool saved_available_ = false;
+  std::array<double, 2 * candidates> values_;
+  std::size_t drawn_ = 0;
+  std::size_t next_ = 0;
 };
 
 /// The double in [0, 1) that libstdc++'s std::generate_canonical<double, 53>
