@@ -90,7 +90,7 @@ if(CMAKE_INTERPROCEDURAL_OPTIMIZATION AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(supercav_core PRIVATE -ffat-lto-objects)
 endif()
 set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS SUPERCAV_VERSION="${PROJECT_VERSION}")
-# No code reads errno; without it the noise draw's square roots need no library
+# The noise draw reads no errno; without it, its square roots need no library
 # call for negative arguments and vectorise (docs/speed.md). Values are unchanged.
 set_source_files_properties(noise.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # Batched runs equal single runs bit for bit only if every lane rounds as the

@@ -99,7 +99,6 @@ class LaneGroup {
       --running;
       stop_time[i] = t;
       stop_reason[i] = std::move(reason);
-      kernel_->stop_lane(i);
     };
     LaneDoubles gap{};
     for (std::size_t step = 0;; ++step) {
@@ -125,6 +124,7 @@ class LaneGroup {
         for (std::size_t i = 0; i < lanes_; ++i) {
           if (v.diverging[i] != 0.0) {
             stop(i, t_next, divergence_reason(lane_of(v.state, i), reference.z, max_depth_error_[i]));
+            kernel_->stop_lane(i);
           }
         }
       }
