@@ -10,6 +10,7 @@
 #include <exception>
 #include <limits>
 #include <mutex>
+#include <string>
 #include <thread>
 
 // The pool: runs of a plan simulated on worker threads, rows in run order.
@@ -41,8 +42,9 @@ std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::s
       runs.back().scenario.simulation.decimate = std::numeric_limits<int>::max();
       scenarios.push_back(runs.back().scenario);
     }
+    const std::string shape = batch_shape(scenarios[0]);
     const bool together = scenarios.size() > 1 && std::all_of(scenarios.begin(), scenarios.end(), [&](const Scenario& s) {
-      return batchable(s) && batch_shape(s) == batch_shape(scenarios[0]);
+      return batchable(s) && batch_shape(s) == shape;
     });
     std::vector<SimulationResult> results;
     if (together) {
