@@ -90,9 +90,11 @@ if(CMAKE_INTERPROCEDURAL_OPTIMIZATION AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(supercav_core PRIVATE -ffat-lto-objects)
 endif()
 set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS SUPERCAV_VERSION="${PROJECT_VERSION}")
-# The noise draw reads no errno; without it, its square roots need no library
-# call for negative arguments and vectorise (docs/speed.md). Values are unchanged.
-set_source_files_properties(noise.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The noise draw reads neither errno nor floating-point exception flags; without
+# them its square roots need no library call for negative arguments and its
+# comparisons become selects, so its loops vectorise (docs/speed.md). Neither
+# option changes a value.
+set_source_files_properties(noise.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 # Batched runs equal single runs bit for bit only if every lane rounds as the
 # scalar code does: no fused multiply-add contraction (nor -ffast-math) anywhere
 # the physics is instantiated, which is every target that links the core.

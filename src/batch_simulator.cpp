@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <stdexcept>
@@ -195,14 +196,18 @@ std::string batch_shape(const Scenario& scenario) {
   return to_toml(shape);
 }
 
+bool one_batch_shape(std::span<const Scenario> scenarios) {
+  if (scenarios.empty()) return true;
+  const std::string shape = batch_shape(scenarios[0]);
+  return std::all_of(scenarios.begin(), scenarios.end(),
+                     [&](const Scenario& s) { return batchable(s) && batch_shape(s) == shape; });
+}
+
 std::vector<SimulationResult> simulate_batch(std::span<const Scenario> scenarios, InstructionSet set) {
   std::vector<SimulationResult> results;
   if (scenarios.empty()) return results;
-  const std::string shape = batch_shape(scenarios[0]);
-  for (const Scenario& s : scenarios) {
-    if (!batchable(s) || batch_shape(s) != shape) {
-      throw std::invalid_argument("simulate_batch: the runs are not batchable runs of one shape");
-    }
+  if (!one_batch_shape(scenarios)) {
+    throw std::invalid_argument("simulate_batch: the runs are not batchable runs of one shape");
   }
   if (!lane_set(set).available()) {
     throw std::invalid_argument(

@@ -45,15 +45,23 @@ void MersenneTwister64::twist() {
   next_ = 0;
 }
 
-double unit_interval(std::uint64_t bits) {
-  // Each 32-bit half becomes a double exactly (as the low bits of 2^52's
-  // significand, a conversion that vectorises), so their sum is the word rounded
-  // once to nearest, as the library's unsigned conversion rounds it; scaling by
-  // a power of two is exact.
+namespace {
+
+// unit_interval's arithmetic, file-local so that the group draw inlines it
+// even where the public function could be interposed (-fPIC without LTO).
+// Each 32-bit half becomes a double exactly (as the low bits of 2^52's
+// significand, a conversion that vectorises, unlike one from a 64-bit
+// integer), so their sum is the word rounded once to nearest, as the library's
+// unsigned conversion rounds it; scaling by a power of two is exact.
+double canonical_double(std::uint64_t bits) {
   const auto exact = [](std::uint64_t half) { return std::bit_cast<double>(0x4330'0000'0000'0000ULL | half) - 0x1p52; };
   const double u = (exact(bits >> 32) * 0x1p32 + exact(bits & 0xffff'ffffU)) * 0x1p-64;
   return std::min(u, 0x1.fffffffffffffp-1);  // below 1, u is at most 1 - 2^-53 already
 }
+
+}  // namespace
+
+double unit_interval(std::uint64_t bits) { return canonical_double(bits); }
 
 void MersenneTwister64::fill(std::span<std::uint64_t> out) {
   while (!out.empty()) {
@@ -69,14 +77,16 @@ void StandardNormal::draw_group() {
   std::array<std::uint64_t, 2 * candidates> words;
   engine_.fill(words);
   std::array<double, 2 * candidates> coordinates;
-  for (std::size_t i = 0; i < coordinates.size(); ++i) coordinates[i] = 2.0 * unit_interval(words[i]) - 1.0;
+  for (std::size_t i = 0; i < coordinates.size(); ++i) coordinates[i] = 2.0 * canonical_double(words[i]) - 1.0;
   std::array<double, candidates> x, y, r2;
   for (std::size_t c = 0; c < candidates; ++c) {
     x[c] = coordinates[2 * c];
     y[c] = coordinates[2 * c + 1];
     r2[c] = x[c] * x[c] + y[c] * y[c];
   }
-  // The accepted candidates, in order, moved to the front.
+  // The accepted candidates, in order, moved to the front: every candidate is
+  // written and the slot advances by the test's 0 or 1, so that nothing
+  // branches on a random bit.
   std::size_t accepted = 0;
   for (std::size_t c = 0; c < candidates; ++c) {
     x[accepted] = x[c];
@@ -113,7 +123,7 @@ void WallNoise::draw_block() {
   double xi = xi_;
   for (std::size_t k = 0; k < block; ++k) {
     xi = phi * xi + innovation_scale * normals[k];
-    values_[k] = amplitude * std::min(std::max(xi, -1.0), 1.0);
+    values_[k] = amplitude * std::clamp(xi, -1.0, 1.0);
   }
   xi_ = xi;
   next_ = 0;

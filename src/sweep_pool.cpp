@@ -10,7 +10,6 @@
 #include <exception>
 #include <limits>
 #include <mutex>
-#include <string>
 #include <thread>
 
 // The pool: runs of a plan simulated on worker threads, rows in run order.
@@ -42,10 +41,7 @@ std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::s
       runs.back().scenario.simulation.decimate = std::numeric_limits<int>::max();
       scenarios.push_back(runs.back().scenario);
     }
-    const std::string shape = batch_shape(scenarios[0]);
-    const bool together = scenarios.size() > 1 && std::all_of(scenarios.begin(), scenarios.end(), [&](const Scenario& s) {
-      return batchable(s) && batch_shape(s) == shape;
-    });
+    const bool together = scenarios.size() > 1 && one_batch_shape(scenarios);
     std::vector<SimulationResult> results;
     if (together) {
       results = simulate_batch(scenarios);

@@ -146,6 +146,12 @@ TEST(BatchSimulator, ShapeIgnoresOnlyTheLaneKeys) {
   EXPECT_NE(batch_shape(a), batch_shape(other_gain));
   EXPECT_TRUE(batchable(a));
   EXPECT_THROW(simulate_batch(std::vector<Scenario>{a, other_dt}), std::invalid_argument);
+  EXPECT_TRUE(one_batch_shape(std::vector<Scenario>{a, lane(0.5, 60.0, 9, 0.2, 1.0), a}));
+  EXPECT_FALSE(one_batch_shape(std::vector<Scenario>{a, a, other_gain}));  // a later run differs
+  Scenario receding = a;
+  receding.controller.type = "receding_horizon";
+  EXPECT_FALSE(batchable(receding));
+  EXPECT_FALSE(one_batch_shape(std::vector<Scenario>{receding}));  // one run, but not batchable
 }
 
 // run_batch sends same-shape neighbours through the batch engine and the rest

@@ -146,8 +146,8 @@ TEST(StandardNormal, FillsSpansWithTheDrawsOfSingleCalls) {
   std::mt19937_64 engine(3);
   std::normal_distribution<double> reference;
   std::vector<double> draws;
-  // Odd sizes, so that spans begin on the second value of a pair, and spans
-  // longer than one group of candidates.
+  // Spans that start at odd and even draws, inside a group and across group
+  // boundaries (a group holds at most 64 draws), and spans of many groups.
   for (std::size_t size : {1U, 3U, 64U, 65U, 1000U, 7U}) {
     draws.resize(size);
     normal.fill(draws);

@@ -43,6 +43,9 @@ bool batchable(const Scenario& scenario);
 /// settings, and can advance in the lanes of one batch.
 std::string batch_shape(const Scenario& scenario);
 
+/// Whether all `scenarios` are batchable and of one batch shape (true for none).
+bool one_batch_shape(std::span<const Scenario> scenarios);
+
 /// Simulates `scenarios`, which must all be batchable and of one batch shape
 /// (std::invalid_argument otherwise), batch_lanes(set) runs at a time; returns
 /// the results in order, each equal to simulate(scenario) bit for bit whatever

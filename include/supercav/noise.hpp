@@ -35,7 +35,7 @@ class MersenneTwister64 {
     return tempered(state_[next_++]);
   }
 
-  /// The next words.size() words, as that many calls would return them; the
+  /// The next out.size() words, as that many calls would return them; the
   /// tempering of a run of state words is a loop the compiler vectorises.
   void fill(std::span<std::uint64_t> out);
 
@@ -79,7 +79,7 @@ class StandardNormal {
   void draw_group();
 
   MersenneTwister64 engine_;
-  std::array<double, 2 * candidates> values_;
+  std::array<double, 2 * candidates> values_{};
   std::size_t drawn_ = 0;
   std::size_t next_ = 0;
 };
@@ -114,7 +114,7 @@ class WallNoise {
   double innovation_scale_;
   double xi_ = 0.0;
   StandardNormal normal_;
-  std::array<double, block> values_;
+  std::array<double, block> values_{};
   std::size_t next_ = block;
 };
 
