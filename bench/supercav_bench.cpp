@@ -11,6 +11,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cmath>
 
 namespace {
 
@@ -56,14 +57,15 @@ void BM_TrajectoryCsv(benchmark::State& state) {
 }
 BENCHMARK(BM_TrajectoryCsv)->Unit(benchmark::kMillisecond);
 
-// The wall noise of one paper run: 40 000 Ornstein-Uhlenbeck steps over polar
-// normal draws.
+// The wall noise of one paper run: one Ornstein-Uhlenbeck step over a polar
+// normal draw per RK4 step (40 000).
 void BM_WallNoise(benchmark::State& state) {
   const Scenario scenario = paper_scenario();
+  const auto steps = static_cast<long>(std::lround(scenario.simulation.duration / scenario.simulation.dt));
   for (auto _ : state) {
     WallNoise noise(scenario.noise, scenario.simulation.dt);
     double sum = 0.0;
-    for (int k = 0; k < 40000; ++k) sum += noise.advance();
+    for (long k = 0; k < steps; ++k) sum += noise.advance();
     benchmark::DoNotOptimize(sum);
   }
 }
