@@ -11,7 +11,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
-#include <cmath>
+#include <cstddef>
 
 namespace {
 
@@ -58,14 +58,14 @@ void BM_TrajectoryCsv(benchmark::State& state) {
 BENCHMARK(BM_TrajectoryCsv)->Unit(benchmark::kMillisecond);
 
 // The wall noise of one paper run: one Ornstein-Uhlenbeck step over a polar
-// normal draw per RK4 step (40 000).
+// normal draw at every step start, the last one's included (40 001).
 void BM_WallNoise(benchmark::State& state) {
   const Scenario scenario = paper_scenario();
-  const auto steps = static_cast<long>(std::lround(scenario.simulation.duration / scenario.simulation.dt));
+  const std::size_t draws = ClosedLoop(scenario).simulator().total_steps() + 1;
   for (auto _ : state) {
     WallNoise noise(scenario.noise, scenario.simulation.dt);
     double sum = 0.0;
-    for (long k = 0; k < steps; ++k) sum += noise.advance();
+    for (std::size_t k = 0; k < draws; ++k) sum += noise.advance();
     benchmark::DoNotOptimize(sum);
   }
 }
