@@ -101,6 +101,37 @@ Matrix6 discrete_riccati(const Matrix6& A, const Matrix62& B, const Matrix6& Q, 
   throw std::invalid_argument("the terminal Riccati equation has no stabilising solution");
 }
 
+Matrix6 terminal_weight(const PredictionModel& model, const Vector2& bandwidth, const RecedingHorizonParams& params) {
+  const double h = params.prediction_step;
+  const Vector2 rate_weights = params.rate_weight * bandwidth.cwiseAbs2();
+  Matrix6 Q = Matrix6::Zero();
+  Q(0, 0) = params.depth_weight;
+  Q(1, 1) = params.pitch_weight;
+  Q.bottomRightCorner<2, 2>() = rate_weights.asDiagonal();
+  Matrix62 S = Matrix62::Zero();
+  S.bottomRows<2>() = -rate_weights.asDiagonal().toDenseMatrix();
+  const Eigen::Matrix2d R = (Vector2::Constant(params.input_weight) + rate_weights).asDiagonal();
+  return discrete_riccati(model.Ad, model.Bd, h * Q, h * R, h * S);
+}
+
+std::optional<FieldProblem> terminal_weight_problem(const LinearModel& linear, const Vector2& bandwidth,
+                                                    const RecedingHorizonParams& params) {
+  try {
+    terminal_weight(prediction_model(linear, bandwidth, params.prediction_step), bandwidth, params);
+    return std::nullopt;
+  } catch (const std::invalid_argument&) {
+    const auto key = [](std::string_view leaf) { return "controller.receding_horizon." + std::string(leaf); };
+    return FieldProblem{key("prediction_step"),
+                        fmt::format("gives a terminal cost whose Riccati equation has no stabilising solution "
+                                    "(prediction_step = {} s, rate_weight = {}, input_weight = {}, actuator "
+                                    "bandwidths {} and {} rad/s); try a shorter step or other weights",
+                                    params.prediction_step, params.rate_weight, params.input_weight, bandwidth[0],
+                                    bandwidth[1]),
+                        {key("rate_weight"), key("input_weight"), key("depth_weight"), key("pitch_weight"),
+                         "actuator.bandwidth", "actuator.fin.bandwidth", "actuator.cavitator.bandwidth"}};
+  }
+}
+
 Deflection reference_feedforward(const LinearModel& linear, const ReferencePoint& r) {
   const Vector2 wq(r.z_dot + linear.V * r.theta, r.q);
   const Vector2 acceleration(r.z_ddot + linear.V * r.q, r.q_dot);
@@ -137,19 +168,8 @@ RecedingHorizonController::RecedingHorizonController(const ControllerSetup& setu
   }
   const double h = params_.prediction_step;
   model_ = prediction_model(vehicle_.linear, bandwidth_, h);
-
-  // Terminal weight: the infinite-horizon cost of the same stage cost on the
-  // planing-free model, so that the horizon's end does not invite a dive.
-  const Vector2 rate_weights = params_.rate_weight * bandwidth_.cwiseAbs2();
-  Matrix6 Q = Matrix6::Zero();
-  Q(0, 0) = params_.depth_weight;
-  Q(1, 1) = params_.pitch_weight;
-  Q.bottomRightCorner<2, 2>() = rate_weights.asDiagonal();
-  Matrix62 S = Matrix62::Zero();
-  S.bottomRows<2>() = -rate_weights.asDiagonal().toDenseMatrix();
-  const Eigen::Matrix2d R = (Vector2::Constant(params_.input_weight) + rate_weights).asDiagonal();
-  const Matrix6 P = discrete_riccati(model_.Ad, model_.Bd, h * Q, h * R, h * S);
-  terminal_factor_ = P.llt().matrixU();
+  // The horizon's end weighted by the cost beyond it, so that it does not invite a dive.
+  terminal_factor_ = terminal_weight(model_, bandwidth_, params_).llt().matrixU();
 
   // Where each step's delayed state comes from: t_k - tau_hat = t + (k - tau_hat/h) h.
   const double lag = assumed_delay_ / h;

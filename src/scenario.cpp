@@ -5,6 +5,7 @@
 #include "supercav/input_checks.hpp"
 #include "supercav/io.hpp"
 #include "supercav/quantities.hpp"
+#include "supercav/receding_horizon_controller.hpp"
 #include "supercav/recorder.hpp"
 #include "toml_input.hpp"
 
@@ -331,6 +332,15 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
     if (auto problem = s.controller.receding_horizon.validate(assumed_delay, controller_sample_time(s))) return problem;
   }
   if (auto problem = memory_problem(s, tau, assumed_delay)) return problem;
+  if (s.controller.type == "receding_horizon") {
+    const ActuatorParams actuator = actuator_params(s.actuator);
+    const Vector2 bandwidth(actuator.fin.bandwidth, actuator.cavitator.bandwidth);
+    const LinearModel linear = make_vehicle(s.vehicle, s.transom_radius).linear;
+    // A vehicle that cannot be decoupled is refused when the loop is built, with its own reason.
+    if (has_invertible_decoupling(linear)) {
+      if (auto problem = terminal_weight_problem(linear, bandwidth, s.controller.receding_horizon)) return problem;
+    }
+  }
   if (s.maneuver.rise < s.simulation.dt) {
     return FieldProblem{"maneuver.rise",
                         fmt::format("must be at least one step (simulation.dt = {} s), got {}", s.simulation.dt,

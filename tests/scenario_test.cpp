@@ -178,6 +178,25 @@ TEST(BadInput, WrongTypes) {
             "--set: controller.type: unknown controller type 'pid' (expected one of: feedback_linearizing, receding_horizon)");
 }
 
+TEST(BadInput, ARecedingHorizonLawWithoutTerminalCostIsRefusedBeforeItRuns) {
+  const std::string receding = "[controller]\ntype = \"receding_horizon\"\n";
+  EXPECT_EQ(error_of(receding), "no error");
+  const std::string refused = error_of(receding + "[controller.receding_horizon]\nprediction_step = 0.02\n");
+  EXPECT_TRUE(refused.starts_with("case.toml: controller.receding_horizon.prediction_step: gives a terminal cost whose "
+                                  "Riccati equation has no stabilising solution"))
+      << refused;
+  EXPECT_TRUE(error_of(receding, {"controller.receding_horizon.rate_weight=1e9"})
+                  .starts_with("--set: controller.receding_horizon.rate_weight: conflicts with"));
+  // The check is the controller's own construction: what it refuses cannot be built.
+  Scenario s = paper_scenario();
+  s.controller.type = "receding_horizon";
+  EXPECT_FALSE(find_problem(s));
+  EXPECT_NO_THROW(ClosedLoop{s});
+  s.controller.receding_horizon.prediction_step = 0.02;
+  ASSERT_TRUE(find_problem(s));
+  EXPECT_THROW(ClosedLoop{s}, std::invalid_argument);
+}
+
 TEST(BadInput, NonFiniteNumbersAnywhere) {
   EXPECT_EQ(error_of("[vehicle]\ng = nan\n"), "case.toml: vehicle.g: must be finite, got nan");
   EXPECT_EQ(error_of("[maneuver]\namplitude = inf\n"), "case.toml: maneuver.amplitude: must be finite, got inf");

@@ -47,6 +47,17 @@ PredictionModel prediction_model(const LinearModel& linear, const Vector2& bandw
 Matrix6 discrete_riccati(const Matrix6& A, const Matrix62& B, const Matrix6& Q, const Eigen::Matrix2d& R,
                          const Matrix62& S);
 
+/// The law's terminal weight: the infinite-horizon cost of its stage cost on the
+/// planing-free prediction model over one prediction step (discrete_riccati, and
+/// its std::invalid_argument when that has no stabilising solution).
+Matrix6 terminal_weight(const PredictionModel& model, const Vector2& bandwidth, const RecedingHorizonParams& params);
+
+/// The problem, naming the receding-horizon keys, when the law cannot be built
+/// for this linear model and these actuator bandwidths (no terminal weight), so
+/// that a scenario is refused before it runs rather than when it starts.
+std::optional<FieldProblem> terminal_weight_problem(const LinearModel& linear, const Vector2& bandwidth,
+                                                    const RecedingHorizonParams& params);
+
 /// The deflections that make the linear model follow the reference exactly,
 /// planing ignored (the reference's feedforward):
 ///
