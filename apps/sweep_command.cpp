@@ -50,10 +50,10 @@ extern "C" void on_interrupt(int signal) {
 
 // On Ctrl-C (or a plain kill), says how to finish the sweep from where it stopped.
 void print_resume_on_interrupt(const std::string& file, const std::vector<std::string>& sets,
-                               const std::filesystem::path& dir) {
+                               const std::filesystem::path& dir, std::string_view format_options) {
   std::string command = "supercav sweep " + shell_word(file);
   for (const std::string& set : sets) command += " --set " + shell_word(set);
-  command += " --out " + shell_word(dir.string()) + " --resume";
+  command += fmt::format(" --out {}{} --resume", shell_word(dir.string()), format_options);
   interrupt_hint() = fmt::format("\nsupercav: sweep interrupted; every finished chunk is kept. Continue with:\n  {}\n",
                                  command);
   for (const int signal : {SIGINT, SIGTERM}) {
@@ -98,7 +98,9 @@ void add_sweep_command(CLI::App& app, Action& action) {
       const std::filesystem::path dir =
           args->out ? std::filesystem::path(*args->out) : std::filesystem::path("out") / plan.name;
       const bool interactive = ::isatty(::fileno(stderr)) != 0;
-      print_resume_on_interrupt(args->file, args->sets, dir);
+      // The exports are written at the end, so the resumed sweep must ask for them again.
+      print_resume_on_interrupt(args->file, args->sets, dir,
+                                hdf5 ? (args->trajectories ? " --format hdf5 --trajectories" : " --format hdf5") : "");
       SweepOptions options;
       options.threads = args->jobs;
       options.resume = args->resume;

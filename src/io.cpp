@@ -170,14 +170,17 @@ void replace_file(const fs::path& path, std::string_view text) {
 }
 
 const OutputFolderKind& run_folder_kind() {
+  // With the figures python3 -m supercav.plot draws into it (plot.py, FORMATS).
   static const OutputFolderKind kind{"supercav run folder (supercav simulate)\n",
-                                     {"trajectory.csv", "planing_episodes.csv", "metrics.json", "scenario.toml", "run.mat", "run.h5"}};
+                                     {"trajectory.csv", "planing_episodes.csv", "metrics.json", "scenario.toml",
+                                      "run.mat", "run.h5", "trajectory.png", "controls.png", "trajectory.pdf",
+                                      "controls.pdf", "trajectory.svg", "controls.svg"}};
   return kind;
 }
 
 const OutputFolderKind& sweep_folder_kind() {
   static const OutputFolderKind kind{"supercav sweep folder (supercav sweep)\n",
-                                     {"sweep.toml", "results.csv", "summary.json", FolderLock::file_name}};
+                                     {"sweep.toml", "results.csv", "summary.json", "results.h5", FolderLock::file_name}};
   return kind;
 }
 
@@ -190,11 +193,30 @@ fs::path output_path(const fs::path& dir) {
   return target;
 }
 
+namespace {
+
+// `path` itself if it exists, otherwise the closest folder above it that does.
+fs::path nearest_existing(fs::path path) {
+  std::error_code error;
+  while (!fs::exists(path, error) && parent_of(path) != path) path = parent_of(path);
+  return path;
+}
+
+// Refuses `dir` before any run when this process cannot add entries to `folder`.
+void require_writable(const fs::path& dir, const fs::path& folder) {
+  if (::access(folder.c_str(), W_OK | X_OK) != 0) {
+    refuse_output(dir, fmt::format("cannot be written: {}: {}", folder.string(), system_reason(errno)));
+  }
+}
+
+}  // namespace
+
 OutputState check_output_folder(const fs::path& dir, const OutputFolderKind& kind) {
   struct stat info {};
   if (::lstat(dir.c_str(), &info) != 0) {
-    if (errno == ENOENT) return OutputState::absent;
-    refuse_output(dir, fmt::format("cannot be examined: {}", system_reason(errno)));
+    if (errno != ENOENT) refuse_output(dir, fmt::format("cannot be examined: {}", system_reason(errno)));
+    if (const fs::path above = nearest_existing(parent_of(dir)); fs::is_directory(above)) require_writable(dir, above);
+    return OutputState::absent;
   }
   if (S_ISLNK(info.st_mode)) refuse_output(dir, "is a symbolic link; supercav writes only into folders it created");
   if (!S_ISDIR(info.st_mode)) refuse_output(dir, "exists and is not a folder; supercav replaces only its own folders");
@@ -202,6 +224,7 @@ OutputState check_output_folder(const fs::path& dir, const OutputFolderKind& kin
   std::error_code error;
   for (const auto& entry : fs::directory_iterator(dir, error)) names.push_back(entry.path().filename().string());
   if (error) refuse_output(dir, fmt::format("cannot be listed: {}", error.message()));
+  require_writable(dir, dir);
   if (names.empty()) return OutputState::empty;
   if (marker_of(dir) != kind.marker_text) {
     refuse_output(dir, "is not empty and is not a supercav output folder of this kind; choose another --out");
@@ -220,9 +243,12 @@ OutputState check_output_folder(const fs::path& dir, const OutputFolderKind& kin
 
 fs::path checked_output_path(const fs::path& dir, const OutputFolderKind& kind, bool replace) {
   fs::path target = output_path(dir);
-  if (check_output_folder(target, kind) == OutputState::ours && !replace) {
+  const OutputState state = check_output_folder(target, kind);
+  if (state == OutputState::ours && !replace) {
     refuse_output(target, "holds an earlier run; pass --force to replace it, or choose another --out");
   }
+  // The folder is staged next to its place and renamed into it.
+  if (state != OutputState::absent) require_writable(target, parent_of(target));
   return target;
 }
 
@@ -234,7 +260,9 @@ StagedFolder::StagedFolder(const fs::path& dir, const OutputFolderKind& kind, bo
   fs::create_directories(parent, error);
   if (error) refuse_output(target_, fmt::format("its parent folder cannot be created: {}", error.message()));
   fs::remove_all(staging_, error);
-  if (::mkdir(staging_.c_str(), 0755) != 0) fail_io(staging_, "cannot be created", errno);
+  if (::mkdir(staging_.c_str(), 0755) != 0) {
+    refuse_output(target_, fmt::format("cannot be written: {}: {}", parent.string(), system_reason(errno)));
+  }
   create(output_marker).commit(kind.marker_text);
 }
 

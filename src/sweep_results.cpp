@@ -162,7 +162,7 @@ SweepOutcome run_sweep(const SweepPlan& plan, const fs::path& out, const SweepOp
   if (check_output_folder(dir, sweep_folder_kind()) != OutputState::ours) {
     std::error_code error;
     fs::create_directories(dir, error);
-    if (error) throw std::runtime_error(fmt::format("{}: cannot be created: {}", dir.string(), error.message()));
+    if (error) throw InputError("--out", dir.string(), fmt::format("cannot be created: {}", error.message()));
     replace_file(dir / output_marker, sweep_folder_kind().marker_text);
   }
   const FolderLock lock(dir);

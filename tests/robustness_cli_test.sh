@@ -45,6 +45,16 @@ expect_refusal "symlink at --out" "--out: link: is a symbolic link" "$supercav" 
 expect_refusal "device at --out" "--out: /dev/null: exists and is not a folder" \
   "$supercav" simulate "${short[@]}" --out /dev/null --force
 [ -c /dev/null ] || fail "/dev/null is no longer a device"
+# A place nothing can be written to is refused as --out (before the run where the system says so).
+expect_refusal "unwritable --out" "--out: /proc/supercav_run: cannot be written: /proc: " \
+  "$supercav" simulate "${short[@]}" --out /proc/supercav_run
+expect_refusal "unwritable sweep --out" "--out: /proc/supercav_sweep: cannot be " \
+  "$supercav" sweep "$source_dir/studies/actuator_bandwidth.toml" --out /proc/supercav_sweep
+if [ "$(id -u)" -ne 0 ] && mkdir locked_parent && chmod 555 locked_parent; then
+  expect_refusal "read-only parent" "--out: locked_parent/x: cannot be written: locked_parent: Permission denied" \
+    "$supercav" simulate --set simulation.duration=3000 --out locked_parent/x
+  chmod 755 locked_parent
+fi
 expect_refusal "sweep into a user folder" "--out: d: is not empty and is not a supercav output folder" \
   "$supercav" sweep "$source_dir/studies/actuator_bandwidth.toml" --out d
 ls -A d | grep -qvx thesis.tex && fail "the sweep wrote into d"
@@ -164,6 +174,16 @@ kill -INT "$pid"
 wait "$pid"
 grep -qxF "  supercav sweep long.toml --out interrupted --resume" interrupt.err ||
   fail "Ctrl-C did not print the --resume command: $(cat interrupt.err)"
+# The command it prints asks for the export the interrupted sweep would have written.
+set -m
+"$supercav" sweep long.toml --jobs 1 --out interrupted_h5 --format hdf5 --trajectories 2>interrupt.err &
+pid=$!
+set +m
+for _ in $(seq 1 500); do [ -s interrupted_h5/results.csv ] && break; sleep 0.02; done
+kill -INT "$pid"
+wait "$pid"
+grep -qxF "  supercav sweep long.toml --out interrupted_h5 --format hdf5 --trajectories --resume" interrupt.err ||
+  fail "Ctrl-C did not print the --resume command with the export: $(cat interrupt.err)"
 
 # --- 8. a reachable assertion -----------------------------------------------------------------
 expect_refusal "analyze a huge cavity" "analysis: cavity.Rc: the cavity gap of 1e+300 m is too wide to sample states" \

@@ -45,6 +45,11 @@ before=$(cat "$work/j1/results.csv")
 [ $? -eq 2 ] || fail "rerunning into a finished sweep without --resume should exit 2"
 "$supercav" sweep "$work/small.toml" --out "$work/j1" --resume 2>/dev/null || fail "--resume of a finished sweep failed"
 [ "$(cat "$work/j1/results.csv")" = "$before" ] || fail "--resume changed a finished sweep"
+# So does a finished sweep with its HDF5 export, whose results.h5 is the sweep's own.
+"$supercav" sweep "$work/small.toml" --out "$work/h1" --format hdf5 2>/dev/null || fail "the hdf5 sweep failed"
+"$supercav" sweep "$work/small.toml" --out "$work/h1" --format hdf5 --resume 2>"$work/h1.err" ||
+  fail "--resume of a finished hdf5 sweep failed: $(cat "$work/h1.err")"
+[ -s "$work/h1/results.h5" ] || fail "--resume lost results.h5"
 
 # --- resume after killing a running sweep ----------------------------------------
 # Under a sanitizer (make sanitize) every run is many times slower: fewer runs

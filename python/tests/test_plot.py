@@ -122,6 +122,12 @@ def test_figures_of_a_folder_written_by_the_cli(cli, tmp_path):
     assert (folder / "controls.png").read_bytes()[:8] == PNG_SIGNATURE
     assert plot.main([str(folder), "--format", "pdf"]) == 0
     assert (folder / "controls.pdf").read_bytes()[:4] == b"%PDF"
+    # The figures are the folder's own: a new run replaces it with them (make run, twice).
+    again = subprocess.run([cli, "simulate", "--set", "simulation.duration=0.2", "--out", str(folder), "--force"],
+                           capture_output=True, text=True)
+    assert again.returncode == 0, again.stderr
+    assert not list(folder.glob("trajectory.*g")) and not list(folder.glob("*.pdf"))
+    assert json.loads((folder / "metrics.json").read_text())["simulated_time"] == pytest.approx(0.2)
 
 
 def test_plot_module_help_and_bad_arguments(tmp_path, python_env):
