@@ -1,6 +1,7 @@
 #include "commands.hpp"
 
 #include "supercav/analysis.hpp"
+#include "supercav/io.hpp"
 
 #include <fmt/core.h>
 
@@ -9,21 +10,38 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <string_view>
+#include <sys/stat.h>
 
 namespace supercav::cli {
 
 namespace {
 
-// The whole file appears at once or not at all: written beside it, then renamed.
-void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path staging = path.string() + ".partial";
-  {
-    std::ofstream out(staging, std::ios::binary);
-    out << text;
-    if (!out.flush()) throw InputError("--bode", path.string(), "cannot write the file");
+// The first line of `path`, up to a limit (empty when it cannot be read).
+std::string first_line(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::getline(in, line);
+  return line.size() > 4096 ? std::string() : line;
+}
+
+// Refuses a --bode target other than a new file, or with --force one that
+// supercav wrote before (its first line is the header `header`), before the analysis.
+void check_bode_target(const std::filesystem::path& path, bool replace, std::string_view header) {
+  const auto refuse = [&](std::string reason) { throw InputError("--bode", path.string(), std::move(reason)); };
+  if (path.empty() || !path.has_filename()) refuse("must name a file");
+  struct stat info {};
+  if (::lstat(path.c_str(), &info) != 0) {
+    const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
+    if (!std::filesystem::is_directory(folder)) refuse(fmt::format("its folder {} does not exist", folder.string()));
+    return;
   }
-  std::filesystem::rename(staging, path);
+  if (S_ISLNK(info.st_mode)) refuse("is a symbolic link; supercav writes only files it creates");
+  if (!S_ISREG(info.st_mode)) refuse("exists and is not a regular file");
+  if (!replace) refuse("exists; pass --force to replace it, or choose another file");
+  if (first_line(path) != header) refuse("is not a Bode CSV written by supercav; choose another file");
 }
 
 }  // namespace
@@ -33,6 +51,7 @@ void add_analyze_command(CLI::App& app, Action& action) {
     ScenarioArgs scenario;
     bool json = false;
     std::optional<std::string> bode;
+    bool force = false;
     AnalysisOptions options{.planing_chart = true};
   };
   auto args = std::make_shared<Args>();
@@ -59,15 +78,21 @@ void add_analyze_command(CLI::App& app, Action& action) {
   command->add_option("--bode", args->bode,
                       "also write the broken-loop frequency responses of both inputs to this CSV file")
       ->type_name("FILE.csv");
+  command->add_flag("--force", args->force, "replace the --bode file of an earlier analyze");
   command->add_flag("--no-planing-chart", [args](std::int64_t) { args->options.planing_chart = false; },
                     "skip the planing loop's stability chart (delay error x actuator bandwidth)");
   command->callback([&action, args] {
     action = [args] {
       const Scenario scenario = load_scenario(args->scenario);
+      if (args->bode) check_bode_target(*args->bode, args->force, bode_csv_header());
       const VehicleAnalysis analysis = analyze(scenario, args->options);
       if (args->bode) {
         if (!analysis.loop) throw InputError("--bode", *args->bode, "no loop to respond: " + analysis.loop_reason);
-        write_file_atomically(*args->bode, bode_csv(bode_points(*analysis.loop)));
+        try {
+          replace_file(*args->bode, bode_csv(bode_points(*analysis.loop)));
+        } catch (const std::runtime_error& error) {
+          throw InputError("--bode", *args->bode, fmt::format("cannot be written: {}", error.what()));
+        }
       }
       if (args->json) {
         fmt::print("{}\n", to_json(analysis).dump(2));

@@ -409,9 +409,11 @@ BodeColumns bode_columns(const std::vector<BodePoint>& points) {
   return out;
 }
 
+std::string bode_csv_header() { return fmt::format("{}", fmt::join(BodeColumns::names, ",")); }
+
 std::string bode_csv(const std::vector<BodePoint>& points) {
   const BodeColumns bode = bode_columns(points);
-  std::string out = fmt::format("{}\n", fmt::join(BodeColumns::names, ","));
+  std::string out = bode_csv_header() + '\n';
   for (std::size_t i = 0; i < points.size(); ++i) {
     for (std::size_t c = 0; c < bode.columns.size(); ++c) {
       out += fmt::format("{}{:.9g}", c == 0 ? "" : ",", bode.columns[c][i]);

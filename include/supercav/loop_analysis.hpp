@@ -264,6 +264,8 @@ BodeColumns bode_columns(const std::vector<BodePoint>& points);
 
 /// bode_columns as CSV, a header of the names and 9 significant digits.
 std::string bode_csv(const std::vector<BodePoint>& points);
+/// The first line of bode_csv.
+std::string bode_csv_header();
 
 // ---------------------------------------------------------------------------
 // Planing with a delay
