@@ -164,24 +164,23 @@ for _ in $(seq 1 500); do [ -s locked/results.csv ] && break; sleep 0.02; done
 expect_refusal "second sweep" "--out: locked: is in use by process $holder" "$supercav" sweep long.toml --out locked --resume
 kill -INT "$holder" 2>/dev/null
 wait "$holder" 2>/dev/null
-# Ctrl-C says how to continue.
-set -m
-"$supercav" sweep long.toml --jobs 1 --out interrupted 2>interrupt.err &
-pid=$!
-set +m
-for _ in $(seq 1 500); do [ -s interrupted/results.csv ] && break; sleep 0.02; done
-kill -INT "$pid"
-wait "$pid"
+# Ctrl-C says how to continue, with the export the interrupted sweep would have written.
+# interrupt_sweep OUT [OPTIONS]: Ctrl-C once OUT has rows; its stderr in interrupt.err.
+interrupt_sweep() {
+  local out=$1
+  shift
+  set -m
+  "$supercav" sweep long.toml --jobs 1 --out "$out" "$@" 2>interrupt.err &
+  local pid=$!
+  set +m
+  for _ in $(seq 1 500); do [ -s "$out/results.csv" ] && break; sleep 0.02; done
+  kill -INT "$pid"
+  wait "$pid"
+}
+interrupt_sweep interrupted
 grep -qxF "  supercav sweep long.toml --out interrupted --resume" interrupt.err ||
   fail "Ctrl-C did not print the --resume command: $(cat interrupt.err)"
-# The command it prints asks for the export the interrupted sweep would have written.
-set -m
-"$supercav" sweep long.toml --jobs 1 --out interrupted_h5 --format hdf5 --trajectories 2>interrupt.err &
-pid=$!
-set +m
-for _ in $(seq 1 500); do [ -s interrupted_h5/results.csv ] && break; sleep 0.02; done
-kill -INT "$pid"
-wait "$pid"
+interrupt_sweep interrupted_h5 --format hdf5 --trajectories
 grep -qxF "  supercav sweep long.toml --out interrupted_h5 --format hdf5 --trajectories --resume" interrupt.err ||
   fail "Ctrl-C did not print the --resume command with the export: $(cat interrupt.err)"
 
