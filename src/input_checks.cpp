@@ -83,7 +83,7 @@ std::optional<FieldProblem> find_unit_problem(const Scenario& scenario) {
     const double* angle = value ? std::get_if<double>(&*value) : nullptr;
     if (!angle || std::abs(*angle) <= quarter_turn) continue;
     return FieldProblem{std::string(q.name),
-                        fmt::format("{} rad is {:.0f} degrees; angles are in radians and at most pi/2 = 1.571 here. "
+                        fmt::format("{} rad is {:.4g} degrees; angles are in radians and at most pi/2 = 1.571 here. "
                                     "If you meant {} degrees, write {:.4g}",
                                     *angle, *angle * 180.0 / std::numbers::pi, *angle,
                                     *angle * std::numbers::pi / 180.0)};

@@ -202,11 +202,16 @@ FieldValue parse_value(std::string_view literal, std::string_view source, std::s
 }
 
 Override parse_override(std::string_view text) {
+  // Spaces around the key and the value, as in a TOML file ("vehicle.m = 2"), are not part of them.
+  const auto trimmed = [](std::string_view part) {
+    const auto first = part.find_first_not_of(" \t");
+    return first == std::string_view::npos ? std::string_view() : part.substr(first, part.find_last_not_of(" \t") - first + 1);
+  };
   const auto eq = text.find('=');
-  if (eq == std::string_view::npos || eq == 0) {
+  if (eq == std::string_view::npos || trimmed(text.substr(0, eq)).empty()) {
     throw InputError("--set", std::string(text), "expected key.path=value");
   }
-  return {std::string(text.substr(0, eq)), std::string(text.substr(eq + 1))};
+  return {std::string(trimmed(text.substr(0, eq))), std::string(trimmed(text.substr(eq + 1)))};
 }
 
 std::optional<FieldProblem> ActuatorSettings::validate() const {
@@ -341,6 +346,12 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
       if (auto problem = terminal_weight_problem(linear, bandwidth, s.controller.receding_horizon)) return problem;
     }
   }
+  if (s.simulation.duration < s.simulation.dt) {
+    return FieldProblem{"simulation.duration",
+                        fmt::format("must be at least one step (simulation.dt = {} s), got {}", s.simulation.dt,
+                                    s.simulation.duration),
+                        {"simulation.dt"}};
+  }
   if (s.maneuver.rise < s.simulation.dt) {
     return FieldProblem{"maneuver.rise",
                         fmt::format("must be at least one step (simulation.dt = {} s), got {}", s.simulation.dt,
@@ -423,7 +434,19 @@ Scenario base_layer(std::string_view base, const std::filesystem::path& base_dir
     throw InputError(std::string(source), "base",
                      fmt::format("more than {} bases in a chain; does a file name itself as its base?", max_base_depth));
   }
-  return load_layer(base_dir / std::filesystem::path(base), {}, depth + 1);
+  const std::filesystem::path file = base_dir / std::filesystem::path(base);
+  try {
+    return load_layer(file, {}, depth + 1);
+  } catch (const InputError& e) {
+    // A base that cannot be read is an error of the file that names it.
+    if (e.source() != file.string() || e.key() != "file") throw;
+    std::string lower(base);
+    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+    const bool builtin = lower == "paper" || lower == "defaults";
+    throw InputError(std::string(source), "base",
+                     fmt::format("{}: {}{}", file.string(), e.reason(),
+                                 builtin ? fmt::format("; did you mean \"{}\"?", lower) : std::string()));
+  }
 }
 
 Scenario parse_layer(std::string_view toml_text, std::string_view source, std::span<const Override> overrides,

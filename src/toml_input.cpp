@@ -213,6 +213,8 @@ class TomlPrecheck {
 }  // namespace
 
 toml::table parse_toml(std::string_view text, std::string_view source) {
+  // The byte-order mark some editors put first is not part of the text.
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
   TomlPrecheck(text, source).run();
   try {
     return toml::parse(text, source);

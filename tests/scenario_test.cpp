@@ -263,6 +263,12 @@ TEST(BadInput, RiseShorterThanAStep) {
             "--set: maneuver.rise: must be at least one step (simulation.dt = 0.0001 s), got 1e-110");
 }
 
+TEST(BadInput, DurationShorterThanAStep) {
+  EXPECT_EQ(error_of("", {"simulation.duration=1e-5"}),
+            "--set: simulation.duration: must be at least one step (simulation.dt = 0.0001 s), got 1e-05");
+  EXPECT_EQ(error_of("", {"simulation.duration=1e-4"}), "no error");
+}
+
 TEST(BadInput, UndecoupledVehicleCannotBeFlown) {
   const std::string consequence =
       "the decoupling matrix M^-1 B_wq singular, so the inversion controller is undefined";
@@ -295,6 +301,32 @@ TEST(BadInput, SampleTimeMustBeAMultipleOfTheStep) {
             "--set: controller.sample_time: must be a positive multiple of simulation.dt = 0.0001, got 0.00015");
   EXPECT_EQ(error_of("", {"controller.sample_time=5e-5"}).substr(0, 30), "--set: controller.sample_time:");
   EXPECT_EQ(error_of("", {"controller.sample_time=3e-4"}), "no error");
+}
+
+TEST(Scenario, SpacesAroundAnOverridesKeyAndValueAreNotPartOfThem) {
+  const Override o = parse_override(" vehicle.m = 2.5\t");
+  EXPECT_EQ(o.key, "vehicle.m");
+  EXPECT_EQ(o.value, "2.5");
+  EXPECT_EQ(error_of("", {"maneuver.amplitude = 12"}), "no error");
+  try {
+    parse_override(" = 12");
+    FAIL() << "an override without a key was accepted";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "--set:  = 12: expected key.path=value");
+  }
+}
+
+TEST(Scenario, AByteOrderMarkBeforeTheTextIsSkipped) {
+  EXPECT_EQ(error_of("\xEF\xBB\xBF[maneuver]\namplitude = 12.0\n"), "no error");
+  // Anywhere else it is a character outside a string, as before.
+  EXPECT_NE(error_of("[maneuver]\n\xEF\xBB\xBF" "amplitude = 12.0\n"), "no error");
+}
+
+TEST(BadInput, AMissingBaseIsAnErrorOfTheFileThatNamesIt) {
+  EXPECT_EQ(error_of("base = \"Paper\"\n"),
+            "case.toml: base: Paper: cannot be opened for reading: No such file or directory; did you mean \"paper\"?");
+  EXPECT_EQ(error_of("base = \"no_such.toml\"\n"),
+            "case.toml: base: no_such.toml: cannot be opened for reading: No such file or directory");
 }
 
 TEST(BadInput, OverrideWithoutEquals) {
