@@ -59,6 +59,14 @@ check "diverged metrics" grep -q '"diverged": true' diverged/metrics.json
 rm -rf diverged
 
 expect_bad_input "missing file" "no/such.toml: file: cannot be opened for reading" no/such.toml
+
+# A misspelt or missing command is named, with the commands there are.
+"$SUPERCAV" simlate >/dev/null 2>err.txt
+check "misspelt command: exit 2" test $? -eq 2
+check "misspelt command: suggestion" grep -qxF "supercav: error: simlate: unknown command; did you mean simulate? (commands: simulate, analyze, sweep, boundary, keys; supercav --help)" err.txt
+"$SUPERCAV" >/dev/null 2>err.txt
+check "no command: exit 2" test $? -eq 2
+check "no command: the commands" grep -qF "supercav: error: a command is required (commands: simulate," err.txt
 printf '[vehicle]\nV = = 3\n' > bad.toml
 expect_bad_input "malformed TOML" "bad.toml: line 2:" bad.toml
 printf '[vehicle]\nspeed = 3\n' > bad.toml
