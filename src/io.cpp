@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fcntl.h>
@@ -209,6 +211,40 @@ void require_writable(const fs::path& dir, const fs::path& folder) {
   }
 }
 
+// Removes the staging folders of `target` that killed processes left beside it
+// (".NAME.tmp-PID" whose process is gone), when they hold only files of `kind`.
+void remove_abandoned_staging(const fs::path& parent, const fs::path& target, const OutputFolderKind& kind) {
+  const std::string prefix = fmt::format(".{}.tmp-", target.filename().string());
+  std::vector<fs::path> abandoned;
+  std::error_code error;
+  for (const auto& entry : fs::directory_iterator(parent, error)) {
+    const std::string name = entry.path().filename().string();
+    if (!name.starts_with(prefix)) continue;
+    const std::string_view digits = std::string_view(name).substr(prefix.size());
+    pid_t pid = 0;
+    const auto [end, failure] = std::from_chars(digits.data(), digits.data() + digits.size(), pid);
+    if (failure != std::errc() || end != digits.data() + digits.size() || pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(pid, 0) == 0 || errno != ESRCH) continue;  // running, or not ours to ask
+    std::error_code kind_error;
+    if (entry.is_symlink(kind_error) || !entry.is_directory(kind_error) || marker_of(entry.path()) != kind.marker_text) {
+      continue;
+    }
+    abandoned.push_back(entry.path());
+  }
+  for (const fs::path& dir : abandoned) {
+    std::vector<fs::path> files;
+    bool only_ours = true;
+    std::error_code listing;
+    for (const auto& entry : fs::directory_iterator(dir, listing)) {
+      only_ours = only_ours && is_known_file(kind, entry.path().filename().string());
+      files.push_back(entry.path());
+    }
+    if (listing || !only_ours) continue;
+    for (const fs::path& file : files) ::unlink(file.c_str());
+    ::rmdir(dir.c_str());
+  }
+}
+
 }  // namespace
 
 OutputState check_output_folder(const fs::path& dir, const OutputFolderKind& kind) {
@@ -259,6 +295,7 @@ StagedFolder::StagedFolder(const fs::path& dir, const OutputFolderKind& kind, bo
   std::error_code error;
   fs::create_directories(parent, error);
   if (error) refuse_output(target_, fmt::format("its parent folder cannot be created: {}", error.message()));
+  remove_abandoned_staging(parent, target_, kind);
   fs::remove_all(staging_, error);
   if (::mkdir(staging_.c_str(), 0755) != 0) {
     refuse_output(target_, fmt::format("cannot be written: {}: {}", parent.string(), system_reason(errno)));

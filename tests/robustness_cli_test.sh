@@ -45,6 +45,13 @@ expect_refusal "symlink at --out" "--out: link: is a symbolic link" "$supercav" 
 expect_refusal "device at --out" "--out: /dev/null: exists and is not a folder" \
   "$supercav" simulate "${short[@]}" --out /dev/null --force
 [ -c /dev/null ] || fail "/dev/null is no longer a device"
+# A report that cannot reach stdout is an error, though it is short enough to sit in a buffer.
+if [ -c /dev/full ]; then
+  "$supercav" simulate "${short[@]}" --out full_stdout >/dev/full 2>err.txt
+  rc=$?
+  [ "$rc" -eq 1 ] && grep -qF "supercav: error: stdout: write failed: No space left on device" err.txt ||
+    fail "simulate >/dev/full: expected exit 1 naming stdout, got $rc: $(cat err.txt)"
+fi
 # A place nothing can be written to is refused as --out (before the run where the system says so).
 expect_refusal "unwritable --out" "--out: /proc/supercav_run: cannot be written: /proc: " \
   "$supercav" simulate "${short[@]}" --out /proc/supercav_run
@@ -68,6 +75,18 @@ expect_refusal "earlier run" "--out: run: holds an earlier run; pass --force to 
 "$supercav" simulate --set simulation.duration=0.06 --out run --force >/dev/null 2>&1 || fail "--force failed"
 [ "$(cat run/metrics.json)" != "$before" ] || fail "--force did not replace the run"
 ls -A | grep -q tmp && fail "a temporary folder was left behind"
+# The staging folder of a killed simulate is removed by the next run of that folder, if it holds only run files.
+gone=$(sh -c 'echo $$')  # a process that has ended
+for leftover in ".run.tmp-$gone" ".run.tmp-1$gone"; do
+  mkdir "$leftover"
+  printf 'supercav run folder (supercav simulate)\n' >"$leftover/.supercav"
+  echo "t,z" >"$leftover/trajectory.csv"
+done
+echo mine >".run.tmp-1$gone/notes.txt"
+"$supercav" simulate "${short[@]}" --out run --force >/dev/null 2>&1 || fail "the run after a killed one failed"
+[ -e ".run.tmp-$gone" ] && fail "the killed run's staging folder was left"
+[ -f ".run.tmp-1$gone/notes.txt" ] || fail "a staging folder with a file supercav did not write was removed"
+rm -r ".run.tmp-1$gone"
 # A run folder the user has added files to is not replaced, even with --force.
 echo mine >run/notes.md
 expect_refusal "run folder with a user's file" "holds files supercav did not write (notes.md)" \
