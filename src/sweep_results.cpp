@@ -11,8 +11,10 @@
 #include <cassert>
 #include <charconv>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <optional>
+#include <span>
 
 // The results store: results.csv grown chunk by chunk in a locked sweep folder,
 // and resumed from the rows it holds.
@@ -62,6 +64,28 @@ std::optional<std::uint64_t> parse_unsigned(std::string_view text) {
   return value;
 }
 
+// Whether `cells` are metric cells as csv_line writes them: true or false for a
+// flag, a finite number (or nothing, for a time the run never reached), a count.
+bool are_metric_cells(std::span<const std::string_view> cells) {
+  std::size_t i = 0;
+  bool ok = true;
+  for_each_metric(Metrics{}, [&](std::string_view name, const auto& value) {
+    const std::string_view cell = cells[i++];
+    using T = std::decay_t<decltype(value)>;
+    if constexpr (std::is_same_v<T, bool>) {
+      ok = ok && (cell == "true" || cell == "false");
+    } else if constexpr (std::is_same_v<T, double>) {
+      const std::optional<double> number = parse_number(cell);
+      ok = ok && ((number && std::isfinite(*number)) || (cell.empty() && (name == "diverged_at" || name == "invalid_at")));
+    } else if constexpr (std::is_same_v<T, int>) {
+      int count = 0;
+      const auto [end, failure] = std::from_chars(cell.data(), cell.data() + cell.size(), count);
+      ok = ok && !cell.empty() && failure == std::errc() && end == cell.data() + cell.size();
+    }
+  });
+  return ok;
+}
+
 // The first fields of run `index`'s line, "run,seed,parameters...," as csv_line writes them.
 std::string expected_prefix(const SweepPlan& plan, std::size_t index) {
   const SweepRun run = sweep_run(plan, index);
@@ -94,7 +118,8 @@ ExistingRows read_existing_rows(const SweepPlan& plan, const std::string& text, 
     const std::vector<std::string_view> fields = split_fields(line.substr(0, line.size() - 1));
     const auto run = parse_unsigned(fields[0]);
     const auto where = fmt::format("line {}", line_number);
-    if (fields.size() != columns || !run || *run >= total || !line.starts_with(expected_prefix(plan, *run))) {
+    if (fields.size() != columns || !run || *run >= total || !line.starts_with(expected_prefix(plan, *run)) ||
+        !are_metric_cells(std::span(fields).subspan(2 + plan.parameter_keys.size()))) {
       fail(file, where, "is not a row of this sweep; cannot resume");
     }
     if (!rows.lines.emplace(*run, std::string(line)).second) {

@@ -551,6 +551,52 @@ TEST(RunSweep, ResumeRejectsForeignRows) {
   fs::remove_all(dir);
 }
 
+TEST(RunSweep, ResumeRejectsRowsWithMalformedMetrics) {
+  const fs::path dir = scratch("malformed");
+  const SweepPlan plan = plan_of(driver_sweep);
+  const Reference reference = uninterrupted(plan, dir / "reference");
+  const std::size_t header = reference.results.find('\n') + 1;
+  const std::size_t row_end = reference.results.find('\n', header) + 1;
+  const std::string row = reference.results.substr(header, row_end - header);
+  const std::vector<std::string> columns = result_columns(plan);
+  const auto column = [&](std::string_view name) {
+    return static_cast<std::size_t>(std::find(columns.begin(), columns.end(), name) - columns.begin());
+  };
+  // Row 0 with one metric cell replaced.
+  const auto edited = [&](std::string_view name, std::string_view cell) {
+    std::vector<std::string> cells;  // the row has no quoted cells
+    std::istringstream fields(row.substr(0, row.size() - 1));
+    for (std::string field; std::getline(fields, field, ',');) cells.push_back(field);
+    EXPECT_EQ(cells.size() + (row.ends_with(",\n") ? 1 : 0), columns.size());
+    cells.resize(columns.size());
+    cells[column(name)] = cell;
+    return fmt::format("{}\n", fmt::join(cells, ","));
+  };
+  SweepOptions options;
+  options.resume = true;
+  int n = 0;
+  for (const auto& [name, cell] : std::vector<std::pair<std::string, std::string>>{
+           {"diverged", "maybe"}, {"rms_z_error", "nan"}, {"max_immersion", ""}, {"planing_episodes", "2.5"}}) {
+    const fs::path out = dir / fmt::format("edited{}", n++);
+    make_sweep_folder(out);
+    write(out / "sweep.toml", reference.resolved);
+    write(out / "results.csv", reference.results.substr(0, header) + edited(name, cell));
+    try {
+      run_sweep(plan, out, options);
+      ADD_FAILURE() << name << " = '" << cell << "' was resumed";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.reason(), "is not a row of this sweep; cannot resume") << name;
+    }
+  }
+  // The row as written resumes.
+  const fs::path out = dir / "unedited";
+  make_sweep_folder(out);
+  write(out / "sweep.toml", reference.resolved);
+  write(out / "results.csv", reference.results.substr(0, row_end));
+  EXPECT_EQ(run_sweep(plan, out, options).resumed, 1u);
+  fs::remove_all(dir);
+}
+
 // ---- bad input ------------------------------------------------------------------------
 
 TEST(BadInput, UnknownTopLevelKey) {
