@@ -287,7 +287,14 @@ void analyze_loops(const Scenario& scenario, const AnalysisOptions& options, Veh
     planing.chart_delay_errors = chart_delay_errors();
     planing.chart_bandwidths = chart_bandwidths();
   }
-  a.planing_loop = analyze_planing_loop(a.vehicle, a.gains, planing);
+  PlaningLoopAnalysis loop = analyze_planing_loop(a.vehicle, a.gains, planing);
+  if (loop.roots.empty()) {
+    a.planing_loop_reason =
+        "no characteristic root of the planing loop converged: at these settings its spectrum is out of reach "
+        "of the root finder's discretisation of the delays";
+    return;
+  }
+  a.planing_loop = std::move(loop);
 }
 
 }  // namespace

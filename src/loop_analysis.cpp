@@ -453,7 +453,7 @@ PlaningLoopAnalysis analyze_planing_loop(const Vehicle& vehicle, const TrackingG
   result.tau_hat = vehicle.delay * (1.0 + settings.delay_error);
   result.roots = rightmost_roots(system(settings.delay_error, settings.bandwidths), settings.roots,
                                  settings.collocation_points);
-  if (result.roots.empty()) throw std::runtime_error("analyze_planing_loop: no characteristic root converged");
+  if (result.roots.empty()) return result;
   result.spectral_abscissa = result.roots.front().real();
   result.stable = result.spectral_abscissa < 0.0;
   for (double delay_error : settings.chart_delay_errors) {

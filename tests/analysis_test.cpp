@@ -317,6 +317,16 @@ TEST(Analysis, SingularDecouplingMatrixIsReportedAsUndefined) {
   EXPECT_NE(format_report(a).find("undefined: "), std::string::npos);
 }
 
+TEST(Analysis, APlaningLoopWhoseRootsDoNotConvergeIsReportedAsUndefined) {
+  // An actuator ten orders faster than the paper's: valid, but beyond the root finder.
+  const VehicleAnalysis a = analyze(scenario_with({{"actuator.bandwidth", "1e12"}}), {.planing_chart = false});
+  EXPECT_FALSE(a.planing_loop);
+  EXPECT_NE(a.planing_loop_reason.find("no characteristic root of the planing loop converged"), std::string::npos);
+  const nlohmann::ordered_json j = to_json(a);
+  expect_all_finite(j, "");
+  EXPECT_NE(format_report(a).find("undefined: no characteristic root"), std::string::npos);
+}
+
 TEST(Analysis, BadScenarioIsAnInputError) {
   EXPECT_THROW(scenario_with({{"discrete.T", "0"}}), InputError);
 }

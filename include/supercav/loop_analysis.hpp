@@ -321,8 +321,9 @@ struct PlaningLoopAnalysis {
   std::vector<PlaningChartPoint> chart;
 };
 
-/// Roots and chart for the vehicle at its nominal gap. Throws std::invalid_argument
-/// for a contact with h0 <= 0 (scenario validation names the key first).
+/// Roots and chart for the vehicle at its nominal gap; no roots (and no chart)
+/// when none converged. Throws std::invalid_argument for a contact with h0 <= 0
+/// (scenario validation names the key first).
 PlaningLoopAnalysis analyze_planing_loop(const Vehicle& vehicle, const TrackingGains& gains,
                                          const PlaningLoopSettings& settings);
 
