@@ -69,9 +69,10 @@ bool tracks(const Metrics& metrics, const TrackingCriterion& criterion) {
 BoundaryResult bisect_boundary(double from, double to, double tolerance,
                                const std::function<BoundaryEvaluation(double)>& evaluate, std::string_view source,
                                std::string_view key) {
-  if (!(std::isfinite(from) && std::isfinite(to)) || from == to) {
-    fail(source, key, fmt::format("--from and --to must be two different numbers, got {} and {}", from, to));
+  if (!(std::isfinite(from) && std::isfinite(to))) {
+    fail(source, key, fmt::format("--from and --to must be finite numbers, got {} and {}", from, to));
   }
+  if (from == to) fail(source, key, fmt::format("--from and --to must differ, got {} twice", from));
   if (!(tolerance > 0.0)) fail("boundary", "--tol", fmt::format("must be > 0, got {}", tolerance));
 
   BoundaryResult result;

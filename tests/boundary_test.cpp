@@ -74,8 +74,11 @@ TEST(Bisection, RejectsABracketThatDoesNotBracket) {
 }
 
 TEST(Bisection, RejectsBadOptions) {
-  EXPECT_EQ(message_of({0.5, true}, 1.0, 1.0, 1e-3),
-            "test: x: --from and --to must be two different numbers, got 1 and 1");
+  EXPECT_EQ(message_of({0.5, true}, 1.0, 1.0, 1e-3), "test: x: --from and --to must differ, got 1 twice");
+  EXPECT_EQ(message_of({0.5, true}, std::nan(""), 1.0, 1e-3),
+            "test: x: --from and --to must be finite numbers, got nan and 1");
+  EXPECT_EQ(message_of({0.5, true}, 0.0, HUGE_VAL, 1e-3),
+            "test: x: --from and --to must be finite numbers, got 0 and inf");
   EXPECT_EQ(message_of({0.5, true}, 0.0, 1.0, 0.0), "boundary: --tol: must be > 0, got 0");
 }
 
