@@ -11,7 +11,6 @@
 #include <cassert>
 #include <charconv>
 #include <chrono>
-#include <cmath>
 #include <map>
 #include <optional>
 #include <span>
@@ -65,7 +64,8 @@ std::optional<std::uint64_t> parse_unsigned(std::string_view text) {
 }
 
 // Whether `cells` are metric cells as csv_line writes them: true or false for a
-// flag, a finite number (or nothing, for a time the run never reached), a count.
+// flag, a number (inf where a diverging run's last step overflowed; nothing for
+// a time the run never reached), a count.
 bool are_metric_cells(std::span<const std::string_view> cells) {
   std::size_t i = 0;
   bool ok = true;
@@ -75,8 +75,7 @@ bool are_metric_cells(std::span<const std::string_view> cells) {
     if constexpr (std::is_same_v<T, bool>) {
       ok = ok && (cell == "true" || cell == "false");
     } else if constexpr (std::is_same_v<T, double>) {
-      const std::optional<double> number = parse_number(cell);
-      ok = ok && ((number && std::isfinite(*number)) || (cell.empty() && (name == "diverged_at" || name == "invalid_at")));
+      ok = ok && (parse_number(cell) || (cell.empty() && (name == "diverged_at" || name == "invalid_at")));
     } else if constexpr (std::is_same_v<T, int>) {
       int count = 0;
       const auto [end, failure] = std::from_chars(cell.data(), cell.data() + cell.size(), count);

@@ -576,7 +576,7 @@ TEST(RunSweep, ResumeRejectsRowsWithMalformedMetrics) {
   options.resume = true;
   int n = 0;
   for (const auto& [name, cell] : std::vector<std::pair<std::string, std::string>>{
-           {"diverged", "maybe"}, {"rms_z_error", "nan"}, {"max_immersion", ""}, {"planing_episodes", "2.5"}}) {
+           {"diverged", "maybe"}, {"rms_z_error", "0.1x"}, {"max_immersion", ""}, {"planing_episodes", "2.5"}}) {
     const fs::path out = dir / fmt::format("edited{}", n++);
     make_sweep_folder(out);
     write(out / "sweep.toml", reference.resolved);
@@ -588,12 +588,14 @@ TEST(RunSweep, ResumeRejectsRowsWithMalformedMetrics) {
       EXPECT_EQ(e.reason(), "is not a row of this sweep; cannot resume") << name;
     }
   }
-  // The row as written resumes.
-  const fs::path out = dir / "unedited";
-  make_sweep_folder(out);
-  write(out / "sweep.toml", reference.resolved);
-  write(out / "results.csv", reference.results.substr(0, row_end));
-  EXPECT_EQ(run_sweep(plan, out, options).resumed, 1u);
+  // The row as written resumes, and so does one whose diverging run overflowed a metric.
+  for (const std::string& kept : {row, edited("max_abs_delta_f_rate", "inf")}) {
+    const fs::path out = dir / fmt::format("kept{}", n++);
+    make_sweep_folder(out);
+    write(out / "sweep.toml", reference.resolved);
+    write(out / "results.csv", reference.results.substr(0, header) + kept);
+    EXPECT_EQ(run_sweep(plan, out, options).resumed, 1u) << kept;
+  }
   fs::remove_all(dir);
 }
 
