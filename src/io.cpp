@@ -7,8 +7,6 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
-#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fcntl.h>
@@ -157,6 +155,7 @@ void DiskFile::fail(std::string_view what, int error) {
 
 void replace_file(const fs::path& path, std::string_view text) {
   const fs::path staging = fs::path(path).concat(fmt::format(".tmp-{}", ::getpid()));
+  ::unlink(staging.c_str());  // whatever holds the name (a planted link, say) is not written through
   try {
     DiskFile(staging, 0).commit(text);
   } catch (...) {
@@ -211,37 +210,41 @@ void require_writable(const fs::path& dir, const fs::path& folder) {
   }
 }
 
-// Removes the staging folders of `target` that killed processes left beside it
-// (".NAME.tmp-PID" whose process is gone), when they hold only files of `kind`.
+// Removes the staging folders of `target` that killed runs left beside it
+// (".NAME.tmp-PID" with the marker of `kind`) when no process holds their lock
+// (a run holds its own until it ends, on any host that shares the folder) and
+// they hold only files of `kind`. A folder whose lock cannot be taken is kept.
 void remove_abandoned_staging(const fs::path& parent, const fs::path& target, const OutputFolderKind& kind) {
   const std::string prefix = fmt::format(".{}.tmp-", target.filename().string());
-  std::vector<fs::path> abandoned;
+  std::vector<fs::path> candidates;
   std::error_code error;
   for (const auto& entry : fs::directory_iterator(parent, error)) {
     const std::string name = entry.path().filename().string();
-    if (!name.starts_with(prefix)) continue;
-    const std::string_view digits = std::string_view(name).substr(prefix.size());
-    pid_t pid = 0;
-    const auto [end, failure] = std::from_chars(digits.data(), digits.data() + digits.size(), pid);
-    if (failure != std::errc() || end != digits.data() + digits.size() || pid <= 0 || pid == ::getpid()) continue;
-    if (::kill(pid, 0) == 0 || errno != ESRCH) continue;  // running, or not ours to ask
-    std::error_code kind_error;
-    if (entry.is_symlink(kind_error) || !entry.is_directory(kind_error) || marker_of(entry.path()) != kind.marker_text) {
+    const std::string_view digits = std::string_view(name).substr(std::min(name.size(), prefix.size()));
+    if (!name.starts_with(prefix) || digits.empty() ||
+        !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
       continue;
     }
-    abandoned.push_back(entry.path());
+    std::error_code kind_error;
+    if (!entry.is_symlink(kind_error) && entry.is_directory(kind_error)) candidates.push_back(entry.path());
   }
-  for (const fs::path& dir : abandoned) {
-    std::vector<fs::path> files;
-    bool only_ours = true;
-    std::error_code listing;
-    for (const auto& entry : fs::directory_iterator(dir, listing)) {
-      only_ours = only_ours && is_known_file(kind, entry.path().filename().string());
-      files.push_back(entry.path());
+  for (const fs::path& dir : candidates) {
+    const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0 && marker_of(dir) == kind.marker_text) {
+      std::vector<fs::path> files;
+      bool only_ours = true;
+      std::error_code listing;
+      for (const auto& entry : fs::directory_iterator(dir, listing)) {
+        only_ours = only_ours && is_known_file(kind, entry.path().filename().string());
+        files.push_back(entry.path());
+      }
+      if (!listing && only_ours) {
+        for (const fs::path& file : files) ::unlink(file.c_str());
+        ::rmdir(dir.c_str());
+      }
     }
-    if (listing || !only_ours) continue;
-    for (const fs::path& file : files) ::unlink(file.c_str());
-    ::rmdir(dir.c_str());
+    ::close(fd);
   }
 }
 
@@ -260,7 +263,6 @@ OutputState check_output_folder(const fs::path& dir, const OutputFolderKind& kin
   std::error_code error;
   for (const auto& entry : fs::directory_iterator(dir, error)) names.push_back(entry.path().filename().string());
   if (error) refuse_output(dir, fmt::format("cannot be listed: {}", error.message()));
-  require_writable(dir, dir);
   if (names.empty()) return OutputState::empty;
   if (marker_of(dir) != kind.marker_text) {
     refuse_output(dir, "is not empty and is not a supercav output folder of this kind; choose another --out");
@@ -283,8 +285,12 @@ fs::path checked_output_path(const fs::path& dir, const OutputFolderKind& kind, 
   if (state == OutputState::ours && !replace) {
     refuse_output(target, "holds an earlier run; pass --force to replace it, or choose another --out");
   }
-  // The folder is staged next to its place and renamed into it.
-  if (state != OutputState::absent) require_writable(target, parent_of(target));
+  // The folder is staged next to its place and renamed into it, an earlier one emptied.
+  // (A finished sweep, by contrast, resumes on read-only media.)
+  if (state != OutputState::absent) {
+    require_writable(target, parent_of(target));
+    require_writable(target, target);
+  }
   return target;
 }
 
@@ -300,13 +306,18 @@ StagedFolder::StagedFolder(const fs::path& dir, const OutputFolderKind& kind, bo
   if (::mkdir(staging_.c_str(), 0755) != 0) {
     refuse_output(target_, fmt::format("cannot be written: {}: {}", parent.string(), system_reason(errno)));
   }
+  // Locked before the marker exists, so that no other run takes it for abandoned.
+  staging_lock_ = ::open(staging_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (staging_lock_ >= 0) ::flock(staging_lock_, LOCK_EX);
   create(output_marker).commit(kind.marker_text);
 }
 
 StagedFolder::~StagedFolder() {
-  if (committed_) return;
-  std::error_code ignored;
-  fs::remove_all(staging_, ignored);
+  if (!committed_) {
+    std::error_code ignored;
+    fs::remove_all(staging_, ignored);
+  }
+  if (staging_lock_ >= 0) ::close(staging_lock_);
 }
 
 DiskFile StagedFolder::create(std::string_view name) { return DiskFile(staging_ / name, 0); }
@@ -324,7 +335,8 @@ void StagedFolder::commit() {
     for (const auto& entry : fs::directory_iterator(staging_)) {
       if (is_known_file(kind_, entry.path().filename().string())) ::unlink(entry.path().c_str());
     }
-    if (::rmdir(staging_.c_str()) != 0) fail_io(staging_, "the earlier run cannot be removed", errno);
+    // Another run may have taken the emptied, unlocked folder for abandoned and removed it.
+    if (::rmdir(staging_.c_str()) != 0 && errno != ENOENT) fail_io(staging_, "the earlier run cannot be removed", errno);
   } else {
     // An empty folder is replaced; a folder that appeared meanwhile is not.
     if (::rename(staging_.c_str(), target_.c_str()) != 0) fail_io(target_, "cannot be created", errno);

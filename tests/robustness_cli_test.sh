@@ -75,18 +75,24 @@ expect_refusal "earlier run" "--out: run: holds an earlier run; pass --force to 
 "$supercav" simulate --set simulation.duration=0.06 --out run --force >/dev/null 2>&1 || fail "--force failed"
 [ "$(cat run/metrics.json)" != "$before" ] || fail "--force did not replace the run"
 ls -A | grep -q tmp && fail "a temporary folder was left behind"
-# The staging folder of a killed simulate is removed by the next run of that folder, if it holds only run files.
-gone=$(sh -c 'echo $$')  # a process that has ended
-for leftover in ".run.tmp-$gone" ".run.tmp-1$gone"; do
+# The staging folder a killed simulate left beside its target is removed by the next run of
+# that folder; one that holds another file, or that a run still holds locked (on another
+# host, say), is kept.
+for leftover in .run.tmp-11 .run.tmp-12 .run.tmp-13; do
   mkdir "$leftover"
   printf 'supercav run folder (supercav simulate)\n' >"$leftover/.supercav"
   echo "t,z" >"$leftover/trajectory.csv"
 done
-echo mine >".run.tmp-1$gone/notes.txt"
+echo mine >.run.tmp-12/notes.txt
+flock .run.tmp-13 sleep 3 &
+holder=$!
+for _ in $(seq 1 150); do flock -n .run.tmp-13 true || break; sleep 0.02; done
 "$supercav" simulate "${short[@]}" --out run --force >/dev/null 2>&1 || fail "the run after a killed one failed"
-[ -e ".run.tmp-$gone" ] && fail "the killed run's staging folder was left"
-[ -f ".run.tmp-1$gone/notes.txt" ] || fail "a staging folder with a file supercav did not write was removed"
-rm -r ".run.tmp-1$gone"
+[ -e .run.tmp-11 ] && fail "the killed run's staging folder was left"
+[ -f .run.tmp-12/notes.txt ] || fail "a staging folder with a file supercav did not write was removed"
+[ -f .run.tmp-13/trajectory.csv ] || fail "a staging folder that a run holds was removed"
+wait "$holder"
+rm -r .run.tmp-12 .run.tmp-13
 # A run folder the user has added files to is not replaced, even with --force.
 echo mine >run/notes.md
 expect_refusal "run folder with a user's file" "holds files supercav did not write (notes.md)" \

@@ -104,7 +104,9 @@ std::filesystem::path checked_output_path(const std::filesystem::path& dir, cons
 /// removed and the target is untouched.
 class StagedFolder {
  public:
-  /// Checks `dir` (checked_output_path) and creates the staging folder with the marker.
+  /// Checks `dir` (checked_output_path) and creates the staging folder with the
+  /// marker, locked for as long as this object owns it; staging folders of the
+  /// same target that no process holds (killed runs) are removed first.
   StagedFolder(const std::filesystem::path& dir, const OutputFolderKind& kind, bool replace);
   StagedFolder(const StagedFolder&) = delete;
   StagedFolder& operator=(const StagedFolder&) = delete;
@@ -121,6 +123,7 @@ class StagedFolder {
   std::filesystem::path target_, staging_;
   const OutputFolderKind& kind_;
   bool committed_ = false;
+  int staging_lock_ = -1;  // flock on the staging folder while this run owns it
 };
 
 /// An exclusive lock on an output folder (flock on its lock file, which holds
