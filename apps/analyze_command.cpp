@@ -5,7 +5,9 @@
 
 #include <fmt/core.h>
 
+#include <cerrno>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -14,6 +16,7 @@
 #include <string>
 #include <string_view>
 #include <sys/stat.h>
+#include <unistd.h>
 
 namespace supercav::cli {
 
@@ -33,11 +36,15 @@ void check_bode_target(const std::filesystem::path& path, bool replace, std::str
   const auto refuse = [&](std::string reason) { throw InputError("--bode", path.string(), std::move(reason)); };
   if (path.empty() || !path.has_filename()) refuse("must name a file");
   struct stat info {};
-  if (::lstat(path.c_str(), &info) != 0) {
-    const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
-    if (!std::filesystem::is_directory(folder)) refuse(fmt::format("its folder {} does not exist", folder.string()));
-    return;
+  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
+  std::error_code error;
+  if (!std::filesystem::is_directory(folder, error)) {
+    refuse(fmt::format("its folder {} does not exist", folder.string()));
   }
+  if (::access(folder.c_str(), W_OK | X_OK) != 0) {
+    refuse(fmt::format("cannot be written: {}: {}", folder.string(), std::strerror(errno)));
+  }
+  if (::lstat(path.c_str(), &info) != 0) return;
   if (S_ISLNK(info.st_mode)) refuse("is a symbolic link; supercav writes only files it creates");
   if (!S_ISREG(info.st_mode)) refuse("exists and is not a regular file");
   if (!replace) refuse("exists; pass --force to replace it, or choose another file");

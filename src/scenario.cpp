@@ -343,7 +343,14 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
     const LinearModel linear = make_vehicle(s.vehicle, s.transom_radius).linear;
     // A vehicle that cannot be decoupled is refused when the loop is built, with its own reason.
     if (has_invertible_decoupling(linear)) {
-      if (auto problem = terminal_weight_problem(linear, bandwidth, s.controller.receding_horizon)) return problem;
+      if (auto problem = terminal_weight_problem(linear, bandwidth, s.controller.receding_horizon)) {
+        // The prediction model is the vehicle's too.
+        for (const std::string& key : scenario_keys()) {
+          if (key.starts_with("vehicle.")) problem->related.push_back(key);
+        }
+        problem->related.push_back("cavity.Rc");
+        return problem;
+      }
     }
   }
   if (s.simulation.duration < s.simulation.dt) {

@@ -187,6 +187,8 @@ TEST(BadInput, ARecedingHorizonLawWithoutTerminalCostIsRefusedBeforeItRuns) {
       << refused;
   EXPECT_TRUE(error_of(receding, {"controller.receding_horizon.rate_weight=1e9"})
                   .starts_with("--set: controller.receding_horizon.rate_weight: conflicts with"));
+  // The prediction model is the vehicle's: a vehicle key the user set is the one named.
+  EXPECT_TRUE(error_of(receding, {"vehicle.V=300"}).starts_with("--set: vehicle.V: conflicts with"));
   // The check is the controller's own construction: what it refuses cannot be built.
   Scenario s = paper_scenario();
   s.controller.type = "receding_horizon";
