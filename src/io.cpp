@@ -301,8 +301,8 @@ StagedFolder::StagedFolder(const fs::path& dir, const OutputFolderKind& kind, bo
   std::error_code error;
   fs::create_directories(parent, error);
   if (error) refuse_output(target_, fmt::format("its parent folder cannot be created: {}", error.message()));
+  // An unheld folder of this process's name (an earlier process's) goes with the others.
   remove_abandoned_staging(parent, target_, kind);
-  fs::remove_all(staging_, error);
   if (::mkdir(staging_.c_str(), 0755) != 0) {
     refuse_output(target_, fmt::format("cannot be written: {}: {}", parent.string(), system_reason(errno)));
   }
