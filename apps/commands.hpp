@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -32,6 +33,10 @@ Scenario load_scenario(const ScenarioArgs& args);
 /// Adds the repeated --set KEY=VALUE option, one value per --set, so that a
 /// FILE after it stays the positional argument.
 CLI::Option* add_set_option(CLI::App* command, std::vector<std::string>& sets, const std::string& help);
+
+/// `out` when given, else out/<name>; a name that is no folder name ("." or
+/// "..", from a file called "..toml") needs --out (InputError).
+std::filesystem::path output_folder(const std::optional<std::string>& out, const std::string& name);
 
 /// Most threads --jobs accepts.
 inline constexpr std::uint64_t max_jobs = 1024;

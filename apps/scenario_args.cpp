@@ -17,6 +17,15 @@ CLI::Option* add_set_option(CLI::App* command, std::vector<std::string>& sets, c
   return command->add_option("--set", sets, help)->type_name("KEY=VALUE")->allow_extra_args(false);
 }
 
+std::filesystem::path output_folder(const std::optional<std::string>& out, const std::string& name) {
+  if (out) return *out;
+  if (name.empty() || name == "." || name == "..") {
+    throw InputError("--out", "out/" + name,
+                     fmt::format("the name '{}' (from the file's name) is no folder name; pass --out", name));
+  }
+  return std::filesystem::path("out") / name;
+}
+
 CLI::Validator count_in_range(std::uint64_t max) {
   return CLI::Validator(
       [max](std::string& text) -> std::string {

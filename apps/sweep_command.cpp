@@ -95,8 +95,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
       const bool hdf5 = args->format == "hdf5";
       if (args->trajectories && !hdf5) throw InputError("--trajectories", args->format, "needs --format hdf5");
       const SweepPlan plan = load_sweep(args->file, overrides);
-      const std::filesystem::path dir =
-          args->out ? std::filesystem::path(*args->out) : std::filesystem::path("out") / plan.name;
+      const std::filesystem::path dir = output_folder(args->out, plan.name);
       const bool interactive = ::isatty(::fileno(stderr)) != 0;
       // The exports are written at the end, so the resumed sweep must ask for them again.
       print_resume_on_interrupt(args->file, args->sets, dir,

@@ -60,6 +60,13 @@ rm -rf diverged
 
 expect_bad_input "missing file" "no/such.toml: file: cannot be opened for reading" no/such.toml
 
+# A file called "..toml" names no folder under out/: --out is asked for, and nothing is written.
+mkdir -p dots && printf '[maneuver]\namplitude = 12.0\n' > dots/..toml
+(cd dots && "$SUPERCAV" simulate ..toml >/dev/null 2>../err.txt)
+check "..toml: exit 2" test $? -eq 2
+check "..toml: asks for --out" grep -qxF "supercav: error: --out: out/.: the name '.' (from the file's name) is no folder name; pass --out" err.txt
+check "..toml: nothing written" test ! -e dots/out
+
 # A misspelt or missing command is named, with the commands there are.
 "$SUPERCAV" simlate >/dev/null 2>err.txt
 check "misspelt command: exit 2" test $? -eq 2
