@@ -5,53 +5,14 @@
 
 #include <fmt/core.h>
 
-#include <cerrno>
 #include <cstdint>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
-#include <string_view>
-#include <sys/stat.h>
-#include <unistd.h>
 
 namespace supercav::cli {
-
-namespace {
-
-// The first line of `path`, up to a limit (empty when it cannot be read).
-std::string first_line(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  std::getline(in, line);
-  return line.size() > 4096 ? std::string() : line;
-}
-
-// Refuses a --bode target other than a new file, or with --force one that
-// supercav wrote before (its first line is the header `header`), before the analysis.
-void check_bode_target(const std::filesystem::path& path, bool replace, std::string_view header) {
-  const auto refuse = [&](std::string reason) { throw InputError("--bode", path.string(), std::move(reason)); };
-  if (path.empty() || !path.has_filename()) refuse("must name a file");
-  struct stat info {};
-  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
-  std::error_code error;
-  if (!std::filesystem::is_directory(folder, error)) {
-    refuse(fmt::format("its folder {} does not exist", folder.string()));
-  }
-  if (::access(folder.c_str(), W_OK | X_OK) != 0) {
-    refuse(fmt::format("cannot be written: {}: {}", folder.string(), std::strerror(errno)));
-  }
-  if (::lstat(path.c_str(), &info) != 0) return;
-  if (S_ISLNK(info.st_mode)) refuse("is a symbolic link; supercav writes only files it creates");
-  if (!S_ISREG(info.st_mode)) refuse("exists and is not a regular file");
-  if (!replace) refuse("exists; pass --force to replace it, or choose another file");
-  if (first_line(path) != header) refuse("is not a Bode CSV written by supercav; choose another file");
-}
-
-}  // namespace
 
 void add_analyze_command(CLI::App& app, Action& action) {
   struct Args {
@@ -91,7 +52,7 @@ void add_analyze_command(CLI::App& app, Action& action) {
   command->callback([&action, args] {
     action = [args] {
       const Scenario scenario = load_scenario(args->scenario);
-      if (args->bode) check_bode_target(*args->bode, args->force, bode_csv_header());
+      if (args->bode) check_output_file(*args->bode, "--bode", args->force, bode_csv_header(), "a Bode CSV");
       const VehicleAnalysis analysis = analyze(scenario, args->options);
       if (args->bode) {
         if (!analysis.loop) throw InputError("--bode", *args->bode, "no loop to respond: " + analysis.loop_reason);

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fcntl.h>
+#include <fstream>
 #include <stdexcept>
 #include <sys/file.h>
 #include <sys/stat.h>
@@ -203,11 +204,21 @@ fs::path nearest_existing(fs::path path) {
   return path;
 }
 
-// Refuses `dir` before any run when this process cannot add entries to `folder`.
-void require_writable(const fs::path& dir, const fs::path& folder) {
+// Refuses the output `target` of `option` before any run when this process
+// cannot add entries to `folder`.
+void require_writable(const fs::path& target, const fs::path& folder, std::string_view option = "--out") {
   if (::access(folder.c_str(), W_OK | X_OK) != 0) {
-    refuse_output(dir, fmt::format("cannot be written: {}: {}", folder.string(), system_reason(errno)));
+    throw InputError(std::string(option), target.string(),
+                     fmt::format("cannot be written: {}: {}", folder.string(), system_reason(errno)));
   }
+}
+
+// The first line of `path`, up to a limit (empty when it cannot be read).
+std::string first_line_of(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::getline(in, line);
+  return line.size() > 4096 ? std::string() : line;
 }
 
 // Removes the staging folders of `target` that killed runs left beside it
@@ -277,6 +288,22 @@ OutputState check_output_folder(const fs::path& dir, const OutputFolderKind& kin
                                    fmt::join(foreign, ", ")));
   }
   return OutputState::ours;
+}
+
+void check_output_file(const fs::path& path, std::string_view option, bool replace, std::string_view first_line,
+                       std::string_view what) {
+  const auto refuse = [&](std::string reason) { throw InputError(std::string(option), path.string(), std::move(reason)); };
+  if (path.empty() || !path.has_filename()) refuse("must name a file");
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : ".";
+  std::error_code error;
+  if (!fs::is_directory(folder, error)) refuse(fmt::format("its folder {} does not exist", folder.string()));
+  require_writable(path, folder, option);
+  struct stat info {};
+  if (::lstat(path.c_str(), &info) != 0) return;
+  if (S_ISLNK(info.st_mode)) refuse("is a symbolic link; supercav writes only files it creates");
+  if (!S_ISREG(info.st_mode)) refuse("exists and is not a regular file");
+  if (!replace) refuse("exists; pass --force to replace it, or choose another file");
+  if (first_line_of(path) != first_line) refuse(fmt::format("is not {} written by supercav; choose another file", what));
 }
 
 fs::path checked_output_path(const fs::path& dir, const OutputFolderKind& kind, bool replace) {

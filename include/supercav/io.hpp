@@ -92,6 +92,13 @@ std::filesystem::path output_path(const std::filesystem::path& dir);
 /// holds files supercav does not write there. Never writes.
 OutputState check_output_folder(const std::filesystem::path& dir, const OutputFolderKind& kind);
 
+/// Checks the one file an `option` such as --bode names, before any work: its
+/// folder exists and can be written, and at `path` there is nothing or, with
+/// `replace`, a regular file whose first line is `first_line` (`what`, a file
+/// supercav wrote). Throws InputError(option, path, reason). Never writes.
+void check_output_file(const std::filesystem::path& path, std::string_view option, bool replace,
+                       std::string_view first_line, std::string_view what);
+
 /// output_path(dir) after check_output_folder; an earlier folder of `kind` is
 /// accepted only with `replace`, otherwise InputError names --force. Never writes.
 std::filesystem::path checked_output_path(const std::filesystem::path& dir, const OutputFolderKind& kind,
