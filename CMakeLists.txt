@@ -27,6 +27,13 @@ option(SUPERCAV_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 # toml++ compiled into the library with its own assertions live (when NDEBUG is
 # not set), so that sanitizer and fuzzing builds check the parser too.
 option(SUPERCAV_TOML_HEADER_ONLY "Compile toml++ from its headers instead of linking Debian's library" OFF)
+# The supercav command starts faster with the C++ runtime linked in (README,
+# Speed). No shared library it loads may then bring a second runtime: fmt comes
+# from its headers in every build, toml++ too when this is on.
+option(SUPERCAV_STATIC_RUNTIME "Link the C++ runtime into the supercav command in Release builds" ON)
+if(SUPERCAV_STATIC_RUNTIME)
+  set(SUPERCAV_TOML_HEADER_ONLY ON)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)

@@ -48,7 +48,7 @@ target_include_directories(supercav_core
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(supercav_core
-  PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
+  PUBLIC Eigen3::Eigen fmt::fmt-header-only nlohmann_json::nlohmann_json
   PRIVATE HDF5::HDF5)
 if(SUPERCAV_TOML_HEADER_ONLY)
   get_target_property(SUPERCAV_TOML_INCLUDE tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
