@@ -37,12 +37,8 @@ void add_simulate_command(CLI::App& app, Action& action) {
       const SimulationResult result = simulate(scenario);
       write_run(dir, scenario, result, format, args->force);
       const Metrics& m = result.metrics;
-      if (!m.valid) {
-        fmt::print(stderr, "supercav: warning: run '{}' leaves the model's validity envelope at t = {:.4f} s: {}\n",
-                   scenario.name, m.invalid_at, m.invalid_reason);
-      }
-      if (m.diverged) {
-        fmt::print(stderr, "supercav: warning: run '{}' diverged at t = {:.4f} s\n", scenario.name, m.diverged_at);
+      for (const std::string& warning : run_warnings(scenario.name, m)) {
+        fmt::print(stderr, "supercav: warning: {}\n", warning);
       }
       fmt::print("{}: max |z - z_ref| = {:.3g} m, max immersion = {:.4f} m, planing {:.1f} % of the time -> {}\n",
                  scenario.name, m.max_abs_z_error, m.max_immersion, 100.0 * m.planing_fraction, dir.string());

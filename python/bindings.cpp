@@ -12,6 +12,7 @@
 #include "supercav/sweep.hpp"
 #include "supercav/version.hpp"
 
+#include <fmt/format.h>
 #include <pybind11/complex.h>
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -115,9 +116,10 @@ py::dict scenario_dict(const Scenario& scenario) {
 
 py::dict metrics_dict(const Metrics& metrics) {
   py::dict d;
-  for_each_metric(metrics, [&](std::string_view name, auto value) { d[py::str(std::string(name))] = value; });
-  if (!metrics.diverged) d["diverged_at"] = py::none();
-  if (metrics.valid) d["invalid_at"] = py::none();
+  for_each_metric(metrics, [&](std::string_view name, auto value) {
+    if (is_unset_event_time(metrics, name)) d[py::str(std::string(name))] = py::none();
+    else d[py::str(std::string(name))] = value;
+  });
   return d;
 }
 
@@ -146,6 +148,10 @@ class PythonController final : public Controller {
     } catch (const py::cast_error&) {
       throw py::type_error("controller: expected two deflections [delta_f, delta_c] (rad), got " +
                            py::repr(out).cast<std::string>());
+    }
+    if (!std::isfinite(command[0]) || !std::isfinite(command[1])) {
+      throw py::value_error(fmt::format("controller: returned a non-finite deflection [{}, {}] at t = {} s", command[0],
+                                        command[1], t));
     }
     if (count_ < history_.shape(0)) {
       std::copy(row.begin(), row.end(), history_.mutable_data(count_, 0));
@@ -300,11 +306,13 @@ PYBIND11_MODULE(_supercav, m) {
         episodes["end"] = adopt(std::move(end));
         episodes["mode"] = adopt(std::move(mode));
         return py::make_tuple(trajectory, metrics_dict(result.metrics), scenario.name, scenario_dict(scenario),
-                              to_toml(scenario), unit_warnings(scenario), episodes);
+                              to_toml(scenario), unit_warnings(scenario), episodes,
+                              run_warnings(scenario.name, result.metrics));
       },
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"), py::arg("controller") = py::none(),
       "Runs one scenario, with the scenario's controller or fn(t, x, history); returns (trajectory columns, "
-      "metrics, name, scenario dict, resolved TOML, unit warnings, planing episodes as start/end/mode columns).");
+      "metrics, name, scenario dict, resolved TOML, unit warnings, planing episodes as start/end/mode columns, "
+      "run warnings).");
 
   m.def(
       "analyze",

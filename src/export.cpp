@@ -68,9 +68,9 @@ ExportNode run_tree(const Scenario& scenario, const SimulationResult& result) {
   episodes.child("mode") = leaf(std::move(episode_columns[2]));
   ExportNode& metrics = root.child("metrics");
   for_each_metric(result.metrics, [&](std::string_view name, const auto& value) {
-    metrics.child(name) = leaf(export_value(value));
+    if (is_unset_event_time(result.metrics, name)) metrics.child(name) = leaf(std::numeric_limits<double>::quiet_NaN());
+    else metrics.child(name) = leaf(export_value(value));
   });
-  if (!result.metrics.diverged) metrics.child("diverged_at") = leaf(std::numeric_limits<double>::quiet_NaN());
   ExportNode& tree = root.child("scenario");
   for (const std::string& key : scenario_keys()) {
     const std::optional<FieldValue> value = get_field(scenario, key);

@@ -1,8 +1,9 @@
 #include "supercav/output.hpp"
-#include "supercav/number_text.hpp"
 
 #include "supercav/io.hpp"
+#include "supercav/number_text.hpp"
 
+#include <fmt/format.h>
 
 #include <algorithm>
 
@@ -12,10 +13,21 @@ namespace fs = std::filesystem;
 
 nlohmann::ordered_json metrics_json(const Metrics& metrics) {
   nlohmann::ordered_json j;
-  for_each_metric(metrics, [&](std::string_view name, auto value) { j[std::string(name)] = value; });
-  if (!metrics.diverged) j["diverged_at"] = nullptr;
-  if (metrics.valid) j["invalid_at"] = nullptr;
+  for_each_metric(metrics, [&](std::string_view name, auto value) {
+    if (is_unset_event_time(metrics, name)) j[std::string(name)] = nullptr;
+    else j[std::string(name)] = value;
+  });
   return j;
+}
+
+std::vector<std::string> run_warnings(std::string_view name, const Metrics& metrics) {
+  std::vector<std::string> out;
+  if (!metrics.valid) {
+    out.push_back(fmt::format("run '{}' leaves the model's validity envelope at t = {:.4f} s: {}", name,
+                              metrics.invalid_at, metrics.invalid_reason));
+  }
+  if (metrics.diverged) out.push_back(fmt::format("run '{}' diverged at t = {:.4f} s", name, metrics.diverged_at));
+  return out;
 }
 
 std::string trajectory_csv_header() {

@@ -75,7 +75,7 @@ bool are_metric_cells(std::span<const std::string_view> cells) {
     if constexpr (std::is_same_v<T, bool>) {
       ok = ok && (cell == "true" || cell == "false");
     } else if constexpr (std::is_same_v<T, double>) {
-      ok = ok && (parse_number(cell) || (cell.empty() && (name == "diverged_at" || name == "invalid_at")));
+      ok = ok && (parse_number(cell) || (cell.empty() && is_event_time(name)));
     } else if constexpr (std::is_same_v<T, int>) {
       int count = 0;
       const auto [end, failure] = std::from_chars(cell.data(), cell.data() + cell.size(), count);
@@ -161,8 +161,7 @@ std::string csv_line(const SweepRow& row) {
   for (const FieldValue& value : row.parameters) line += ',' + csv_value(value);
   for_each_metric(row.metrics, [&](std::string_view name, auto value) {
     line += ',';
-    if (name == "diverged_at" && !row.metrics.diverged) return;
-    if (name == "invalid_at" && row.metrics.valid) return;
+    if (is_unset_event_time(row.metrics, name)) return;
     using T = std::decay_t<decltype(value)>;
     if constexpr (std::is_same_v<T, bool>) line += value ? "true" : "false";
     else if constexpr (std::is_same_v<T, std::string>) line += csv_cell(value);

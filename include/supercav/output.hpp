@@ -12,12 +12,19 @@
 #include <nlohmann/json.hpp>
 #include <span>
 #include <string>
+#include <string_view>
+#include <vector>
 
 namespace supercav {
 
-/// Metrics as a JSON object in report order; diverged_at is null for a run that
-/// did not diverge.
+/// Metrics as a JSON object in report order; an event time of an event that did
+/// not happen is null (is_unset_event_time).
 nlohmann::ordered_json metrics_json(const Metrics& metrics);
+
+/// What a user of run `name` must be told: that it left the validity envelope
+/// (when, and the check that failed), that it diverged (when). Empty for a run
+/// that did neither. The command prints them, Python warns with them.
+std::vector<std::string> run_warnings(std::string_view name, const Metrics& metrics);
 
 /// The CSV header line of `trajectory_columns`, with its newline.
 std::string trajectory_csv_header();

@@ -64,6 +64,16 @@ struct Metrics {
   double max_abs_q = 0.0;           ///< rad/s
 };
 
+/// Whether metric `name` has no value in `m`: the time of an event that did not
+/// happen (diverged_at of a run that did not diverge, invalid_at of a valid run),
+/// null in metrics.json and Python, NaN in the exports, empty in results.csv.
+inline bool is_unset_event_time(const Metrics& m, std::string_view name) {
+  return (name == "diverged_at" && !m.diverged) || (name == "invalid_at" && m.valid);
+}
+
+/// Whether metric `name` is an event time that a run may lack (is_unset_event_time).
+inline bool is_event_time(std::string_view name) { return name == "diverged_at" || name == "invalid_at"; }
+
 /// Calls f(name, value) for every metric in report order; `value` is a bool, an
 /// int, a double or a std::string. The one list serves metrics.json, sweep rows
 /// and Python.

@@ -16,8 +16,8 @@ the command line's message, naming the argument.
 """
 
 from . import quantities
-from .api import Result, analyze, bode, resolve_scenario, scenario_keys, simulate, tracking_poles, tracks
+from .api import Result, RunWarning, analyze, bode, resolve_scenario, scenario_keys, simulate, tracking_poles, tracks
 from .sweeps import sweep
 
-__all__ = ["Result", "analyze", "bode", "quantities", "resolve_scenario", "scenario_keys", "simulate", "sweep",
-           "tracking_poles", "tracks"]
+__all__ = ["Result", "RunWarning", "analyze", "bode", "quantities", "resolve_scenario", "scenario_keys", "simulate",
+           "sweep", "tracking_poles", "tracks"]

@@ -34,7 +34,9 @@ def flatten(mapping: Mapping, prefix: str = "") -> Iterator[tuple[str, Any]]:
 
 def toml_literal(value: Any) -> str:
     """A Python scalar as a TOML value, for the engine's own type checks."""
-    if isinstance(value, bool):
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, (bool, np.bool_)):
         return "true" if value else "false"
     if isinstance(value, Integral):
         return str(int(value))
@@ -58,6 +60,8 @@ def toml_document(mapping: Mapping) -> str:
     """A nested mapping of scalars as a TOML document (sections from the dots)."""
     top, sections = [], {}
     for key, value in flatten(mapping):
+        if value is None:  # unset, as resolve_scenario gives it: the base's value
+            continue
         section, _, leaf = key.rpartition(".")
         line = f"{json.dumps(leaf)} = {toml_literal(value)}"
         (sections.setdefault(section, []) if section else top).append(line)
@@ -69,7 +73,14 @@ def _overrides(overrides: Mapping, function: str) -> list[tuple[str, str, str]]:
     """(key, TOML literal, source) for the engine; messages name the keyword
     arguments of `function` ("simulate": "supercav.simulate keyword argument")."""
     source = f"supercav.{function} keyword argument"
-    return [(key, toml_literal(value), source) for key, value in flatten(overrides)]
+    pairs = list(flatten(overrides))
+    for key, value in pairs:
+        if value is None:
+            raise ValueError(f"{source}: {key}: None cannot be set; leave the key out to keep the base's value")
+        if callable(value):
+            raise TypeError(f"{source}: {key}: a function is not a scenario value (a Python controller is "
+                            "supercav.simulate's controller argument)")
+    return [(key, toml_literal(value), source) for key, value in pairs]
 
 
 def _source(scenario, function: str) -> tuple[str | None, str | None, str]:
@@ -102,10 +113,16 @@ def resolve_scenario(scenario=None, **overrides) -> dict:
     return resolved
 
 
-def _warn(unit_warnings: list[str]) -> None:
-    """The engine's unit warnings (an actuator bandwidth that reads as Hz, say) as UserWarnings."""
+class RunWarning(UserWarning):
+    """A run left the model's validity envelope or diverged (the warnings of
+    ``supercav simulate``); ``warnings.simplefilter("ignore", supercav.RunWarning)``
+    silences them in loops that read the metrics themselves."""
+
+
+def _warn(unit_warnings: list[str], category: type[Warning] = UserWarning) -> None:
+    """The engine's warnings (an actuator bandwidth that reads as Hz, say) as `category`."""
     for message in unit_warnings:
-        warnings.warn(message, UserWarning, stacklevel=3)
+        warnings.warn(message, category, stacklevel=3)
 
 
 #: One planing episode per row, as in planing_episodes.csv: start and end (s), mode (1 bottom, 2 top wall).
@@ -206,12 +223,24 @@ def simulate(scenario=None, controller=None, **overrides) -> Result:
     read-only array of the earlier samples, one row ``[t, z, theta, w, q,
     delta_f, delta_c]`` each, for delay-aware designs. The plant applies the
     scenario's actuator limits. An exception raised by ``fn`` stops the run and
-    reaches the caller unchanged.
+    reaches the caller unchanged; a deflection that is not finite raises
+    ValueError. A dict `controller` overrides the ``[controller]`` section
+    instead, like the other sections (``controller={"type": "receding_horizon"}``).
+
+    A run that leaves the validity envelope or diverges warns (RunWarning).
     """
+    if isinstance(controller, Mapping):
+        overrides = {**overrides, "controller": controller}
+        controller = None
+    elif controller is not None and not callable(controller):
+        raise TypeError("supercav.simulate: controller must be a function fn(t, x, history) -> (delta_f, delta_c) "
+                        f"or a dict of [controller] keys such as {{\"type\": \"receding_horizon\"}}, "
+                        f"not {type(controller).__name__}")
     text, file, source = _source(scenario, "simulate")
-    trajectory, metrics, name, resolved, resolved_toml, unit_warnings, episodes = _supercav.simulate(
+    trajectory, metrics, name, resolved, resolved_toml, unit_warnings, episodes, run_warnings = _supercav.simulate(
         text, file, source, _overrides(overrides, "simulate"), controller)
     _warn(unit_warnings)
+    _warn(run_warnings, RunWarning)
     return Result(trajectory, metrics, name, resolved, resolved_toml, planing_episode_array(episodes))
 
 
@@ -219,11 +248,24 @@ def tracks(runs, max_z_error: float = _supercav.default_tracking_limit, allow_in
     """The engine's tracking criterion (that of ``supercav boundary``), one bool per run.
 
     `runs` maps metric names to one value per run: a results DataFrame of
-    ``sweep``, or a single run's ``metrics`` dict. Every numeric metric must be
-    there; other columns are ignored. A run tracks when it did not diverge,
+    ``sweep``, or a single run's ``metrics`` dict; or it is a `Result`, or a
+    list of Results or of metrics dicts. Every numeric metric must be there;
+    other columns are ignored. A run tracks when it did not diverge,
     max |z - z_ref| < `max_z_error` (m) and it stayed inside the validity
     envelope (unless `allow_invalid`). Raises ValueError for a missing metric.
     """
+    if isinstance(runs, Result):
+        runs = runs.metrics
+    elif isinstance(runs, (list, tuple)):
+        metrics = [run.metrics if isinstance(run, Result) else run for run in runs]
+        if not all(isinstance(m, Mapping) for m in metrics):
+            raise TypeError("tracks: runs must be metrics (a dict or DataFrame), a Result, or a list of them")
+        unset = math.nan  # an event time of an event that did not happen
+        runs = {name: [unset if m.get(name) is None else m.get(name) for m in metrics]
+                for name in (metrics[0] if metrics else {})}
+    elif not hasattr(runs, "keys"):
+        raise TypeError(f"tracks: runs must be metrics (a dict or DataFrame), a Result, or a list of them, "
+                        f"not {type(runs).__name__}")
     columns = {name: np.atleast_1d(np.asarray(runs[name])) for name in runs.keys()}
     return _supercav.tracks(columns, max_z_error, allow_invalid)
 

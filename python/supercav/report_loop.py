@@ -11,6 +11,7 @@ analysis and the sample-time runs come from the engine through the bindings.
 from __future__ import annotations
 
 import json
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -44,8 +45,10 @@ class LoopReport:
             return json.loads(path.read_text()) if path.is_file() and path.stat().st_size else None
 
         no_noise = scenarios / "no_noise.toml"
-        runs = {T: api.simulate(no_noise, **{"controller.sample_time": T}).metrics for T in SAMPLE_TIMES}
-        bandwidth_runs = {w: api.simulate(no_noise, **{"actuator.bandwidth": w}).metrics for w in BANDWIDTHS}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", api.RunWarning)  # boundary runs leave the envelope; the report says so
+            runs = {T: api.simulate(no_noise, **{"controller.sample_time": T}).metrics for T in SAMPLE_TIMES}
+            bandwidth_runs = {w: api.simulate(no_noise, **{"actuator.bandwidth": w}).metrics for w in BANDWIDTHS}
         analysis = api.analyze()
         return cls(
             analysis=analysis,

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Mapping
+from numbers import Integral
 from pathlib import Path
 
 import pandas as pd
@@ -71,6 +72,13 @@ def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, pr
     `progress` shows a tqdm bar: True always, False never, None (the default)
     on a terminal or in a notebook.
     """
+    if client is not None and not hasattr(client, "scheduler_info"):
+        raise TypeError(f"supercav.sweep: client must be a dask.distributed.Client, not {type(client).__name__} "
+                        "(the number of threads is jobs=)")
+    if not isinstance(jobs, Integral) or jobs < 0:
+        raise ValueError(f"supercav.sweep: jobs must be a whole number of threads, 0 for all cores, not {jobs!r}")
+    if chunk_size is not None and (not isinstance(chunk_size, Integral) or chunk_size < 1):
+        raise ValueError(f"supercav.sweep: chunk_size must be a whole number of runs, at least 1, not {chunk_size!r}")
     text, source, base_dir = _read_spec(spec)
     sets = _overrides(overrides, "sweep")
     columns, total = _supercav.sweep_plan(text, source, base_dir, sets)

@@ -101,6 +101,8 @@ def test_errors_inside_the_function_surface_and_stop_the_run():
     assert len(calls) == 3
     with pytest.raises(TypeError, match="expected two deflections"):
         supercav.simulate(controller=lambda t, x, h: "up", **SHORT)
+    with pytest.raises(ValueError, match=r"controller: returned a non-finite deflection \[nan, 0\.03\] at t = 0\.01"):
+        supercav.simulate(controller=lambda t, x, h: (float("nan") if t >= 0.01 else 0.1, 0.03), **SHORT)
 
 
 def test_the_plant_applies_the_scenarios_limits_to_a_python_controller():

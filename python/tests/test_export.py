@@ -31,6 +31,7 @@ def check_mat(mat, run):
         np.testing.assert_array_equal(trajectory[name], column, err_msg=name)
     assert str(mat["name"]) == "paper" and str(mat["scenario_toml"]) == run.scenario_toml
     assert bool(metrics["diverged"]) is False and np.isnan(metrics["diverged_at"])
+    assert bool(metrics["valid"]) is True and np.isnan(metrics["invalid_at"])  # no event, no time
     assert metrics["max_abs_z_error"] == run.metrics["max_abs_z_error"]
     assert int(metrics["planing_episodes"]) == run.metrics["planing_episodes"]
     for name in ("start", "end", "mode"):
@@ -72,6 +73,7 @@ def check_h5(tree, run):
         np.testing.assert_array_equal(tree["trajectory"][name], column, err_msg=name)
     assert tree["name"] == "paper" and tree["scenario_toml"] == run.scenario_toml
     assert tree["metrics"]["diverged"] is np.False_ and np.isnan(tree["metrics"]["diverged_at"])
+    assert tree["metrics"]["valid"] is np.True_ and np.isnan(tree["metrics"]["invalid_at"])
     assert tree["metrics"]["max_abs_z_error"] == run.metrics["max_abs_z_error"]
     assert tree["scenario"]["actuator"]["max_deflection"] == 0.5
     assert tree["scenario"]["cavity"]["noise"]["seed"] == 1
@@ -90,6 +92,9 @@ def test_to_hdf5_writes_the_same_tree(cli, tmp_path, run):
     engine_tree = read_h5(cli_export(cli, tmp_path / "h5", "hdf5"))
     assert python_tree.keys() == engine_tree.keys()
     assert python_tree["scenario"].keys() == engine_tree["scenario"].keys()
+    assert python_tree["metrics"].keys() == engine_tree["metrics"].keys()
+    for name, value in engine_tree["metrics"].items():
+        np.testing.assert_equal(python_tree["metrics"][name], value, err_msg=name)  # NaN equals NaN
 
 
 def test_bad_format_is_exit_2(cli, tmp_path):

@@ -85,6 +85,12 @@ def test_tracks_needs_no_divergence_validity_and_an_error_strictly_below_the_lim
 def test_tracks_of_one_run_and_a_missing_metric():
     run = supercav.simulate(**{"simulation.duration": 0.3})
     assert list(supercav.tracks(run.metrics)) == [True]
+    assert list(supercav.tracks(run)) == [True]
+    with pytest.warns(supercav.RunWarning):
+        diverged = supercav.simulate(**{"actuator.bandwidth": 20})
+    assert list(supercav.tracks([run, diverged.metrics])) == [True, False]
+    with pytest.raises(TypeError, match="tracks: runs must be metrics .* not int"):
+        supercav.tracks(3)
     with pytest.raises(ValueError, match="tracks: no column 'max_abs_z_error'"):
         supercav.tracks(metric_rows({}).drop(columns="max_abs_z_error"))
 

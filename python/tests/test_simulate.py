@@ -3,6 +3,7 @@
 import json
 import subprocess
 import threading
+import warnings
 
 import numpy as np
 import pytest
@@ -135,9 +136,55 @@ def test_bad_files_and_dicts_name_their_source(tmp_path):
 
 
 def test_a_diverged_run_is_a_result():
-    run = supercav.simulate(**{"actuator.bandwidth": 20})
+    with pytest.warns(supercav.RunWarning, match=r"run 'paper' diverged at t = \d\.\d{4} s"):
+        run = supercav.simulate(**{"actuator.bandwidth": 20})
     assert run.metrics["diverged"] is True
     assert 0 < run.metrics["diverged_at"] < 4
+
+
+def test_a_run_outside_the_validity_envelope_warns_as_the_command_line_does(cli, tmp_path):
+    sets = {"actuator.bandwidth": 141}
+    with pytest.warns(supercav.RunWarning) as caught:
+        run = supercav.simulate(**sets)
+    assert run.metrics["valid"] is False and run.metrics["diverged"] is False
+    done = subprocess.run([cli, "simulate", "--set", "actuator.bandwidth=141", "--out", str(tmp_path / "run")],
+                          check=True, capture_output=True, text=True)
+    assert [f"supercav: warning: {w.message}\n" for w in caught] == done.stderr.splitlines(keepends=True)
+    assert "validity envelope" in str(caught[0].message) and run.metrics["invalid_reason"] in str(caught[0].message)
+
+
+def test_a_valid_run_does_not_warn():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        run = supercav.simulate(**SHORT)
+    assert run.metrics["valid"] is True and run.metrics["invalid_at"] is None
+
+
+def test_a_resolved_scenario_runs_again():
+    first = supercav.simulate(**SHORT, **{"cavity.noise.amplitude": 0.2})
+    assert first.scenario["cavity"]["Rc"] is None  # unset: the model computes it
+    again = supercav.simulate(first.scenario)
+    assert again.scenario == first.scenario and again.metrics == first.metrics
+    np.testing.assert_array_equal(again.trajectory["z"], first.trajectory["z"])
+    with pytest.raises(ValueError) as error:
+        supercav.simulate(**{"cavity.Rc": None})
+    assert str(error.value) == ("supercav.simulate keyword argument: cavity.Rc: None cannot be set; "
+                                "leave the key out to keep the base's value")
+
+
+def test_a_controller_dict_overrides_the_controller_section():
+    as_dict = supercav.simulate(controller={"delay_error": 0.2}, **SHORT)
+    dotted = supercav.simulate(**SHORT, **{"controller.delay_error": 0.2})
+    assert as_dict.scenario == dotted.scenario and as_dict.scenario["controller"]["delay_error"] == 0.2
+    assert as_dict.metrics == dotted.metrics
+    with pytest.raises(TypeError, match=r"controller must be a function .* or a dict of \[controller\] keys.*not str"):
+        supercav.simulate(controller="receding_horizon")
+
+
+def test_numpy_values_are_scenario_values():
+    numpy_bool = supercav.resolve_scenario(**{"controller.planing_compensation": np.False_})
+    assert numpy_bool["controller"]["planing_compensation"] is False
+    assert supercav.resolve_scenario(**{"actuator.bandwidth": np.float32(150)})["actuator"]["bandwidth"] == 150.0
 
 
 def test_threads_run_simulations_in_parallel_with_the_gil_released():

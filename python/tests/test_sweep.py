@@ -67,6 +67,21 @@ def test_bad_sweep_input_raises_value_error(tmp_path):
                                 "did you mean actuator.bandwidth?")
     with pytest.raises(ValueError, match=r"no/such\.toml: file: cannot be opened"):
         supercav.sweep("no/such.toml")
+    with pytest.raises(TypeError, match=r"client must be a dask\.distributed\.Client, not int \(the number of thr"):
+        supercav.sweep(SWEEP, 2)
+    with pytest.raises(ValueError, match=r"jobs must be a whole number of threads, 0 for all cores, not -1"):
+        supercav.sweep(SWEEP, jobs=-1)
+    with pytest.raises(ValueError, match=r"chunk_size must be a whole number of runs, at least 1, not 0"):
+        supercav.sweep(SWEEP, chunk_size=0)
+    with pytest.raises(TypeError, match=r"controller: a function is not a scenario value"):
+        supercav.sweep(SWEEP, controller=lambda t, x, h: (0.1, 0.03))
+
+
+def test_numpy_arrays_are_grid_axes(sweep_file):
+    import numpy as np
+
+    grid = dict(SWEEP["grid"], **{"actuator.bandwidth": np.array([60, 200])})
+    assert supercav.sweep(dict(SWEEP, grid=grid), jobs=1).equals(supercav.sweep(sweep_file, jobs=1))
 
 
 def test_batched_sweep_rows_equal_their_single_runs_bit_for_bit():
