@@ -1,6 +1,7 @@
 #include "supercav/analysis.hpp"
 
 #include "supercav/closed_loop.hpp"
+#include "supercav/controller_factory.hpp"
 #include "supercav/dynamics.hpp"
 #include "supercav/recorder.hpp"
 
@@ -299,6 +300,29 @@ void analyze_loops(const Scenario& scenario, const AnalysisOptions& options, Veh
 
 }  // namespace
 
+namespace {
+
+// What the linear loops of the law leave out of the loop the scenario flies.
+std::vector<std::string> loop_caveats(const Scenario& scenario) {
+  std::vector<std::string> caveats;
+  if (scenario.controller.type != controller_types().front()) {
+    caveats.push_back(fmt::format("the scenario flies controller.type = \"{}\"; these loops are the paper's "
+                                  "feedback-linearising law's with the scenario's gains",
+                                  scenario.controller.type));
+  }
+  const ActuatorParams actuators = actuator_params(scenario.actuator);
+  for (const auto& [name, channel] : {std::pair{"fin", actuators.fin}, std::pair{"cavitator", actuators.cavitator}}) {
+    if (!channel.max_deflection && !channel.max_rate) continue;
+    const std::string deflection = channel.max_deflection ? fmt::format("+-{:g} rad", *channel.max_deflection) : "";
+    const std::string rate = channel.max_rate ? fmt::format("+-{:g} rad/s", *channel.max_rate) : "";
+    caveats.push_back(fmt::format("the {} limits ({}{}{}) are left out: the results hold only while no limit is active",
+                                  name, deflection, deflection.empty() || rate.empty() ? "" : ", ", rate));
+  }
+  return caveats;
+}
+
+}  // namespace
+
 VehicleAnalysis analyze(const Scenario& scenario, const AnalysisOptions& options) {
   VehicleAnalysis a;
   a.name = scenario.name;
@@ -345,6 +369,7 @@ VehicleAnalysis analyze(const Scenario& scenario, const AnalysisOptions& options
   } else {
     a.loop_reason = a.planing_loop_reason = fmt::format("the paper's law is undefined: {}", a.linearisation.reason);
   }
+  a.loop_caveats = loop_caveats(scenario);
   a.claims = paper_claims(a);
   return a;
 }

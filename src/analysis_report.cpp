@@ -229,6 +229,7 @@ nlohmann::ordered_json to_typed_json(const VehicleAnalysis& a) {
     j["planing_loop"] = nullptr;
     undefined["planing_loop"] = a.planing_loop_reason;
   }
+  j["loop_caveats"] = a.loop_caveats;
   j["undefined"] = std::move(undefined);
   return j;
 }
@@ -337,6 +338,7 @@ std::string format_report(const VehicleAnalysis& a) {
   line("");
 
   line("7. The loop as built: sampled law, actuators, free flight (docs/analysis.md)");
+  for (const std::string& caveat : a.loop_caveats) line(fmt::format("  note (7 and 8): {}", caveat));
   if (a.loop) {
     const LoopAnalysis& loop = *a.loop;
     line(fmt::format("  sample time {:g} s (zero-order hold, exact discretisation), actuators {:g} (fin) and {:g} "

@@ -287,6 +287,21 @@ TEST(Analysis, GainsMoveTheClosedLoopPoles) {
   EXPECT_EQ(claim(a, "closed_loop").status, ClaimStatus::holds) << claim(a, "closed_loop").detail;
 }
 
+TEST(Analysis, SaysWhatItsLinearLoopsLeaveOut) {
+  EXPECT_TRUE(analyze(scenario_with({})).loop_caveats.empty());
+  const VehicleAnalysis a = analyze(scenario_with({{"controller.type", "receding_horizon"},
+                                                   {"actuator.max_deflection", "0.7"},
+                                                   {"actuator.cavitator.max_rate", "50"}}));
+  ASSERT_EQ(a.loop_caveats.size(), 3u);
+  EXPECT_EQ(a.loop_caveats[0], "the scenario flies controller.type = \"receding_horizon\"; these loops are the paper's "
+                               "feedback-linearising law's with the scenario's gains");
+  EXPECT_EQ(a.loop_caveats[1], "the fin limits (+-0.7 rad) are left out: the results hold only while no limit is active");
+  EXPECT_EQ(a.loop_caveats[2], "the cavitator limits (+-0.7 rad, +-50 rad/s) are left out: the results hold only "
+                               "while no limit is active");
+  EXPECT_NE(format_report(a).find("  note (7 and 8): the fin limits (+-0.7 rad)"), std::string::npos);
+  EXPECT_EQ(to_json(a)["loop_caveats"].size(), 3u);
+}
+
 TEST(Analysis, AnotherVehicleKeepsTheConclusions) {
   const VehicleAnalysis a =
       analyze(scenario_with({{"vehicle.V", "50"}, {"vehicle.L", "1.5"}, {"vehicle.m", "1.5"}}));

@@ -172,6 +172,7 @@ struct VehicleAnalysis {
   std::optional<ChosenContact> planing_contact;             ///< the linearisation point
   std::optional<PlaningLoopAnalysis> planing_loop;          ///< the planing loop with both delays
   std::string planing_loop_reason;                          ///< why planing_loop is undefined
+  std::vector<std::string> loop_caveats;  ///< what the linear loops leave out of the loop the scenario flies
   std::vector<Claim> claims;
 };
 
