@@ -110,6 +110,13 @@ std::vector<std::string> unit_warnings(const Scenario& scenario) {
           q.name, *bandwidth, *bandwidth / (2.0 * std::numbers::pi), slowest, *bandwidth, as_hertz));
     }
   }
+  // A percentage where a fraction belongs: 20 for 20 % makes the assumed delay 21 tau.
+  if (const double error = scenario.controller.delay_error; error >= 1.0) {
+    warnings.push_back(fmt::format(
+        "controller.delay_error: {:g} makes the controller assume a delay of {:g} tau; the error is a fraction, not a "
+        "percentage: {:g} % would be {:g}",
+        error, 1.0 + error, error, error / 100.0));
+  }
   return warnings;
 }
 

@@ -265,7 +265,10 @@ OutputState check_output_folder(const fs::path& dir, const OutputFolderKind& kin
   struct stat info {};
   if (::lstat(dir.c_str(), &info) != 0) {
     if (errno != ENOENT) refuse_output(dir, fmt::format("cannot be examined: {}", system_reason(errno)));
-    if (const fs::path above = nearest_existing(parent_of(dir)); fs::is_directory(above)) require_writable(dir, above);
+    std::error_code error;
+    if (const fs::path above = nearest_existing(parent_of(dir)); fs::is_directory(above, error)) {
+      require_writable(dir, above);
+    }
     return OutputState::absent;
   }
   if (S_ISLNK(info.st_mode)) refuse_output(dir, "is a symbolic link; supercav writes only into folders it created");

@@ -69,6 +69,13 @@ bool is_bare_word(std::string_view text) {
   return !text.empty() && std::isalpha(static_cast<unsigned char>(text[0])) && std::all_of(text.begin(), text.end(), word_char);
 }
 
+// Digits with an optional sign and no leading zero: a TOML integer unless it overflows.
+bool is_integer_literal(std::string_view text) {
+  if (!text.empty() && (text[0] == '+' || text[0] == '-')) text.remove_prefix(1);
+  const auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  return !text.empty() && (text[0] != '0' || text.size() == 1) && std::all_of(text.begin(), text.end(), digit);
+}
+
 // "rad/s, actuator bandwidth" (or the label alone for a pure number) for the
 // comment after a key in a written scenario.
 std::string unit_comment(std::string_view key) {
@@ -195,6 +202,10 @@ FieldValue parse_value(std::string_view literal, std::string_view source, std::s
     table = parse_toml("value = " + std::string(literal), source);
   } catch (const InputError&) {
     if (is_bare_word(literal)) return std::string(literal);
+    if (is_integer_literal(literal)) {
+      throw InputError(std::string(source), std::string(key),
+                       fmt::format("{} is outside the 64-bit integer range [-2^63, 2^63 - 1]", literal));
+    }
     refuse();
   }
   if (table.size() != 1) refuse();

@@ -55,5 +55,16 @@ TEST(UnitWarnings, ABandwidthThatReadsAsHertz) {
   EXPECT_TRUE(unit_warnings(s).empty());
 }
 
+TEST(UnitWarnings, ADelayErrorThatReadsAsAPercentage) {
+  Scenario s = paper_scenario();
+  s.controller.delay_error = 0.8;  // the largest error the delay study sweeps
+  EXPECT_TRUE(unit_warnings(s).empty());
+  s.controller.delay_error = 20.0;  // 20 % meant
+  ASSERT_EQ(unit_warnings(s).size(), 1u);
+  EXPECT_EQ(unit_warnings(s)[0],
+            "controller.delay_error: 20 makes the controller assume a delay of 21 tau; the error is a fraction, not a "
+            "percentage: 20 % would be 0.2");
+}
+
 }  // namespace
 }  // namespace supercav

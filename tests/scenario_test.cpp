@@ -173,6 +173,9 @@ TEST(BadInput, WrongTypes) {
   EXPECT_EQ(error_of("", {"vehicle.V=fast"}), "--set: vehicle.V: expected a number, got \"fast\"");
   EXPECT_EQ(error_of("", {"vehicle.V=[1]"}), "--set: vehicle.V: expected a number, boolean or name, got an array");
   EXPECT_EQ(error_of("", {"vehicle.V=1 2"}), "--set: vehicle.V: '1 2' is not a number, boolean or name");
+  EXPECT_EQ(error_of("", {"cavity.noise.seed=9223372036854775808"}),
+            "--set: cavity.noise.seed: 9223372036854775808 is outside the 64-bit integer range [-2^63, 2^63 - 1]");
+  EXPECT_EQ(error_of("", {"vehicle.V=007"}), "--set: vehicle.V: '007' is not a number, boolean or name");
   EXPECT_EQ(error_of("[controller]\ntype = 3\n"), "case.toml: controller.type: expected a name, got 3");
   EXPECT_EQ(error_of("", {"controller.type=pid"}),
             "--set: controller.type: unknown controller type 'pid' (expected one of: feedback_linearizing, receding_horizon)");
