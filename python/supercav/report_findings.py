@@ -159,8 +159,9 @@ def finding_actuator(d: Data) -> Finding:
     failing = [v for v in values if v < nominal and d.tracking_share(study, key, v) < stable]
     boundary = search.result
     slower = (
-        f"the boundary search puts the slowest stabilising actuator at {boundary['boundary']:.0f} rad/s "
-        f"({boundary['boundary'] / (2 * math.pi):.0f} Hz); at {max(failing):.0f} rad/s and below fewer than "
+        f"the boundary search puts the slowest actuator that tracks (no divergence, inside the validity envelope) "
+        f"at {boundary['boundary']:.0f} rad/s ({boundary['boundary'] / (2 * math.pi):.0f} Hz); "
+        f"at {max(failing):.0f} rad/s and below fewer than "
         f"{stable * 100:g} % of the seeds track"
         if boundary and failing
         else "no slower bandwidth in the study loses tracking"
@@ -230,7 +231,7 @@ def finding_delay_instability(d: Data) -> Finding:
         found = (
             f"boundary search on {searched}: {search.result['boundary']:+.3f}"
             if search.result
-            else f"boundary search on {searched}: both ends track, no boundary"
+            else f"boundary search on {searched}: no boundary, {search.error.split(key + ': ', 1)[-1]}"
         )
         first_lost = min(lost, key=abs) if lost else None
         parts.append(
