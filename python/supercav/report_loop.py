@@ -26,6 +26,8 @@ from supercav.report_data import poles_text
 SAMPLE_TIMES = [round(0.0005 + 0.0001 * i, 4) for i in range(8)]
 # Actuator bandwidths around the boundaries, run noise-free (rad/s).
 BANDWIDTHS = [135.0, 137.5, 140.0, 142.5, 145.0, 147.5, 150.0, 152.5, 155.0]
+# Duration of the run that shows a growth too slow for the 4 s manoeuvre (s).
+LONG_RUN = 12.0
 
 
 @dataclass
@@ -186,6 +188,21 @@ def section(r: LoopReport, tracking_limit: float, figure, number: int) -> str:
             )
         )
 
+    sample_growth = ""
+    if inside_s is not None and inside_s > predicted_sample:
+        # Slow growth hides within 4 s: the same sample over a longer run.
+        g = api.analyze(r.no_noise_scenario, **{"controller.sample_time": inside_s})["loop"]["s_plane_eigenvalues"]
+        g = g.real.max()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", api.RunWarning)
+            longer = api.simulate(r.no_noise_scenario,
+                                  **{"controller.sample_time": inside_s, "simulation.duration": LONG_RUN}).metrics
+        fate = (f"diverges at t = {longer['diverged_at']:.2f} s" if longer["diverged"] else
+                f"leaves the validity envelope at t = {longer['invalid_at']:.2f} s ({longer['invalid_reason']})"
+                if not longer["valid"] else "still tracks inside the validity envelope")
+        sample_growth = (f" There the sampled loop grows at {g:.2f} 1/s, a factor {np.exp(4 * g):.3g} over the 4 s "
+                         f"run, too slow to show within it: a {LONG_RUN:g} s run at {inside} {fate}.")
+
     valid = [w for w in BANDWIDTHS if not r.bandwidth_runs[w]["diverged"]
              and r.bandwidth_runs[w]["max_immersion"] < r.radius
              and r.bandwidth_runs[w]["max_abs_z_error"] < tracking_limit]
@@ -278,9 +295,9 @@ The prediction is a linear free-flight boundary; a run is judged by whether it
 keeps |z - z_ref| below {100 * tracking_limit:g} cm for 4 s, while its afterbody planes
 {100 * r.bandwidth_runs[max(BANDWIDTHS)]['planing_fraction']:.0f} % of the time. Noise-free runs at fixed bandwidths show two regimes below
 the prediction. {valid_text} {between_text}{growth}
-The sample-time prediction is confirmed to the 0.1 ms grid the simulation
-allows (a sample must be a multiple of dt): the last run whose immersion stays
-below R is at {inside}, the first multiple above the predicted {1e3 * predicted_sample:.3f} ms; beyond it the
+On the 0.1 ms grid the simulation allows (a sample must be a multiple of dt),
+the last 4 s run whose immersion stays below R is at {inside}, the first multiple
+above the predicted {1e3 * predicted_sample:.3f} ms.{sample_growth} Beyond it the
 runs plane deeper than the body radius before they diverge, which the 5 cm rule
 alone does not see.
 
