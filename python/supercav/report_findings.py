@@ -149,6 +149,18 @@ def finding_manoeuvre(d: Data) -> Finding:
     )
 
 
+def _nominal_bandwidth_part(d: Data, study: str, key: str, nominal: float, tracking: float, stable: float) -> Part:
+    """Whether the nominal bandwidth stabilises: judged on the Monte Carlo's 1000 seeds when it flies that
+    bandwidth (the study's 20 seeds alone leave the share uncertain by about +-10 %)."""
+    claim = f"{nominal:g} rad/s stabilises"
+    evidence = f"at {nominal:g} rad/s {tracking:.0%} of the study's {len(d.at(study, key, nominal))} seeds track"
+    mc = d.studies.get("monte_carlo")
+    if mc is None or d.sweeps["monte_carlo"]["set"].get(key) != nominal:
+        return Part(claim, tracking >= stable, evidence)
+    share = float(d.tracks(mc).mean())
+    return Part(claim, share >= stable, f"{evidence}, {share:.1%} of the Monte Carlo's {len(mc)}")
+
+
 def finding_actuator(d: Data) -> Finding:
     study, key = "actuator_bandwidth", "actuator.bandwidth"
     values = d.grid(study, key)
@@ -173,8 +185,7 @@ def finding_actuator(d: Data) -> Finding:
         "Actuators of about 30 Hz (200 rad/s) stabilise the vehicle; noticeably slower ones do not; faster ones "
         "perform better, with less oscillation.",
         [
-            Part(f"{nominal:g} rad/s stabilises", tracking >= stable,
-                 f"at {nominal:g} rad/s {tracking:.0%} of the seeds track"),
+            _nominal_bandwidth_part(d, study, key, nominal, tracking, stable),
             Part("noticeably slower ones do not", bool(boundary and failing and boundary["boundary"] < nominal), slower),
             Part(
                 "faster: better, less oscillation",
