@@ -156,13 +156,17 @@ def _scale_to_valid(ax, t: np.ndarray, curves: list[np.ndarray], until: float | 
     ax.set_ylim(low - pad, high + pad)
 
 
-def _mark_divergence(axes, run) -> None:
+def _mark_events(axes, run) -> None:
+    """A vertical line where the run left the validity envelope and where it diverged."""
     metrics = _metrics(run)
-    if not metrics.get("diverged"):
-        return
-    at = metrics["diverged_at"]
-    for n, ax in enumerate(axes):
-        ax.axvline(at, color="black", lw=1.0, ls=":", label=f"diverged at {at:.3f} s" if n == 0 else None)
+    events = []
+    if metrics.get("valid") is False:
+        events.append((metrics["invalid_at"], "-.", f"leaves the validity envelope at {metrics['invalid_at']:.3f} s"))
+    if metrics.get("diverged"):
+        events.append((metrics["diverged_at"], ":", f"diverged at {metrics['diverged_at']:.3f} s"))
+    for at, style, label in events:
+        for n, ax in enumerate(axes):
+            ax.axvline(at, color="black", lw=1.0, ls=style, label=label if n == 0 else None)
 
 
 def figure_title(run, what: str) -> str:
@@ -185,7 +189,7 @@ def _paper_scenario() -> dict:
 
 def trajectory_figure(run) -> plt.Figure:
     """Height against its reference, the tracking error z - z_ref and the
-    immersion depth, planing episodes shaded, a diverged run marked."""
+    immersion depth, planing episodes shaded, where the run left the validity envelope or diverged marked."""
     trajectory = _columns(run)
     t = np.asarray(trajectory["t"], dtype=float)
     z, z_ref = np.asarray(trajectory["z"]), np.asarray(trajectory["z_ref"])
@@ -209,7 +213,7 @@ def trajectory_figure(run) -> plt.Figure:
     for ax in (height, error, immersion):
         _shade_planing(ax, spans)
         ax.grid(alpha=0.3)
-    _mark_divergence((height, error, immersion), run)
+    _mark_events((height, error, immersion), run)
     height.legend(loc="upper right", fontsize="small")
     fig.suptitle(figure_title(run, "Trajectory and planing"), fontsize="medium")
     fig.tight_layout()
@@ -225,7 +229,7 @@ def deflection_limit(run, channel: str) -> float | None:
 
 def controls_figure(run) -> plt.Figure:
     """Fin and cavitator deflections (actual and commanded) with their limits,
-    and the pitch rate; planing shaded, a diverged run marked."""
+    and the pitch rate; planing shaded, where the run left the validity envelope or diverged marked."""
     trajectory = _columns(run)
     t = np.asarray(trajectory["t"], dtype=float)
     until = valid_until(run)
@@ -253,7 +257,7 @@ def controls_figure(run) -> plt.Figure:
     for ax in axes:
         _shade_planing(ax, spans)
         ax.grid(alpha=0.3)
-    _mark_divergence(axes, run)
+    _mark_events(axes, run)
     fig.suptitle(figure_title(run, "Control deflections and pitch rate"), fontsize="medium")
     fig.tight_layout()
     return fig

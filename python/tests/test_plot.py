@@ -109,6 +109,18 @@ def test_a_diverged_run_is_marked_and_scaled_to_its_valid_part():
     assert np.abs(run.trajectory["delta_f_cmd"]).max() > 10 * max(abs(low), abs(high))
 
 
+def test_a_run_that_leaves_the_validity_envelope_is_marked():
+    with pytest.warns(supercav.RunWarning):
+        run = supercav.simulate(**{"actuator.bandwidth": 141})
+    assert run.metrics["valid"] is False and not run.metrics["diverged"]
+    for fig in (plot.trajectory_figure(run), plot.controls_figure(run)):
+        markers = [line for line in fig.axes[0].get_lines()
+                   if line.get_label().startswith("leaves the validity envelope at")]
+        assert len(markers) == 1 and markers[0].get_xdata()[0] == run.metrics["invalid_at"]
+    valid = plot.trajectory_figure(supercav.simulate(**{"simulation.duration": 0.3}))
+    assert not [line for line in valid.axes[0].get_lines() if line.get_linestyle() == "-."]
+
+
 def test_figures_of_a_folder_written_by_the_cli(cli, tmp_path):
     folder = tmp_path / "run"
     subprocess.run([cli, "simulate", "--set", "simulation.duration=0.5", "--set", "maneuver.amplitude=10",
