@@ -142,7 +142,10 @@ class Result:
     """One run: trajectory columns (numpy arrays, as in trajectory.csv), the
     metrics of metrics.json, the resolved scenario (dict and TOML text) and the
     planing episodes recorded from every step (a structured array with fields
-    start, end, mode; ``pd.DataFrame(run.planing_episodes)`` gives a table)."""
+    start, end, mode; ``pd.DataFrame(run.planing_episodes)`` gives a table).
+    `controller` names what flew: the scenario's ``controller.type``, or
+    "python: <function>" when a Python function did (the scenario's
+    ``[controller]`` is then only what it configures, and its TOML text says so)."""
 
     trajectory: dict[str, np.ndarray]
     metrics: dict[str, Any]
@@ -150,6 +153,7 @@ class Result:
     scenario: dict[str, Any]
     scenario_toml: str
     planing_episodes: np.ndarray
+    controller: str = ""
 
     def to_dataframe(self):
         """The trajectory as a pandas DataFrame (one copy)."""
@@ -241,7 +245,12 @@ def simulate(scenario=None, controller=None, **overrides) -> Result:
         text, file, source, _overrides(overrides, "simulate"), controller)
     _warn(unit_warnings)
     _warn(run_warnings, RunWarning)
-    return Result(trajectory, metrics, name, resolved, resolved_toml, planing_episode_array(episodes))
+    flown = resolved["controller"]["type"]
+    if controller is not None:
+        flown = f"python: {getattr(controller, '__qualname__', type(controller).__name__)}"
+        resolved_toml = (f"# The Python function {flown[len('python: '):]} flew this run, not the [controller] "
+                         "below: that is what the scenario configures.\n" + resolved_toml)
+    return Result(trajectory, metrics, name, resolved, resolved_toml, planing_episode_array(episodes), flown)
 
 
 def tracks(runs, max_z_error: float = _supercav.default_tracking_limit, allow_invalid: bool = False) -> np.ndarray:

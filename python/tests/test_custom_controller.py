@@ -75,6 +75,10 @@ def test_the_function_sees_measurements_actuators_and_its_own_history():
     assert x5.shape == (6,)
     assert 0.03 < x5[5] < 0.0322  # the cavitator lags from its trim 0.0321 to the held 0.03
     assert run.trajectory["delta_f_cmd"][-1] == 0.1
+    assert run.controller == "python: test_the_function_sees_measurements_actuators_and_its_own_history.<locals>.hold"
+    assert run.scenario_toml.startswith("# The Python function test_the_function_sees_measurements_actuators_and_its"
+                                        "_own_history.<locals>.hold flew this run, not the [controller] below")
+    assert supercav.simulate(**{"simulation.duration": 0.01}).controller == "feedback_linearizing"
 
 
 def test_history_is_read_only():
