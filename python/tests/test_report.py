@@ -11,7 +11,7 @@ import supercav
 from supercav import report_constraints
 from supercav import report_findings as rf
 from supercav.quantities import all_quantities
-from supercav.report_data import Data
+from supercav.report_data import Boundary, Data
 
 LIMIT = 0.05
 KEY = "cavity.noise.amplitude"
@@ -155,6 +155,57 @@ def test_a_grid_without_the_scenarios_value_is_named():
     data.sweeps["noise_amplitude"]["grid"][KEY] = [0.0, 0.5]
     with pytest.raises(KeyError, match=r"studies/noise_amplitude: the grid of cavity.noise.amplitude lacks .* 0.1"):
         rf.finding_noise_deflections(data)
+
+
+def delay_data(share_at_exact: float) -> Data:
+    """A delay study on -0.4 .. 0.4 (five seeds each, compensated) where the exact delay tracks on
+    `share_at_exact` of its seeds and every other value on none; searches that found no boundary."""
+    rows = []
+    for error in (-0.4, -0.2, 0.0, 0.2, 0.4):
+        tracking = round(5 * share_at_exact) if error == 0.0 else 0
+        for seed in range(5):
+            rows.append({rf.DELAY_KEY: error, "controller.planing_compensation": True,
+                         "max_abs_z_error": 0.001 if seed < tracking else 0.2})
+    study = metric_rows(*rows)
+    args = "--key controller.delay_error --from 0 --to {} --seeds 5 --stable-fraction 0.9"
+    error = ("supercav: error: <paper scenario>: controller.delay_error: --from 0 and --to {} are both unstable "
+             "(tracking fractions 0.6 and 0); they do not bracket a boundary")
+    boundaries = {f"delay_error_{name}": Boundary(args.format(to).split(), None, error.format(to))
+                  for name, to in (("positive", 0.5), ("negative", -0.5))}
+    grid = {rf.DELAY_KEY: [-0.4, -0.2, 0.0, 0.2, 0.4]}
+    return Data(LIMIT, studies={rf.DELAY_STUDY: study},
+                sweeps={rf.DELAY_STUDY: {"set": {rf.DELAY_KEY: 0.0}, "grid": grid}}, boundaries=boundaries)
+
+
+def test_a_delay_search_without_a_boundary_says_why():
+    finding = rf.finding_delay_instability(delay_data(0.6))
+    assert finding.parts[0].evidence == (
+        "first loss of tracking at +20%; boundary search on [0, 0.5]: no boundary, --from 0 and --to 0.5 are both "
+        "unstable (tracking fractions 0.6 and 0); they do not bracket a boundary")
+    assert finding.parts[1].evidence.endswith("no boundary, --from 0 and --to -0.5 are both unstable "
+                                              "(tracking fractions 0.6 and 0); they do not bracket a boundary")
+
+
+def actuator_data(study_share: float, monte_carlo_share: float) -> Data:
+    """The bandwidth study at 100 and 200 rad/s (20 seeds) and a Monte Carlo at 200 rad/s (100 seeds)."""
+    def runs(value, count, share):
+        return [{"actuator.bandwidth": value, "max_abs_z_error": 0.001 if i < round(count * share) else 0.2}
+                for i in range(count)]
+    study = metric_rows(*runs(100.0, 20, 0.0), *runs(200.0, 20, study_share))
+    args = "--key actuator.bandwidth --from 40 --to 400 --seeds 20 --stable-fraction 0.9".split()
+    monte_carlo = metric_rows(*runs(200.0, 100, monte_carlo_share))
+    return Data(LIMIT, studies={"actuator_bandwidth": study, "monte_carlo": monte_carlo},
+                sweeps={"actuator_bandwidth": {"set": {"actuator.bandwidth": 200.0},
+                                               "grid": {"actuator.bandwidth": [100.0, 200.0]}},
+                        "monte_carlo": {"set": {"actuator.bandwidth": 200.0}}},
+                boundaries={"actuator_bandwidth": Boundary(args, {"boundary": 150.0}, None)})
+
+
+def test_the_nominal_bandwidth_is_judged_on_the_monte_carlos_seeds():
+    lucky = rf.finding_actuator(actuator_data(0.95, 0.78)).parts[0]
+    assert not lucky.holds
+    assert lucky.evidence == "at 200 rad/s 95% of the study's 20 seeds track, 78.0% of the Monte Carlo's 100"
+    assert rf.finding_actuator(actuator_data(0.85, 0.95)).parts[0].holds
 
 
 @pytest.fixture(scope="module")
