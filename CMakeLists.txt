@@ -29,10 +29,14 @@ option(SUPERCAV_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 option(SUPERCAV_TOML_HEADER_ONLY "Compile toml++ from its headers instead of linking Debian's library" OFF)
 # The supercav command starts faster with the C++ runtime linked in (README,
 # Speed). No shared library it loads may then bring a second runtime: fmt comes
-# from its headers in every build, toml++ too when this is on.
-option(SUPERCAV_STATIC_RUNTIME "Link the C++ runtime into the supercav command in Release builds" ON)
-if(SUPERCAV_STATIC_RUNTIME)
-  set(SUPERCAV_TOML_HEADER_ONLY ON)
+# from its headers in every build, toml++ too in the builds that link it in.
+option(SUPERCAV_STATIC_RUNTIME "Link the C++ runtime into the supercav command in Release builds (toml++ from its headers)" ON)
+set(SUPERCAV_LINKS_STATIC_RUNTIME OFF)
+if(SUPERCAV_STATIC_RUNTIME AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  set(SUPERCAV_LINKS_STATIC_RUNTIME ON)
+  if(NOT SUPERCAV_TOML_HEADER_ONLY)
+    message(STATUS "supercav: toml++ from its headers, for SUPERCAV_STATIC_RUNTIME")
+  endif()
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -32,6 +32,6 @@ if(SUPERCAV_HDF5_ARCHIVE AND SUPERCAV_SZIP_ARCHIVE AND SUPERCAV_AEC_ARCHIVE AND 
 else()
   message(STATUS "supercav: no static HDF5, szip or zlib archive found; the command links the shared libraries (slower start)")
 endif()
-if(SUPERCAV_STATIC_RUNTIME AND CMAKE_BUILD_TYPE STREQUAL "Release")
+if(SUPERCAV_LINKS_STATIC_RUNTIME)
   target_link_options(supercav PRIVATE -static-libstdc++ -static-libgcc)
 endif()

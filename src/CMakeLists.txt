@@ -50,7 +50,7 @@ target_include_directories(supercav_core
 target_link_libraries(supercav_core
   PUBLIC Eigen3::Eigen fmt::fmt-header-only nlohmann_json::nlohmann_json
   PRIVATE HDF5::HDF5)
-if(SUPERCAV_TOML_HEADER_ONLY)
+if(SUPERCAV_TOML_HEADER_ONLY OR SUPERCAV_LINKS_STATIC_RUNTIME)
   get_target_property(SUPERCAV_TOML_INCLUDE tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
   target_include_directories(supercav_core SYSTEM PRIVATE ${SUPERCAV_TOML_INCLUDE})
   target_compile_definitions(supercav_core PRIVATE TOML_HEADER_ONLY=1)
