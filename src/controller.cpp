@@ -16,8 +16,13 @@ std::optional<FieldProblem> ControllerParams::validate() const {
                         fmt::format("unknown controller type '{}' (expected one of: {})", type, fmt::join(types, ", "))};
   }
   if (delay_error <= -1.0) {
+    // -20 for -20 %: a percentage that would be a valid fraction.
+    const std::string hint = delay_error < -1.0 && delay_error > -100.0
+                                 ? fmt::format("; the error is a fraction, not a percentage: {} % would be {}",
+                                               delay_error, delay_error / 100.0)
+                                 : "";
     return FieldProblem{"controller.delay_error",
-                        fmt::format("must be > -1 (the assumed delay must stay positive), got {}", delay_error)};
+                        fmt::format("must be > -1 (the assumed delay must stay positive), got {}{}", delay_error, hint)};
   }
   return first_negative({{"controller.gains.k110", gains.k110},
                          {"controller.gains.k111", gains.k111},

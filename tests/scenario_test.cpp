@@ -355,6 +355,9 @@ TEST(BadInput, MissingFile) {
 TEST(BadInput, OtherRanges) {
   EXPECT_EQ(error_of("", {"controller.delay_error=-1"}),
             "--set: controller.delay_error: must be > -1 (the assumed delay must stay positive), got -1");
+  EXPECT_EQ(error_of("", {"controller.delay_error=-20"}),
+            "--set: controller.delay_error: must be > -1 (the assumed delay must stay positive), got -20; the error "
+            "is a fraction, not a percentage: -20 % would be -0.2");
   EXPECT_EQ(error_of("", {"cavity.noise.amplitude=1"}),
             "--set: cavity.noise.amplitude: must be < 1 so that the gap stays open, got 1");
   EXPECT_EQ(error_of("", {"output.decimate=0"}), "--set: output.decimate: must be >= 1, got 0");
