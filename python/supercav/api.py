@@ -102,7 +102,10 @@ def resolve_scenario(scenario=None, **overrides) -> dict:
     ``simulate({"cavity": {"noise": {"amplitude": 0.2}}})`` and
     ``simulate(cavity={"noise": {"amplitude": 0.2}})`` are the same run. `overrides` use
     the ``--set`` keys, dotted (``**{"vehicle.V": 70}``) or nested
-    (``vehicle={"V": 70}``). Raises ValueError for bad input, naming the
+    (``vehicle={"V": 70}``). In a scenario dict ``None`` leaves a key as the base
+    has it (what resolve_scenario gives back for an unset key), so a resolved
+    scenario runs again as it is; as an override ``None`` is refused, since
+    nothing can unset a key the base sets. Raises ValueError for bad input, naming the
     argument: ``supercav.simulate keyword argument: actuator.bandwith: unknown
     key; did you mean actuator.bandwidth?``.
     """
@@ -164,7 +167,7 @@ class Result:
     def export_tree(self) -> dict:
         """The run as the tree of ``supercav simulate --format mat|hdf5``: name,
         trajectory (columns), planing_episodes (columns start, end, mode), metrics (diverged_at NaN for a run that did not
-        diverge), scenario (nested, unset keys absent), scenario_toml, units of
+        diverge, invalid_at NaN for a valid one), scenario (nested, unset keys absent), scenario_toml, units of
         every column and metric, supercav_version."""
         from .quantities import all_quantities
 
@@ -269,9 +272,14 @@ def tracks(runs, max_z_error: float = _supercav.default_tracking_limit, allow_in
         metrics = [run.metrics if isinstance(run, Result) else run for run in runs]
         if not all(isinstance(m, Mapping) for m in metrics):
             raise TypeError("tracks: runs must be metrics (a dict or DataFrame), a Result, or a list of them")
-        unset = math.nan  # an event time of an event that did not happen
-        runs = {name: [unset if m.get(name) is None else m.get(name) for m in metrics]
-                for name in (metrics[0] if metrics else {})}
+        if not metrics:
+            return np.zeros(0, dtype=bool)
+        names = set().union(*metrics)
+        for i, m in enumerate(metrics):
+            if missing := sorted(names - m.keys()):
+                raise ValueError(f"tracks: run {i} has no metric {missing[0]!r}")
+        # None only for the time of an event that did not happen (metrics dicts spell it so).
+        runs = {name: [math.nan if m[name] is None else m[name] for m in metrics] for name in names}
     elif not hasattr(runs, "keys"):
         raise TypeError(f"tracks: runs must be metrics (a dict or DataFrame), a Result, or a list of them, "
                         f"not {type(runs).__name__}")

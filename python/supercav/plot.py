@@ -160,7 +160,7 @@ def _mark_events(axes, run) -> None:
     """A vertical line where the run left the validity envelope and where it diverged."""
     metrics = _metrics(run)
     events = []
-    if metrics.get("valid") is False:
+    if not metrics.get("valid", True):
         events.append((metrics["invalid_at"], "-.", f"leaves the validity envelope at {metrics['invalid_at']:.3f} s"))
     if metrics.get("diverged"):
         events.append((metrics["diverged_at"], ":", f"diverged at {metrics['diverged_at']:.3f} s"))

@@ -233,9 +233,16 @@ def finding_delay_degrades(d: Data) -> Finding:
 def finding_delay_instability(d: Data) -> Finding:
     study, key, compensated = DELAY_STUDY, DELAY_KEY, COMPENSATED
     low, high = (factor * PAPER_DELAY_ERROR for factor in ABOUT)
+    exact = d.nominal(study, key)
     parts = []
     for sign, name in ((1, "positive"), (-1, "negative")):
         search = d.boundaries[f"delay_error_{name}"]
+        # A loss of tracking is the error's only when the exact delay itself tracks.
+        exact_share = d.tracking_share(study, key, exact, compensated)
+        exact_tracks = exact_share >= search.stable_fraction
+        baseline = "" if exact_tracks else (
+            f"the exact delay itself tracks on only {exact_share:.0%} of the seeds, below "
+            f"{search.stable_fraction:.0%}, so no loss is the error's; ")
         values = [v for v in d.grid(study, key) if sign * v > 0]
         lost = [v for v in values if d.tracking_share(study, key, v, compensated) < search.stable_fraction]
         searched = f"[{search.arg('--from')}, {search.arg('--to')}]"
@@ -248,9 +255,9 @@ def finding_delay_instability(d: Data) -> Finding:
         parts.append(
             Part(
                 f"unstable beyond about {percent(sign * PAPER_DELAY_ERROR)}",
-                first_lost is not None and low <= abs(first_lost) <= high,
-                (f"first loss of tracking at {first_lost:+.0%}" if lost else
-                 f"every run tracks up to {max(values, key=abs):+.0%}") + f"; {found}",
+                exact_tracks and first_lost is not None and low <= abs(first_lost) <= high,
+                baseline + (f"first loss of tracking at {first_lost:+.0%}" if lost else
+                            f"every run tracks up to {max(values, key=abs):+.0%}") + f"; {found}",
             )
         )
     return Finding("4", "The vehicle goes unstable when the delay error exceeds about 20 %.", parts, study=study)

@@ -197,9 +197,13 @@ def section(r: LoopReport, tracking_limit: float, figure, number: int) -> str:
             warnings.simplefilter("ignore", api.RunWarning)
             longer = api.simulate(r.no_noise_scenario,
                                   **{"controller.sample_time": inside_s, "simulation.duration": LONG_RUN}).metrics
-        fate = (f"diverges at t = {longer['diverged_at']:.2f} s" if longer["diverged"] else
-                f"leaves the validity envelope at t = {longer['invalid_at']:.2f} s ({longer['invalid_reason']})"
-                if not longer["valid"] else "still tracks inside the validity envelope")
+        events = []
+        if not longer["valid"]:
+            events.append(f"leaves the validity envelope at t = {longer['invalid_at']:.2f} s "
+                          f"({longer['invalid_reason']})")
+        if longer["diverged"]:
+            events.append(f"diverges at t = {longer['diverged_at']:.2f} s")
+        fate = " and ".join(events) or "still tracks inside the validity envelope"
         sample_growth = (f" There the sampled loop grows at {g:.2f} 1/s, a factor {np.exp(4 * g):.3g} over the 4 s "
                          f"run, too slow to show within it: a {LONG_RUN:g} s run at {inside} {fate}.")
 

@@ -91,6 +91,11 @@ def test_tracks_of_one_run_and_a_missing_metric():
     assert list(supercav.tracks([run, diverged.metrics])) == [True, False]
     with pytest.raises(TypeError, match="tracks: runs must be metrics .* not int"):
         supercav.tracks(3)
+    partial = {k: v for k, v in run.metrics.items() if k != "valid"}
+    for runs in ([run.metrics, partial], [partial, run.metrics]):
+        with pytest.raises(ValueError, match="tracks: run [01] has no metric 'valid'"):
+            supercav.tracks(runs)
+    assert supercav.tracks([]).shape == (0,)
     with pytest.raises(ValueError, match="tracks: no column 'max_abs_z_error'"):
         supercav.tracks(metric_rows({}).drop(columns="max_abs_z_error"))
 
@@ -180,10 +185,14 @@ def delay_data(share_at_exact: float) -> Data:
 def test_a_delay_search_without_a_boundary_says_why():
     finding = rf.finding_delay_instability(delay_data(0.6))
     assert finding.parts[0].evidence == (
+        "the exact delay itself tracks on only 60% of the seeds, below 90%, so no loss is the error's; "
         "first loss of tracking at +20%; boundary search on [0, 0.5]: no boundary, --from 0 and --to 0.5 are both "
         "unstable (tracking fractions 0.6 and 0); they do not bracket a boundary")
     assert finding.parts[1].evidence.endswith("no boundary, --from 0 and --to -0.5 are both unstable "
                                               "(tracking fractions 0.6 and 0); they do not bracket a boundary")
+    # A loss at +-20 % is the paper's claim only when the exact delay tracks.
+    assert [p.holds for p in finding.parts] == [False, False]
+    assert [p.holds for p in rf.finding_delay_instability(delay_data(1.0)).parts] == [True, True]
 
 
 def actuator_data(study_share: float, monte_carlo_share: float) -> Data:
