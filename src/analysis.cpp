@@ -298,10 +298,6 @@ void analyze_loops(const Scenario& scenario, const AnalysisOptions& options, Veh
   a.planing_loop = std::move(loop);
 }
 
-}  // namespace
-
-namespace {
-
 // What the linear loops of the law leave out of the loop the scenario flies.
 std::vector<std::string> loop_caveats(const Scenario& scenario) {
   std::vector<std::string> caveats;

@@ -1,6 +1,7 @@
 #include "supercav/input_checks.hpp"
 
 #include "supercav/analysis.hpp"
+#include "supercav/controller.hpp"
 #include "supercav/quantities.hpp"
 
 #include <fmt/format.h>
@@ -112,10 +113,8 @@ std::vector<std::string> unit_warnings(const Scenario& scenario) {
   }
   // A percentage where a fraction belongs: 20 for 20 % makes the assumed delay 21 tau.
   if (const double error = scenario.controller.delay_error; error >= 1.0) {
-    warnings.push_back(fmt::format(
-        "controller.delay_error: {:g} makes the controller assume a delay of {:g} tau; the error is a fraction, not a "
-        "percentage: {:g} % would be {:g}",
-        error, 1.0 + error, error, error / 100.0));
+    warnings.push_back(fmt::format("controller.delay_error: {:g} makes the controller assume a delay of {:g} tau; {}",
+                                   error, 1.0 + error, delay_error_percentage_hint(error)));
   }
   return warnings;
 }

@@ -88,6 +88,10 @@ struct ControllerParams {
   std::optional<FieldProblem> validate() const;
 };
 
+/// "the error is a fraction, not a percentage: 20 % would be 0.2": the hint for
+/// a delay_error that reads as a percentage (20 for 20 %).
+std::string delay_error_percentage_hint(double delay_error);
+
 /// Everything a controller may be designed on, owned by the closed loop that
 /// builds it; a controller may keep references to these for its lifetime.
 struct ControllerSetup {

@@ -250,8 +250,9 @@ def simulate(scenario=None, controller=None, **overrides) -> Result:
     _warn(run_warnings, RunWarning)
     flown = resolved["controller"]["type"]
     if controller is not None:
-        flown = f"python: {getattr(controller, '__qualname__', type(controller).__name__)}"
-        resolved_toml = (f"# The Python function {flown[len('python: '):]} flew this run, not the [controller] "
+        function = getattr(controller, "__qualname__", type(controller).__name__)
+        flown = f"python: {function}"
+        resolved_toml = (f"# The Python function {function} flew this run, not the [controller] "
                          "below: that is what the scenario configures.\n" + resolved_toml)
     return Result(trajectory, metrics, name, resolved, resolved_toml, planing_episode_array(episodes), flown)
 

@@ -233,12 +233,11 @@ def finding_delay_degrades(d: Data) -> Finding:
 def finding_delay_instability(d: Data) -> Finding:
     study, key, compensated = DELAY_STUDY, DELAY_KEY, COMPENSATED
     low, high = (factor * PAPER_DELAY_ERROR for factor in ABOUT)
-    exact = d.nominal(study, key)
+    # A loss of tracking is the error's only when the exact delay itself tracks.
+    exact_share = d.tracking_share(study, key, d.nominal(study, key), compensated)
     parts = []
     for sign, name in ((1, "positive"), (-1, "negative")):
         search = d.boundaries[f"delay_error_{name}"]
-        # A loss of tracking is the error's only when the exact delay itself tracks.
-        exact_share = d.tracking_share(study, key, exact, compensated)
         exact_tracks = exact_share >= search.stable_fraction
         baseline = "" if exact_tracks else (
             f"the exact delay itself tracks on only {exact_share:.0%} of the seeds, below "
