@@ -39,10 +39,10 @@ class BasicStateHistory {
 
   /// Cubic Hermite interpolation of stored states and derivatives at time t;
   /// exact for cubic signals. Requires t <= the latest sample time.
-  State hermite(double t) const;
+  [[gnu::always_inline]] inline State hermite(double t) const;
 
   /// Linear interpolation of stored states at time t. Requires t <= latest.
-  State linear(double t) const;
+  [[gnu::always_inline]] inline State linear(double t) const;
 
   /// Number of samples pushed so far.
   std::size_t size() const { return count_; }
@@ -55,7 +55,7 @@ class BasicStateHistory {
     std::size_t lo, hi;
     double s;  // position in [0, 1] between lo and hi
   };
-  Bracket bracket(double t) const;
+  [[gnu::always_inline]] inline Bracket bracket(double t) const;
   static std::size_t capacity(double spacing, double horizon);
 
   double spacing_;
@@ -100,7 +100,7 @@ void BasicStateHistory<T>::push(const State& x, const State& x_dot) {
 }
 
 template <class T>
-typename BasicStateHistory<T>::Bracket BasicStateHistory<T>::bracket(double t) const {
+inline typename BasicStateHistory<T>::Bracket BasicStateHistory<T>::bracket(double t) const {
   assert(count_ >= 2);
   const double position = t * inverse_spacing_;
   assert(position > 0.0 && position <= static_cast<double>(count_ - 1) + 1e-9);
@@ -113,7 +113,7 @@ typename BasicStateHistory<T>::Bracket BasicStateHistory<T>::bracket(double t) c
 }
 
 template <class T>
-typename BasicStateHistory<T>::State BasicStateHistory<T>::hermite(double t) const {
+inline typename BasicStateHistory<T>::State BasicStateHistory<T>::hermite(double t) const {
   if (t <= 0.0 || count_ < 2) return t <= 0.0 ? initial_ : states_[0];
   const auto [lo, hi, s] = bracket(t);
   const double s2 = s * s, s3 = s2 * s;
@@ -126,7 +126,7 @@ typename BasicStateHistory<T>::State BasicStateHistory<T>::hermite(double t) con
 }
 
 template <class T>
-typename BasicStateHistory<T>::State BasicStateHistory<T>::linear(double t) const {
+inline typename BasicStateHistory<T>::State BasicStateHistory<T>::linear(double t) const {
   if (t <= 0.0 || count_ < 2) return t <= 0.0 ? initial_ : states_[0];
   const auto [lo, hi, s] = bracket(t);
   return T(1.0 - s) * states_[lo] + T(s) * states_[hi];

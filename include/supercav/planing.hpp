@@ -55,7 +55,7 @@ using PlaningContact = BasicPlaningContact<double>;
 /// A steady cavity is assumed (dRc/dt = 0). Lanes in free flight keep zeros; the
 /// formula is skipped when no lane planes.
 template <class T>
-BasicPlaningContact<T> planing_contact(const VehicleParams& p, const Vec4<T>& x, const Vec4<T>& x_delayed,
+[[gnu::always_inline]] inline BasicPlaningContact<T> planing_contact(const VehicleParams& p, const Vec4<T>& x, const Vec4<T>& x_delayed,
                                        const T& gap) {
   BasicPlaningContact<T> c;
   c.offset = transom_offset(p.L, x, x_delayed);
