@@ -31,29 +31,23 @@ void Recorder::reset() {
   }
 }
 
-void Recorder::record_step(std::size_t step, double t, const Plant::State& y, const Plant::State& rates,
-                           const Deflection& command, const ReferencePoint& ref, const PlaningContact& contact,
-                           double gap) {
-  totals_.add(true, y, rates, ref.z, ref.theta, contact, newtons_per_unit_force_);
-  record_events(step, t, y, command, ref, contact, gap);
+void Recorder::note_planing_change(double t, PlaningMode mode) {
+  if (was_planing_) {
+    episodes_.back().end = t;
+  } else {
+    ++metrics_.planing_episodes;
+    episodes_.push_back({t, t, mode});
+  }
+  was_planing_ = !was_planing_;
 }
 
-void Recorder::record_events(std::size_t step, double t, const Plant::State& y, const Deflection& command,
-                             const ReferencePoint& ref, const PlaningContact& contact, double gap) {
-  const bool planing = contact.mode != PlaningMode::free_flight;
-  if (planing && !was_planing_) {
-    ++metrics_.planing_episodes;
-    episodes_.push_back({t, t, contact.mode});
-  } else if (!planing && was_planing_) {
-    episodes_.back().end = t;
-  }
-  was_planing_ = planing;
-  if (!violation_) {
-    violation_ = validity_violation(envelope_, vehicle_, y.head<4>(), y.tail<2>(), contact);
-    if (violation_) metrics_.invalid_at = t;
-  }
+void Recorder::note_violation(double t, const Plant::State& y, const PlaningContact& contact) {
+  violation_ = validity_violation(envelope_, vehicle_, y.head<4>(), y.tail<2>(), contact);
+  metrics_.invalid_at = t;
+}
 
-  if (!records_row(step)) return;
+void Recorder::record_row(std::size_t step, double t, const Plant::State& y, const Deflection& command,
+                          const ReferencePoint& ref, const PlaningContact& contact, double gap) {
   if (step == next_row_step_) next_row_step_ += decimate_;
   const std::array<double, trajectory_columns.size()> row = {
       t, y[0], y[1], y[2], y[3], y[4], y[5], command[0], command[1], ref.z, ref.theta,

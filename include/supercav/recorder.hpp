@@ -185,14 +185,24 @@ class Recorder {
   /// order, 0, 1, 2, ..., once each.
   void record_step(std::size_t step, double t, const Plant::State& y, const Plant::State& rates,
                    const Deflection& command, const ReferencePoint& reference, const PlaningContact& contact,
-                   double gap);
+                   double gap) {
+    totals_.add(true, y, rates, reference.z, reference.theta, contact, newtons_per_unit_force_);
+    record_events(step, t, y, command, reference, contact, gap);
+  }
 
   /// What record_step notes beyond the running totals: planing episodes, the
   /// validity check and the decimated row. The batch engine, which keeps the
   /// totals in its lanes, calls it only at row steps and at steps that begin or
-  /// end planing or first leave the envelope, which is all it needs.
+  /// end planing or first leave the envelope, which is all it needs. Inline,
+  /// since it runs every step; what happens only at some steps is out of line.
   void record_events(std::size_t step, double t, const Plant::State& y, const Deflection& command,
-                     const ReferencePoint& reference, const PlaningContact& contact, double gap);
+                     const ReferencePoint& reference, const PlaningContact& contact, double gap) {
+    if ((contact.mode != PlaningMode::free_flight) != was_planing_) note_planing_change(t, contact.mode);
+    if (!violation_ && outside_envelope(envelope_checks<double>(envelope_, vehicle_, y.head<4>(), y.tail<2>(), contact))) {
+      note_violation(t, y, contact);
+    }
+    if (records_row(step)) record_row(step, t, y, command, reference, contact, gap);
+  }
 
   /// Whether step `step` has a row in the trajectory: every decimate-th from
   /// step 0, and the last.
@@ -223,6 +233,11 @@ class Recorder {
   static std::size_t reserved_rows(std::size_t decimate, std::size_t total_steps) {
     return total_steps / decimate + 2;
   }
+  // The parts of record_events for the steps that need them.
+  void note_planing_change(double t, PlaningMode mode);
+  void note_violation(double t, const Plant::State& y, const PlaningContact& contact);
+  void record_row(std::size_t step, double t, const Plant::State& y, const Deflection& command,
+                  const ReferencePoint& reference, const PlaningContact& contact, double gap);
   VehicleParams vehicle_;
   ValidityEnvelope envelope_;
   double newtons_per_unit_force_;
