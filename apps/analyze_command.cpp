@@ -51,7 +51,7 @@ void add_analyze_command(CLI::App& app, Action& action) {
                     "skip the planing loop's stability chart (delay error x actuator bandwidth)");
   command->callback([&action, args] {
     action = [args] {
-      const Scenario scenario = load_scenario(args->scenario);
+      const Scenario scenario = load_scenario(args->scenario, ScenarioUse::analysed);
       if (args->bode) check_output_file(*args->bode, "--bode", args->force, bode_csv_header(), "a Bode CSV");
       const VehicleAnalysis analysis = analyze(scenario, args->options);
       if (args->bode) {

@@ -1,6 +1,7 @@
 #include "commands.hpp"
 
 #include "supercav/boundary.hpp"
+#include "supercav/input_checks.hpp"
 
 #include <fmt/core.h>
 
@@ -50,7 +51,11 @@ void add_boundary_command(CLI::App& app, Action& action) {
   command->add_flag("--json", args->json, "print one JSON object instead of the summary");
   command->callback([&action, args] {
     action = [args] {
-      const Scenario scenario = load_scenario(args->scenario);
+      const Scenario scenario = load_scenario(args->scenario, ScenarioUse::flown);
+      if (const std::string_view reader = controller_type_reading(args->search.key);
+          !reader.empty() && reader != scenario.controller.type) {
+        print_warnings({unread_key_warning(args->search.key, reader)});
+      }
       const std::string source = args->scenario.file.value_or("<paper scenario>");
       args->search.tolerance = args->tolerance;
       // Both ends, then one value per halving of the bracket down to the tolerance.

@@ -27,8 +27,18 @@ struct ScenarioArgs {
 /// Adds the FILE positional and the --set option to `command`.
 void add_scenario_options(CLI::App* command, ScenarioArgs& args);
 
-/// Loads and validates the scenario named by `args` (throws InputError).
-Scenario load_scenario(const ScenarioArgs& args);
+/// What a subcommand does with its scenario, which decides its warnings.
+enum class ScenarioUse {
+  flown,     ///< runs it with its own controller: flight_warnings
+  analysed,  ///< analyses the paper's law on it, whatever the type: unit_warnings
+};
+
+/// Loads and validates the scenario named by `args` (throws InputError) and
+/// prints the warnings of its use.
+Scenario load_scenario(const ScenarioArgs& args, ScenarioUse use);
+
+/// Each warning on stderr as "supercav: warning: ...".
+void print_warnings(const std::vector<std::string>& warnings);
 
 /// Adds the repeated --set KEY=VALUE option, one value per --set, so that a
 /// FILE after it stays the positional argument.

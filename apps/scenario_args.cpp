@@ -37,14 +37,18 @@ CLI::Validator count_in_range(std::uint64_t max) {
       fmt::format("1..{}", max));
 }
 
-Scenario load_scenario(const ScenarioArgs& args) {
+void print_warnings(const std::vector<std::string>& warnings) {
+  for (const std::string& warning : warnings) fmt::print(stderr, "supercav: warning: {}\n", warning);
+}
+
+Scenario load_scenario(const ScenarioArgs& args, ScenarioUse use) {
   std::vector<Override> overrides;
   overrides.reserve(args.sets.size());
   for (const auto& text : args.sets) overrides.push_back(parse_override(text));
   std::optional<std::filesystem::path> file;
   if (args.file) file = *args.file;
   Scenario scenario = supercav::load_scenario(file, overrides);
-  for (const std::string& warning : unit_warnings(scenario)) fmt::print(stderr, "supercav: warning: {}\n", warning);
+  print_warnings(use == ScenarioUse::flown ? flight_warnings(scenario) : unit_warnings(scenario));
   return scenario;
 }
 

@@ -266,10 +266,10 @@ PYBIND11_MODULE(_supercav, m) {
       [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
          const OverrideTriples& sets) {
         const Scenario s = read_scenario(toml_text, file, source, sets);
-        return py::make_tuple(s.name, scenario_dict(s), to_toml(s), unit_warnings(s));
+        return py::make_tuple(s.name, scenario_dict(s), to_toml(s), flight_warnings(s));
       },
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
-      "Parses and validates a scenario; returns (name, nested dict, resolved TOML, unit warnings).");
+      "Parses and validates a scenario; returns (name, nested dict, resolved TOML, its flight warnings).");
 
   m.def(
       "simulate",
@@ -306,12 +306,14 @@ PYBIND11_MODULE(_supercav, m) {
         episodes["end"] = adopt(std::move(end));
         episodes["mode"] = adopt(std::move(mode));
         return py::make_tuple(trajectory, metrics_dict(result.metrics), scenario.name, scenario_dict(scenario),
-                              to_toml(scenario), unit_warnings(scenario), episodes,
+                              to_toml(scenario), controller ? unit_warnings(scenario) : flight_warnings(scenario),
+                              episodes,
                               run_warnings(scenario.name, result.metrics));
       },
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"), py::arg("controller") = py::none(),
       "Runs one scenario, with the scenario's controller or fn(t, x, history); returns (trajectory columns, "
-      "metrics, name, scenario dict, resolved TOML, unit warnings, planing episodes as start/end/mode columns, "
+      "metrics, name, scenario dict, resolved TOML, input warnings (a function's run: unit warnings only, since "
+      "what it reads is its own), planing episodes as start/end/mode columns, "
       "run warnings).");
 
   m.def(
@@ -356,10 +358,10 @@ PYBIND11_MODULE(_supercav, m) {
       [](const std::string& text, const std::string& source, const std::filesystem::path& base_dir,
          const OverrideTriples& sets) {
         const SweepPlan plan = parse_sweep(text, source, base_dir, to_overrides(sets));
-        return py::make_tuple(result_columns(plan), run_count(plan));
+        return py::make_tuple(result_columns(plan), run_count(plan), sweep_warnings(plan));
       },
       py::arg("text"), py::arg("source"), py::arg("base_dir"), py::arg("sets"),
-      "Parses a sweep file's text; returns (result columns, number of runs).");
+      "Parses a sweep file's text; returns (result columns, number of runs, warnings).");
 
   m.def(
       "run_batch",

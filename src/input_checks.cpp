@@ -52,7 +52,63 @@ std::vector<std::string> closest(std::string_view name, const std::vector<std::s
   return close;
 }
 
+// An actuator bandwidth that reads as hertz against the tracking poles of
+// controller.gains.
+std::vector<std::string> bandwidth_warnings(const Scenario& scenario) {
+  std::vector<std::string> warnings;
+  const std::vector<std::complex<double>> poles = tracking_poles(scenario.controller.gains);
+  if (poles.empty()) return warnings;
+  double slowest = std::abs(poles.front().real());
+  for (const auto& p : poles) slowest = std::min(slowest, std::abs(p.real()));
+  for (const Quantity& q : scenario_key_quantities) {
+    if (!q.name.starts_with("actuator.") || !q.name.ends_with("bandwidth")) continue;
+    const std::optional<FieldValue> value = get_field(scenario, q.name);
+    const double* bandwidth = value ? std::get_if<double>(&*value) : nullptr;
+    if (!bandwidth) continue;
+    const double as_hertz = 2.0 * std::numbers::pi * *bandwidth;
+    if (*bandwidth < slowest / 2.0 && as_hertz >= slowest / 2.0) {
+      warnings.push_back(fmt::format(
+          "{}: {} rad/s ({:.3g} Hz) is far slower than the tracking poles (slowest {:g} rad/s) and will likely lose "
+          "the vehicle; the unit is rad/s, not Hz: {} Hz would be {:.4g}",
+          q.name, *bandwidth, *bandwidth / (2.0 * std::numbers::pi), slowest, *bandwidth, as_hertz));
+    }
+  }
+  return warnings;
+}
+
+// A percentage where a fraction belongs: 20 for 20 % makes the assumed delay 21 tau.
+std::optional<std::string> delay_error_warning(const Scenario& scenario) {
+  const double error = scenario.controller.delay_error;
+  if (error < 1.0) return std::nullopt;
+  return fmt::format("controller.delay_error: {:g} makes the controller assume a delay of {:g} tau; {}", error,
+                     1.0 + error, delay_error_percentage_hint(error));
+}
+
+// The keys set away from their defaults that the scenario's controller type
+// does not read.
+std::vector<std::string> unread_controller_keys(const Scenario& scenario) {
+  const Scenario defaults;
+  std::vector<std::string> unread;
+  for (const std::string& key : scenario_keys()) {
+    const std::string_view reader = controller_type_reading(key);
+    if (!reader.empty() && reader != scenario.controller.type && get_field(scenario, key) != get_field(defaults, key)) {
+      unread.push_back(key);
+    }
+  }
+  return unread;
+}
+
 }  // namespace
+
+std::string_view controller_type_reading(std::string_view key) {
+  if (key.starts_with("controller.gains.") || key == "controller.planing_compensation") return "feedback_linearizing";
+  if (key.starts_with("controller.receding_horizon.")) return "receding_horizon";
+  return {};
+}
+
+std::string unread_key_warning(std::string_view key, std::string_view reader) {
+  return fmt::format("{}: has no effect: only controller.type = \"{}\" reads it", key, reader);
+}
 
 std::string key_suggestion(std::string_view key) {
   const std::vector<std::string> keys = scenario_keys();
@@ -93,28 +149,17 @@ std::optional<FieldProblem> find_unit_problem(const Scenario& scenario) {
 }
 
 std::vector<std::string> unit_warnings(const Scenario& scenario) {
+  std::vector<std::string> warnings = bandwidth_warnings(scenario);
+  if (std::optional<std::string> warning = delay_error_warning(scenario)) warnings.push_back(std::move(*warning));
+  return warnings;
+}
+
+std::vector<std::string> flight_warnings(const Scenario& scenario) {
   std::vector<std::string> warnings;
-  const std::vector<std::complex<double>> poles = tracking_poles(scenario.controller.gains);
-  if (poles.empty()) return warnings;
-  double slowest = std::abs(poles.front().real());
-  for (const auto& p : poles) slowest = std::min(slowest, std::abs(p.real()));
-  for (const Quantity& q : scenario_key_quantities) {
-    if (!q.name.starts_with("actuator.") || !q.name.ends_with("bandwidth")) continue;
-    const std::optional<FieldValue> value = get_field(scenario, q.name);
-    const double* bandwidth = value ? std::get_if<double>(&*value) : nullptr;
-    if (!bandwidth) continue;
-    const double as_hertz = 2.0 * std::numbers::pi * *bandwidth;
-    if (*bandwidth < slowest / 2.0 && as_hertz >= slowest / 2.0) {
-      warnings.push_back(fmt::format(
-          "{}: {} rad/s ({:.3g} Hz) is far slower than the tracking poles (slowest {:g} rad/s) and will likely lose "
-          "the vehicle; the unit is rad/s, not Hz: {} Hz would be {:.4g}",
-          q.name, *bandwidth, *bandwidth / (2.0 * std::numbers::pi), slowest, *bandwidth, as_hertz));
-    }
-  }
-  // A percentage where a fraction belongs: 20 for 20 % makes the assumed delay 21 tau.
-  if (const double error = scenario.controller.delay_error; error >= 1.0) {
-    warnings.push_back(fmt::format("controller.delay_error: {:g} makes the controller assume a delay of {:g} tau; {}",
-                                   error, 1.0 + error, delay_error_percentage_hint(error)));
+  if (scenario.controller.type == "feedback_linearizing") warnings = bandwidth_warnings(scenario);
+  if (std::optional<std::string> warning = delay_error_warning(scenario)) warnings.push_back(std::move(*warning));
+  for (const std::string& key : unread_controller_keys(scenario)) {
+    warnings.push_back(unread_key_warning(key, controller_type_reading(key)));
   }
   return warnings;
 }

@@ -338,6 +338,37 @@ std::size_t run_count(const SweepPlan& plan) {
   return points * plan.repetitions;
 }
 
+std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
+  std::vector<std::string> flown = {plan.base.controller.type};
+  for (const GridAxis& axis : plan.grid) {
+    if (axis.key != "controller.type") continue;
+    flown.clear();
+    for (const FieldValue& value : axis.values) flown.push_back(std::get<std::string>(value));
+  }
+  std::vector<std::string> warnings;
+  for (std::size_t i = 0; i < flown.size(); ++i) {
+    Scenario flying = plan.base;
+    flying.controller.type = flown[i];
+    const std::vector<std::string> found = flight_warnings(flying);
+    if (i == 0) {
+      warnings = found;
+    } else {
+      std::erase_if(warnings, [&](const std::string& w) { return std::ranges::find(found, w) == found.end(); });
+    }
+  }
+  // A base value that every run overrides is not flown.
+  std::erase_if(warnings, [&](const std::string& w) {
+    return std::ranges::any_of(plan.parameter_keys, [&](const std::string& key) { return w.starts_with(key + ":"); });
+  });
+  for (const std::string& key : plan.parameter_keys) {
+    const std::string_view reader = controller_type_reading(key);
+    if (reader.empty() || std::ranges::find(flown, reader) != flown.end()) continue;
+    std::string warning = unread_key_warning(key, reader);
+    if (std::ranges::find(warnings, warning) == warnings.end()) warnings.push_back(std::move(warning));
+  }
+  return warnings;
+}
+
 std::uint64_t run_seed(std::uint64_t sweep_seed, std::size_t index) {
   return splitmix_finalise(sweep_seed + (static_cast<std::uint64_t>(index) + 1) * splitmix_gamma) >> 1;
 }

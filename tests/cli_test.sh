@@ -116,6 +116,16 @@ expect_bad_input "degrees for radians" \
 "$SUPERCAV" simulate --set actuator.bandwidth=30 --set simulation.duration=0.1 --out hz >/dev/null 2>err.txt
 check "hertz for rad/s warns" grep -qF "supercav: warning: actuator.bandwidth: 30 rad/s (4.77 Hz) is far slower than the tracking poles (slowest 200 rad/s) and will likely lose the vehicle; the unit is rad/s, not Hz: 30 Hz would be 188.5" err.txt
 rm -rf hz
+"$SUPERCAV" simulate --set controller.receding_horizon.horizon=0.2 --set simulation.duration=0.1 --out unread >/dev/null 2>err.txt
+check "a setting of another controller type warns" grep -qxF 'supercav: warning: controller.receding_horizon.horizon: has no effect: only controller.type = "receding_horizon" reads it' err.txt
+printf '[set]\n"simulation.duration" = 0.02\n[grid]\n"controller.gains.k110" = [40000.0, 50000.0]\n"controller.type" = ["receding_horizon"]\n' > unread.toml
+"$SUPERCAV" sweep unread.toml --out unread_sweep >/dev/null 2>err.txt
+check "a swept key no run reads warns" grep -qxF 'supercav: warning: controller.gains.k110: has no effect: only controller.type = "feedback_linearizing" reads it' err.txt
+"$SUPERCAV" boundary --key controller.receding_horizon.horizon --from 0.1 --to 0.2 --set simulation.duration=0.02 >/dev/null 2>err.txt || true
+check "a searched key the controller does not read warns" grep -qxF 'supercav: warning: controller.receding_horizon.horizon: has no effect: only controller.type = "receding_horizon" reads it' err.txt
+"$SUPERCAV" analyze --set controller.type=receding_horizon --set controller.gains.k110=1e5 >/dev/null 2>err.txt
+check "analyze reads the gains under any type: no warning" test ! -s err.txt
+rm -rf unread unread_sweep unread.toml
 expect_bad_input "did you mean, spelling" "--set: actuator.bandwith: unknown key; did you mean actuator.bandwidth?" --set actuator.bandwith=100
 expect_bad_input "did you mean, section" "--set: noise.amplitude: unknown key; did you mean cavity.noise.amplitude?" --set noise.amplitude=0.2
 expect_bad_input "sweep file given to simulate" \

@@ -66,5 +66,44 @@ TEST(UnitWarnings, ADelayErrorThatReadsAsAPercentage) {
             "percentage: 20 % would be 0.2");
 }
 
+TEST(FlightWarnings, ASettingOfAControllerTypeNotFlown) {
+  Scenario s = paper_scenario();
+  s.controller.receding_horizon.horizon = 0.2;  // read only by receding_horizon
+  ASSERT_EQ(flight_warnings(s).size(), 1u);
+  EXPECT_EQ(flight_warnings(s)[0],
+            "controller.receding_horizon.horizon: has no effect: only controller.type = \"receding_horizon\" reads it");
+  s.controller.type = "receding_horizon";
+  EXPECT_TRUE(flight_warnings(s).empty());
+  s.controller.gains.k110 = 1e5;
+  s.controller.planing_compensation = false;
+  EXPECT_EQ(flight_warnings(s),
+            (std::vector<std::string>{
+                "controller.planing_compensation: has no effect: only controller.type = \"feedback_linearizing\" reads it",
+                "controller.gains.k110: has no effect: only controller.type = \"feedback_linearizing\" reads it"}));
+  // The analysis reads the paper's law whatever the type: no such warnings.
+  EXPECT_TRUE(unit_warnings(s).empty());
+  // A key every type reads, or one at its default, says nothing.
+  s = paper_scenario();
+  s.controller.type = "receding_horizon";
+  s.controller.sample_time = 2e-4;
+  EXPECT_TRUE(flight_warnings(s).empty());
+  EXPECT_EQ(controller_type_reading("controller.delay_error"), "");
+}
+
+TEST(FlightWarnings, TheHertzCheckOnlyWhereTheGainsFly) {
+  Scenario s = paper_scenario();
+  s.actuator.bandwidth = 30.0;
+  EXPECT_EQ(flight_warnings(s), unit_warnings(s));
+  ASSERT_EQ(flight_warnings(s).size(), 1u);
+  // Under receding_horizon the tracking poles of controller.gains are not flown.
+  s.controller.type = "receding_horizon";
+  EXPECT_TRUE(flight_warnings(s).empty());
+  EXPECT_EQ(unit_warnings(s).size(), 1u);
+  // The delay error is every type's.
+  s.controller.delay_error = 20.0;
+  ASSERT_EQ(flight_warnings(s).size(), 1u);
+  EXPECT_TRUE(flight_warnings(s)[0].starts_with("controller.delay_error: 20 makes"));
+}
+
 }  // namespace
 }  // namespace supercav

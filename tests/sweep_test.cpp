@@ -791,4 +791,25 @@ TEST(SweepTree, TypesEveryColumnOfTheResults) {
   EXPECT_EQ(results.children.size(), result_columns(plan).size());
 }
 
+TEST(SweepWarnings, ASweptKeyThatNoRunsControllerReads) {
+  const std::string horizon = "controller.receding_horizon.horizon: has no effect: only controller.type = "
+                              "\"receding_horizon\" reads it";
+  const std::string grid = std::string(short_runs) + "[grid]\n\"controller.receding_horizon.horizon\" = [0.1, 0.2]\n";
+  EXPECT_EQ(sweep_warnings(plan_of(grid)), std::vector<std::string>{horizon});
+  // Flown by some runs of the grid: no warning.
+  EXPECT_TRUE(sweep_warnings(plan_of(grid + "\"controller.type\" = [\"feedback_linearizing\", \"receding_horizon\"]\n"))
+                  .empty());
+  // The base's setting counts once, and only when no run flies its type.
+  const std::string set = std::string(short_runs) + "\"controller.receding_horizon.horizon\" = 0.2\n";
+  EXPECT_EQ(sweep_warnings(plan_of(set + "[grid]\n\"controller.delay_error\" = [0.0, 0.1]\n")),
+            std::vector<std::string>{horizon});
+  EXPECT_TRUE(
+      sweep_warnings(plan_of(set + "[grid]\n\"controller.type\" = [\"receding_horizon\", \"feedback_linearizing\"]\n"))
+          .empty());
+  // The base's other warnings stay, unless the runs override the key.
+  const std::string hertz = std::string(short_runs) + "\"actuator.bandwidth\" = 30.0\n";
+  EXPECT_EQ(sweep_warnings(plan_of(hertz)).size(), 1u);
+  EXPECT_TRUE(sweep_warnings(plan_of(hertz + "[grid]\n\"actuator.bandwidth\" = [150.0, 200.0]\n")).empty());
+}
+
 }  // namespace

@@ -32,7 +32,23 @@ std::optional<FieldProblem> find_unit_problem(const Scenario& scenario);
 
 /// Values that are valid but look like a unit mix-up, as one-line warnings
 /// "key: reason": an actuator bandwidth that reads as hertz, slower than half
-/// the slowest tracking pole while 2 pi times it would not be.
+/// the slowest tracking pole of controller.gains while 2 pi times it would
+/// not be; a delay error that reads as a percentage.
 std::vector<std::string> unit_warnings(const Scenario& scenario);
+
+/// The warnings of a run flown by the scenario's own controller: unit_warnings
+/// (the bandwidth check only when the paper's law, whose poles it compares
+/// with, flies), and each setting of another controller type
+/// (controller.gains.* under receding_horizon, say), set away from its
+/// default, that the controller flown does not read.
+std::vector<std::string> flight_warnings(const Scenario& scenario);
+
+/// The one controller type that reads `key` ("feedback_linearizing" for
+/// controller.gains.* and controller.planing_compensation, "receding_horizon"
+/// for controller.receding_horizon.*), or empty for a key every type may read.
+std::string_view controller_type_reading(std::string_view key);
+
+/// "key: has no effect: only controller.type = "reader" reads it".
+std::string unread_key_warning(std::string_view key, std::string_view reader);
 
 }  // namespace supercav

@@ -75,6 +75,12 @@ SweepPlan parse_sweep(std::string_view toml_text, std::string_view source,
 /// Number of runs: grid points times Monte Carlo repetitions.
 std::size_t run_count(const SweepPlan& plan);
 
+/// The plan's one-line warnings: the base scenario's flight_warnings that
+/// hold for every controller type the runs fly, except those of keys the runs
+/// sweep or sample, and the swept or sampled keys that only a type no run
+/// flies reads.
+std::vector<std::string> sweep_warnings(const SweepPlan& plan);
+
 /// Seed of run `index`: the (index+1)-th output of splitmix64 started at
 /// `sweep_seed` (Steele, Lea, Flood 2014), shifted right by one bit so that it fits
 /// a non-negative int64 (noise seeds, CSV readers). Neighbouring indices give

@@ -110,9 +110,9 @@ def resolve_scenario(scenario=None, **overrides) -> dict:
     key; did you mean actuator.bandwidth?``.
     """
     text, file, source = _source(scenario, "resolve_scenario")
-    _name, resolved, _toml, unit_warnings = _supercav.resolve_scenario(text, file, source,
+    _name, resolved, _toml, input_warnings = _supercav.resolve_scenario(text, file, source,
                                                                         _overrides(overrides, "resolve_scenario"))
-    _warn(unit_warnings)
+    _warn(input_warnings)
     return resolved
 
 
@@ -122,9 +122,9 @@ class RunWarning(UserWarning):
     silences them in loops that read the metrics themselves."""
 
 
-def _warn(unit_warnings: list[str], category: type[Warning] = UserWarning) -> None:
+def _warn(messages: list[str], category: type[Warning] = UserWarning) -> None:
     """The engine's warnings (an actuator bandwidth that reads as Hz, say) as `category`."""
-    for message in unit_warnings:
+    for message in messages:
         warnings.warn(message, category, stacklevel=3)
 
 
@@ -244,9 +244,9 @@ def simulate(scenario=None, controller=None, **overrides) -> Result:
                         f"or a dict of [controller] keys such as {{\"type\": \"receding_horizon\"}}, "
                         f"not {type(controller).__name__}")
     text, file, source = _source(scenario, "simulate")
-    trajectory, metrics, name, resolved, resolved_toml, unit_warnings, episodes, run_warnings = _supercav.simulate(
+    trajectory, metrics, name, resolved, resolved_toml, input_warnings, episodes, run_warnings = _supercav.simulate(
         text, file, source, _overrides(overrides, "simulate"), controller)
-    _warn(unit_warnings)
+    _warn(input_warnings)
     _warn(run_warnings, RunWarning)
     flown = resolved["controller"]["type"]
     if controller is not None:

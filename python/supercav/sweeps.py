@@ -16,7 +16,7 @@ from pathlib import Path
 import pandas as pd
 
 from . import _supercav
-from .api import _overrides, toml_literal
+from .api import _overrides, _warn, toml_literal
 
 
 def sweep_document(spec: Mapping) -> str:
@@ -81,7 +81,8 @@ def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, pr
         raise ValueError(f"supercav.sweep: chunk_size must be a whole number of runs, at least 1, not {chunk_size!r}")
     text, source, base_dir = _read_spec(spec)
     sets = _overrides(overrides, "sweep")
-    columns, total = _supercav.sweep_plan(text, source, base_dir, sets)
+    columns, total, plan_warnings = _supercav.sweep_plan(text, source, base_dir, sets)
+    _warn(plan_warnings)
     if client is None:
         threads = jobs or os.cpu_count() or 1
         size = chunk_size or max(16 * threads, -(-total // 100))

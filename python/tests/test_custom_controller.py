@@ -1,6 +1,7 @@
 """Controllers written in Python: supercav.simulate(scenario, controller=fn)."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -79,6 +80,16 @@ def test_the_function_sees_measurements_actuators_and_its_own_history():
     assert run.scenario_toml.startswith("# The Python function test_the_function_sees_measurements_actuators_and_its"
                                         "_own_history.<locals>.hold flew this run, not the [controller] below")
     assert supercav.simulate(**{"simulation.duration": 0.01}).controller == "feedback_linearizing"
+
+
+def test_settings_of_a_controller_type_warn_only_when_that_type_could_fly():
+    horizon = {"simulation.duration": 0.005, "controller.receding_horizon.horizon": 0.2}
+    with pytest.warns(UserWarning, match=r'controller\.receding_horizon\.horizon: has no effect'):
+        supercav.simulate(**horizon)
+    # What a Python function reads is its own: no claim about the keys it ignores.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        supercav.simulate(controller=lambda t, x, history: (0.0, 0.03), **horizon)
 
 
 def test_history_is_read_only():

@@ -103,3 +103,11 @@ def test_batched_sweep_rows_equal_their_single_runs_bit_for_bit():
             if isinstance(value, str) or value is None:
                 continue
             assert float(row[name]) == float(value), (row["run"], name)
+
+
+def test_a_swept_key_no_run_reads_warns():
+    spec = {"set": {"simulation.duration": 0.05}, "grid": {"controller.receding_horizon.horizon": [0.1, 0.2]}}
+    with pytest.warns(UserWarning, match=r'controller\.receding_horizon\.horizon: has no effect: only '
+                                         r'controller\.type = "receding_horizon" reads it'):
+        rows = supercav.sweep(spec)
+    assert len(rows) == 2
