@@ -90,7 +90,7 @@ class LaneGroup {
     const double dt = options_.dt;
     const ReferenceTrack track(loop_.controller_setup().maneuver, plant_.vehicle().linear.V);
     const detail::LaneValues& v = kernel_->values();
-    ReferencePoint reference = track.at(0.0);
+    ReferencePose reference = track.pose_at(0.0);
     std::array<bool, detail::max_lanes> done{};
     std::array<double, detail::max_lanes> stop_time{};
     std::array<std::string, detail::max_lanes> stop_reason;
@@ -120,7 +120,7 @@ class LaneGroup {
         break;
       }
       const double t_next = static_cast<double>(step + 1) * dt;
-      reference = track.at(t_next);
+      reference = track.pose_at(t_next);
       if (kernel_->finish_step(t, reference.z)) {
         for (std::size_t i = 0; i < lanes_; ++i) {
           if (v.diverging[i] != 0.0) {

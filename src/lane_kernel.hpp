@@ -61,7 +61,7 @@ class LaneKernel {
   /// held over the step; stores the state in the cavity memory and adds the
   /// step to the running lanes' totals against `reference`. Returns whether a
   /// running lane has an event (values().events).
-  virtual bool first_stage(double t, const LaneDoubles& gap, const ReferencePoint& reference) = 0;
+  virtual bool first_stage(double t, const LaneDoubles& gap, const ReferencePose& reference) = 0;
   /// The other RK4 stages: the state at t + dt, checked against the reference
   /// depth z_next (m) there. Returns whether a running lane diverges
   /// (values().diverging).
@@ -108,7 +108,7 @@ class BatchLaneKernel final : public LaneKernel {
                                               actuator_clips(actuator.cavitator, y_[5], command_[1]));
   }
 
-  bool first_stage(double t, const LaneDoubles& gap, const ReferencePoint& reference) override {
+  bool first_stage(double t, const LaneDoubles& gap, const ReferencePose& reference) override {
     gap_ = load(gap);
     const BasicPlaningContact<B> contact = plant_.contact(y_, memory_.hermite(t - delay_), gap_);
     k1_ = plant_.rates(y_, contact.force, command_);

@@ -47,7 +47,7 @@ void Recorder::note_violation(double t, const Plant::State& y, const PlaningCont
 }
 
 void Recorder::record_row(std::size_t step, double t, const Plant::State& y, const Deflection& command,
-                          const ReferencePoint& ref, const PlaningContact& contact, double gap) {
+                          const ReferencePose& ref, const PlaningContact& contact, double gap) {
   if (step == next_row_step_) next_row_step_ += decimate_;
   const std::array<double, trajectory_columns.size()> row = {
       t, y[0], y[1], y[2], y[3], y[4], y[5], command[0], command[1], ref.z, ref.theta,

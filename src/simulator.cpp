@@ -70,7 +70,7 @@ void Simulator::reset() {
   recorder_.reset();
   y_ = plant_.initial_state();
   command_ = y_.tail<2>();
-  reference_ = reference_track_.at(0.0);
+  reference_ = reference_track_.pose_at(0.0);
   step_index_ = 0;
   next_sample_step_ = 0;
   done_ = false;
@@ -120,7 +120,7 @@ bool Simulator::step() {
   });
   ++step_index_;
 
-  reference_ = reference_track_.at(time());
+  reference_ = reference_track_.pose_at(time());
   if (divergence_of(y_, reference_.z, options_.max_depth_error) != Divergence::none) {
     done_ = true;
     recorder_.finish(time(), divergence_reason(y_, reference_.z, options_.max_depth_error));

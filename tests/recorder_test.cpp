@@ -21,7 +21,7 @@ TEST(Recorder, MetricsCoverEveryStepAndTheTrajectoryEveryDecimatedOne) {
   ValidityEnvelope envelope;
   envelope.max_angle_of_attack = 0.4;
   Recorder recorder(vehicle, envelope, 2, 4);  // steps 0..4, rows at 0, 2, 4
-  const ReferencePoint ref{};
+  const ReferencePose ref{};
   Plant::State y = Plant::State::Zero(), rates = Plant::State::Zero();
   const PlaningContact contacts[] = {PlaningContact{}, planing(0.01, 1.0), planing(0.03, -2.0), PlaningContact{},
                                      planing(0.02, 0.5)};
@@ -61,7 +61,7 @@ TEST(Recorder, MetricsCoverEveryStepAndTheTrajectoryEveryDecimatedOne) {
 
 TEST(Recorder, AStopReasonMarksTheRunDiverged) {
   Recorder recorder(VehicleParams{}, ValidityEnvelope{}, 1, 10);
-  recorder.record_step(0, 0.0, Plant::State::Zero(), Plant::State::Zero(), Deflection::Zero(), ReferencePoint{},
+  recorder.record_step(0, 0.0, Plant::State::Zero(), Plant::State::Zero(), Deflection::Zero(), ReferencePose{},
                        PlaningContact{}, 0.04);
   recorder.finish(0.5, "controller: infeasible");
   EXPECT_TRUE(recorder.metrics().diverged);
@@ -100,7 +100,7 @@ TEST(Recorder, PlaningEpisodesComeFromEveryStepNotFromTheDecimatedRows) {
   Recorder recorder(VehicleParams{}, ValidityEnvelope{}, 1000, last);  // rows only at steps 0 and 7
   for (std::size_t k = 0; k <= last; ++k) {
     recorder.record_step(k, 0.1 * static_cast<double>(k), Plant::State::Zero(), Plant::State::Zero(),
-                         Deflection::Zero(), ReferencePoint{}, in_mode(modes[k]), 0.04);
+                         Deflection::Zero(), ReferencePose{}, in_mode(modes[k]), 0.04);
   }
   recorder.finish(0.75);  // ends in contact: the last episode closes at the end of the run
   const std::vector<PlaningEpisode> episodes = recorder.take_planing_episodes();
@@ -120,7 +120,7 @@ TEST(Recorder, PlaningEpisodesComeFromEveryStepNotFromTheDecimatedRows) {
 
 TEST(Recorder, ResetForgetsTheEpisodesOfTheLastRun) {
   Recorder recorder(VehicleParams{}, ValidityEnvelope{}, 1, 1);
-  recorder.record_step(0, 0.0, Plant::State::Zero(), Plant::State::Zero(), Deflection::Zero(), ReferencePoint{},
+  recorder.record_step(0, 0.0, Plant::State::Zero(), Plant::State::Zero(), Deflection::Zero(), ReferencePose{},
                        in_mode(PlaningMode::bottom_planing), 0.04);
   recorder.reset();
   recorder.finish(0.0);

@@ -184,7 +184,7 @@ class Recorder {
   /// command, the reference, the wall contact and the gap. Steps come in
   /// order, 0, 1, 2, ..., once each.
   void record_step(std::size_t step, double t, const Plant::State& y, const Plant::State& rates,
-                   const Deflection& command, const ReferencePoint& reference, const PlaningContact& contact,
+                   const Deflection& command, const ReferencePose& reference, const PlaningContact& contact,
                    double gap) {
     totals_.add(true, y, rates, reference.z, reference.theta, contact, newtons_per_unit_force_);
     record_events(step, t, y, command, reference, contact, gap);
@@ -196,7 +196,7 @@ class Recorder {
   /// end planing or first leave the envelope, which is all it needs. Inline,
   /// since it runs every step; what happens only at some steps is out of line.
   void record_events(std::size_t step, double t, const Plant::State& y, const Deflection& command,
-                     const ReferencePoint& reference, const PlaningContact& contact, double gap) {
+                     const ReferencePose& reference, const PlaningContact& contact, double gap) {
     if ((contact.mode != PlaningMode::free_flight) != was_planing_) note_planing_change(t, contact.mode);
     if (!violation_ && outside_envelope(envelope_checks<double>(envelope_, vehicle_, y.head<4>(), y.tail<2>(), contact))) {
       note_violation(t, y, contact);
@@ -237,7 +237,7 @@ class Recorder {
   void note_planing_change(double t, PlaningMode mode);
   void note_violation(double t, const Plant::State& y, const PlaningContact& contact);
   void record_row(std::size_t step, double t, const Plant::State& y, const Deflection& command,
-                  const ReferencePoint& reference, const PlaningContact& contact, double gap);
+                  const ReferencePose& reference, const PlaningContact& contact, double gap);
   VehicleParams vehicle_;
   ValidityEnvelope envelope_;
   double newtons_per_unit_force_;

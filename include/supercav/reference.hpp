@@ -40,6 +40,13 @@ struct ReferencePoint {
   double theta, q, q_dot;            ///< rad, rad/s, rad/s^2
 };
 
+/// The reference's depth and pitch alone: what the record and the divergence
+/// rule compare the state with.
+struct ReferencePose {
+  double z;      ///< m
+  double theta;  ///< rad
+};
+
 /// The manoeuvre flown at one speed, with its per-run constants worked out once
 /// (the simulator and the controller ask for it at every step):
 /// z_ref(t) = -A s((t - t1)/Tr) before the return start t3 = t1 + Tr + hold,
@@ -50,6 +57,11 @@ class ReferenceTrack {
   ReferenceTrack(const ManeuverParams& maneuver, double speed);
   /// The reference at time t, s.
   [[gnu::always_inline]] ReferencePoint at(double t) const;
+  /// Its depth and pitch; inline, so that only they are computed.
+  ReferencePose pose_at(double t) const {
+    const ReferencePoint r = at(t);
+    return {r.z, r.theta};
+  }
 
  private:
   double amplitude_;             // A, m

@@ -124,7 +124,7 @@ class Simulator {
   Recorder recorder_;
   State y_;
   Deflection command_;
-  ReferencePoint reference_;  // at the current step start
+  ReferencePose reference_;  // at the current step start
   std::size_t step_index_ = 0;
   std::size_t next_sample_step_ = 0;  // a counter, not step_index_ % steps_per_sample_: no division per step
   bool done_ = false;
