@@ -1,6 +1,7 @@
 #include "commands.hpp"
 
 #include "supercav/boundary.hpp"
+#include "supercav/controller_factory.hpp"
 #include "supercav/input_checks.hpp"
 
 #include <fmt/core.h>

@@ -2,6 +2,7 @@
 
 #include "supercav/analysis.hpp"
 #include "supercav/controller.hpp"
+#include "supercav/controller_factory.hpp"
 #include "supercav/quantities.hpp"
 
 #include <fmt/format.h>
@@ -99,12 +100,6 @@ std::vector<std::string> unread_controller_keys(const Scenario& scenario) {
 }
 
 }  // namespace
-
-std::string_view controller_type_reading(std::string_view key) {
-  if (key.starts_with("controller.gains.") || key == "controller.planing_compensation") return "feedback_linearizing";
-  if (key.starts_with("controller.receding_horizon.")) return "receding_horizon";
-  return {};
-}
 
 std::string unread_key_warning(std::string_view key, std::string_view reader) {
   return fmt::format("{}: has no effect: only controller.type = \"{}\" reads it", key, reader);

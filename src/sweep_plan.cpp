@@ -1,5 +1,6 @@
 #include "supercav/sweep.hpp"
 
+#include "supercav/controller_factory.hpp"
 #include "supercav/input_checks.hpp"
 #include "supercav/io.hpp"
 #include "sweep_internal.hpp"

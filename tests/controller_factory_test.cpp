@@ -1,6 +1,7 @@
 #include "supercav/controller_factory.hpp"
 
 #include "supercav/feedback_linearizing_controller.hpp"
+#include "supercav/scenario.hpp"
 
 #include <gtest/gtest.h>
 
@@ -27,6 +28,20 @@ TEST(ControllerFactory, BuildsTheNamedTypeAndRefusesUnknownOnes) {
   EXPECT_NE(dynamic_cast<FeedbackLinearizingController*>(make_controller(setup).get()), nullptr);
   params.type = "pid";
   EXPECT_THROW(make_controller(setup), std::invalid_argument);
+}
+
+TEST(ControllerFactory, NamesTheTypeThatAloneReadsAKey) {
+  EXPECT_EQ(controller_type_reading("controller.gains.k110"), "feedback_linearizing");
+  EXPECT_EQ(controller_type_reading("controller.planing_compensation"), "feedback_linearizing");
+  EXPECT_EQ(controller_type_reading("controller.receding_horizon.horizon"), "receding_horizon");
+  EXPECT_EQ(controller_type_reading("controller.delay_error"), "");
+  EXPECT_EQ(controller_type_reading("actuator.bandwidth"), "");
+  // Every type owns real keys: a misspelt prefix would own none.
+  for (const std::string& type : controller_types()) {
+    std::size_t owned = 0;
+    for (const std::string& key : scenario_keys()) owned += controller_type_reading(key) == type ? 1 : 0;
+    EXPECT_GT(owned, 0u) << type;
+  }
 }
 
 TEST(ControllerParams, ValidateNamesTheKey) {

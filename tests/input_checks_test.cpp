@@ -2,6 +2,8 @@
 
 #include "supercav/input_checks.hpp"
 
+#include "supercav/controller_factory.hpp"
+
 #include <gtest/gtest.h>
 
 namespace supercav {

@@ -43,11 +43,6 @@ std::vector<std::string> unit_warnings(const Scenario& scenario);
 /// default, that the controller flown does not read.
 std::vector<std::string> flight_warnings(const Scenario& scenario);
 
-/// The one controller type that reads `key` ("feedback_linearizing" for
-/// controller.gains.* and controller.planing_compensation, "receding_horizon"
-/// for controller.receding_horizon.*), or empty for a key every type may read.
-std::string_view controller_type_reading(std::string_view key);
-
 /// "key: has no effect: only controller.type = "reader" reads it".
 std::string unread_key_warning(std::string_view key, std::string_view reader);
 
