@@ -32,6 +32,20 @@ def flatten(mapping: Mapping, prefix: str = "") -> Iterator[tuple[str, Any]]:
             yield dotted, value
 
 
+def _dotted_items(mapping: Mapping, source: str) -> list[tuple[str, Any]]:
+    """flatten(mapping), refusing a key that a nested and a dotted spelling both
+    give ({"actuator": {"bandwidth": 150}, "actuator.bandwidth": 300}): which
+    one should fly is not for the order of a dict to decide."""
+    items = list(flatten(mapping))
+    seen = set()
+    for key, _ in items:
+        if key in seen:
+            raise _supercav.InputError(f"{source}: {key}: is given twice (a nested and a dotted spelling name the "
+                                       "same key)")
+        seen.add(key)
+    return items
+
+
 def toml_literal(value: Any) -> str:
     """A Python scalar as a TOML value, for the engine's own type checks."""
     if isinstance(value, np.ndarray):
@@ -56,10 +70,11 @@ def toml_literal(value: Any) -> str:
     return json.dumps(str(value))
 
 
-def toml_document(mapping: Mapping) -> str:
-    """A nested mapping of scalars as a TOML document (sections from the dots)."""
+def toml_document(mapping: Mapping, source: str) -> str:
+    """A nested mapping of scalars as a TOML document (sections from the dots);
+    `source` names the mapping in the message for a key given twice."""
     top, sections = [], {}
-    for key, value in flatten(mapping):
+    for key, value in _dotted_items(mapping, source):
         if value is None:  # unset, as resolve_scenario gives it: the base's value
             continue
         section, _, leaf = key.rpartition(".")
@@ -73,7 +88,7 @@ def _overrides(overrides: Mapping, function: str) -> list[tuple[str, str, str]]:
     """(key, TOML literal, source) for the engine; messages name the keyword
     arguments of `function` ("simulate": "supercav.simulate keyword argument")."""
     source = f"supercav.{function} keyword argument"
-    pairs = list(flatten(overrides))
+    pairs = _dotted_items(overrides, source)
     for key, value in pairs:
         if value is None:
             raise ValueError(f"{source}: {key}: None cannot be set; leave the key out to keep the base's value")
@@ -89,7 +104,8 @@ def _source(scenario, function: str) -> tuple[str | None, str | None, str]:
     if scenario is None:
         return None, None, "<paper scenario>"
     if isinstance(scenario, Mapping):
-        return toml_document(scenario), None, f"supercav.{function} scenario dict"
+        source = f"supercav.{function} scenario dict"
+        return toml_document(scenario, source), None, source
     return None, str(Path(scenario)), str(scenario)
 
 

@@ -135,6 +135,17 @@ def test_bad_files_and_dicts_name_their_source(tmp_path):
     assert str(error.value) == "supercav.simulate scenario dict: vehicle.speed: unknown key; `supercav keys` lists every key"
 
 
+def test_a_key_given_nested_and_dotted_is_refused_whichever_comes_first():
+    for scenario in ({"actuator": {"bandwidth": 150}, "actuator.bandwidth": 300},
+                     {"actuator.bandwidth": 300, "actuator": {"bandwidth": 150}}):
+        with pytest.raises(ValueError) as error:
+            supercav.simulate(scenario)
+        assert str(error.value) == ("supercav.simulate scenario dict: actuator.bandwidth: is given twice (a nested "
+                                    "and a dotted spelling name the same key)")
+    with pytest.raises(ValueError, match=r"^supercav\.simulate keyword argument: actuator\.bandwidth: is given twice"):
+        supercav.simulate(actuator={"bandwidth": 150}, **{"actuator.bandwidth": 300})
+
+
 def test_a_diverged_run_is_a_result():
     with pytest.warns(supercav.RunWarning, match=r"run 'paper' diverged at t = \d\.\d{4} s"):
         run = supercav.simulate(**{"actuator.bandwidth": 20})
