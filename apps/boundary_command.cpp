@@ -1,15 +1,17 @@
 #include "commands.hpp"
 
 #include "supercav/boundary.hpp"
-#include "supercav/controller_factory.hpp"
 #include "supercav/input_checks.hpp"
 
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
+#include <string>
 #include <unistd.h>
 
 namespace supercav::cli {
@@ -52,10 +54,15 @@ void add_boundary_command(CLI::App& app, Action& action) {
   command->add_flag("--json", args->json, "print one JSON object instead of the summary");
   command->callback([&action, args] {
     action = [args] {
+      for (const std::string& set : args->scenario.sets) {
+        if (parse_override(set).key == args->search.key) {
+          throw InputError("--set", args->search.key, "is searched by --key; it cannot also be set");
+        }
+      }
       const Scenario scenario = load_scenario(args->scenario, ScenarioUse::flown);
-      if (const std::string_view reader = controller_type_reading(args->search.key);
-          !reader.empty() && reader != scenario.controller.type) {
-        print_warnings({unread_key_warning(args->search.key, reader)});
+      const std::array flown = {scenario.controller.type};
+      if (std::optional<std::string> warning = unread_key_warning(args->search.key, flown)) {
+        print_warnings({std::move(*warning)});
       }
       const std::string source = args->scenario.file.value_or("<paper scenario>");
       args->search.tolerance = args->tolerance;

@@ -1,6 +1,6 @@
 #include "supercav/boundary.hpp"
 #include "supercav/closed_loop.hpp"
-
+#include "supercav/input_checks.hpp"
 #include "supercav/output.hpp"
 
 #include <fmt/format.h>
@@ -43,7 +43,9 @@ SweepPlan evaluation_plan(const Scenario& scenario, std::string_view source, con
 
 void check_search(const Scenario& scenario, const BoundarySearch& search) {
   const std::vector<std::string> keys = scenario_keys();
-  if (std::find(keys.begin(), keys.end(), search.key) == keys.end()) fail("--key", search.key, "not a scenario key");
+  if (std::find(keys.begin(), keys.end(), search.key) == keys.end()) {
+    fail("--key", search.key, "not a scenario key; " + key_suggestion(search.key));
+  }
   if (const auto value = get_field(scenario, search.key); value && !std::holds_alternative<double>(*value)) {
     fail("--key", search.key, "a boundary search needs a real-valued key");
   }

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -85,23 +86,20 @@ std::optional<std::string> delay_error_warning(const Scenario& scenario) {
                      1.0 + error, delay_error_percentage_hint(error));
 }
 
-// The keys set away from their defaults that the scenario's controller type
-// does not read.
-std::vector<std::string> unread_controller_keys(const Scenario& scenario) {
-  const Scenario defaults;
-  std::vector<std::string> unread;
-  for (const std::string& key : scenario_keys()) {
-    const std::string_view reader = controller_type_reading(key);
-    if (!reader.empty() && reader != scenario.controller.type && get_field(scenario, key) != get_field(defaults, key)) {
-      unread.push_back(key);
-    }
-  }
-  return unread;
+// A duration between two steps: the run goes on to the next step, past the
+// time asked for.
+std::optional<std::string> duration_warning(const SimulationOptions& simulation) {
+  if (simulation.duration_is_whole_steps()) return std::nullopt;
+  return fmt::format("simulation.duration: {:g} s is not a whole number of steps of simulation.dt = {:g} s; the run "
+                     "ends at the next step, t = {:.10g} s",
+                     simulation.duration, simulation.dt, static_cast<double>(simulation.total_steps()) * simulation.dt);
 }
 
 }  // namespace
 
-std::string unread_key_warning(std::string_view key, std::string_view reader) {
+std::optional<std::string> unread_key_warning(std::string_view key, std::span<const std::string> flown) {
+  const std::string_view reader = controller_type_reading(key);
+  if (reader.empty() || std::ranges::find(flown, reader) != flown.end()) return std::nullopt;
   return fmt::format("{}: has no effect: only controller.type = \"{}\" reads it", key, reader);
 }
 
@@ -143,18 +141,22 @@ std::optional<FieldProblem> find_unit_problem(const Scenario& scenario) {
   return std::nullopt;
 }
 
-std::vector<std::string> unit_warnings(const Scenario& scenario) {
-  std::vector<std::string> warnings = bandwidth_warnings(scenario);
+std::vector<std::string> unit_warnings(const Scenario& scenario, bool gains_fly) {
+  std::vector<std::string> warnings;
+  if (gains_fly) warnings = bandwidth_warnings(scenario);
   if (std::optional<std::string> warning = delay_error_warning(scenario)) warnings.push_back(std::move(*warning));
   return warnings;
 }
 
 std::vector<std::string> flight_warnings(const Scenario& scenario) {
-  std::vector<std::string> warnings;
-  if (scenario.controller.type == "feedback_linearizing") warnings = bandwidth_warnings(scenario);
-  if (std::optional<std::string> warning = delay_error_warning(scenario)) warnings.push_back(std::move(*warning));
-  for (const std::string& key : unread_controller_keys(scenario)) {
-    warnings.push_back(unread_key_warning(key, controller_type_reading(key)));
+  const std::array flown = {scenario.controller.type};
+  std::vector<std::string> warnings =
+      unit_warnings(scenario, controller_type_reading("controller.gains.") == scenario.controller.type);
+  if (std::optional<std::string> warning = duration_warning(scenario.simulation)) warnings.push_back(std::move(*warning));
+  const Scenario defaults;
+  for (const std::string& key : scenario_keys()) {
+    if (get_field(scenario, key) == get_field(defaults, key)) continue;
+    if (std::optional<std::string> warning = unread_key_warning(key, flown)) warnings.push_back(std::move(*warning));
   }
   return warnings;
 }

@@ -50,7 +50,7 @@ void assign(Field& field, const FieldValue& value, std::string_view source, std:
     else fail("expected a name, got " + value_text(value));
   } else {
     const auto* i = std::get_if<std::int64_t>(&value);
-    if (!i) fail("expected an integer, got " + value_text(value));
+    if (!i) fail("expected an integer, got " + toml_value_text(value));  // 7.0, not 7
     if constexpr (std::is_same_v<Field, std::uint64_t>) {
       if (*i < 0) fail("must be >= 0, got " + value_text(value));
       field = static_cast<std::uint64_t>(*i);

@@ -1,6 +1,7 @@
 #include "supercav/simulator.hpp"
 
 #include "supercav/integrator.hpp"
+#include "supercav/number_text.hpp"
 
 #include <fmt/format.h>
 
@@ -16,12 +17,19 @@ std::size_t whole_steps(double span, double dt) {
   return static_cast<std::size_t>(std::llround(span / dt));
 }
 
-// A duration that is not a multiple of dt runs to the next whole step.
-std::size_t steps_covering(double span, double dt) {
-  return static_cast<std::size_t>(std::ceil(span / dt - 1e-9));
-}
+// Within it of a whole number, a step count is taken as whole despite rounding.
+constexpr double step_count_tolerance = 1e-9;
 
 }  // namespace
+
+std::size_t SimulationOptions::total_steps() const {
+  return static_cast<std::size_t>(std::ceil(duration / dt - step_count_tolerance));
+}
+
+bool SimulationOptions::duration_is_whole_steps() const {
+  const double steps = duration / dt;
+  return std::abs(steps - std::round(steps)) <= step_count_tolerance;
+}
 
 std::optional<FieldProblem> SimulationOptions::validate() const {
   if (auto problem = first_not_positive({{"simulation.duration", duration},
@@ -40,10 +48,11 @@ std::string divergence_reason(const Plant::State& y, double z_ref, double max_de
     case Divergence::not_finite:
       return "the state is not finite";
     case Divergence::depth:
-      return fmt::format("|z - z_ref| = {:.4g} m exceeds simulation.max_depth_error = {:g} m", std::abs(y[0] - z_ref),
-                         max_depth_error);
+      return fmt::format("|z - z_ref| = {} m exceeds simulation.max_depth_error = {:g} m",
+                         beyond_limit_text(std::abs(y[0] - z_ref), max_depth_error), max_depth_error);
     case Divergence::pitch:
-      return fmt::format("|theta| = {:.4g} rad exceeds {:g} rad", std::abs(y[1]), divergence_pitch);
+      return fmt::format("|theta| = {} rad exceeds {:g} rad", beyond_limit_text(std::abs(y[1]), divergence_pitch),
+                         divergence_pitch);
   }
   return {};
 }
@@ -56,7 +65,7 @@ Simulator::Simulator(const Plant& plant, Controller& controller, const NoisePara
       reference_track_(maneuver, plant.vehicle().linear.V),
       options_(options),
       steps_per_sample_(std::max<std::size_t>(1, whole_steps(sample_time, options.dt))),
-      total_steps_(steps_covering(options.duration, options.dt)),
+      total_steps_(options.total_steps()),
       noise_(noise, options.dt),
       memory_(options.dt, plant.vehicle().delay, PlantState::Zero()),
       recorder_(plant.vehicle().params, options.validity, options.decimate, total_steps_) {

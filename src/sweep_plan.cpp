@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -361,11 +362,27 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
   std::erase_if(warnings, [&](const std::string& w) {
     return std::ranges::any_of(plan.parameter_keys, [&](const std::string& key) { return w.starts_with(key + ":"); });
   });
+  // An axis typed in the wrong unit: its largest value reads as one (a bandwidth
+  // grid in hertz is slow throughout; a delay-error grid in per cent has values
+  // >= 1). A study that merely reaches into slow bandwidths does not warn.
+  const bool gains_fly = std::ranges::find(flown, controller_type_reading("controller.gains.")) != flown.end();
+  for (const GridAxis& axis : plan.grid) {
+    const auto largest = std::ranges::max_element(axis.values, std::less<>{}, [](const FieldValue& v) {
+      const double* number = std::get_if<double>(&v);
+      return number ? *number : -std::numeric_limits<double>::infinity();
+    });
+    if (largest == axis.values.end() || !std::holds_alternative<double>(*largest)) continue;
+    Scenario point = plan.base;
+    set_field(point, axis.key, *largest, plan.source);
+    for (std::string& warning : unit_warnings(point, gains_fly)) {
+      if (!warning.starts_with(axis.key + ":")) continue;
+      if (axis.values.size() > 1) warning += fmt::format(" (the largest of the {} swept values)", axis.values.size());
+      warnings.push_back(std::move(warning));
+    }
+  }
   for (const std::string& key : plan.parameter_keys) {
-    const std::string_view reader = controller_type_reading(key);
-    if (reader.empty() || std::ranges::find(flown, reader) != flown.end()) continue;
-    std::string warning = unread_key_warning(key, reader);
-    if (std::ranges::find(warnings, warning) == warnings.end()) warnings.push_back(std::move(warning));
+    std::optional<std::string> warning = unread_key_warning(key, flown);
+    if (warning && std::ranges::find(warnings, *warning) == warnings.end()) warnings.push_back(std::move(*warning));
   }
   return warnings;
 }

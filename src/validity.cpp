@@ -1,5 +1,7 @@
 #include "supercav/validity.hpp"
 
+#include "supercav/number_text.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -33,18 +35,20 @@ std::string describe(const ValidityViolation& v, const ValidityEnvelope& envelop
   using Check = ValidityViolation::Check;
   switch (v.check) {
     case Check::immersion:
-      return fmt::format("immersion {:.4g} m exceeds {} = {:.4g} m", v.value,
+      return fmt::format("immersion {} m exceeds {} = {:.4g} m", beyond_limit_text(v.value, v.limit),
                          envelope.max_immersion ? "validity.max_immersion" : "R", v.limit);
     case Check::planing_angle:
-      return fmt::format("planing angle {:.4g} rad exceeds validity.max_planing_angle = {:g} rad", v.value, v.limit);
+      return fmt::format("planing angle {} rad exceeds validity.max_planing_angle = {:g} rad",
+                         beyond_limit_text(v.value, v.limit), v.limit);
     case Check::pitch:
-      return fmt::format("pitch {:.4g} rad exceeds validity.max_pitch = {:g} rad", v.value, v.limit);
-    case Check::fin_angle_of_attack:
-      return fmt::format("fin angle of attack {:.4g} rad exceeds validity.max_angle_of_attack = {:g} rad", v.value,
+      return fmt::format("pitch {} rad exceeds validity.max_pitch = {:g} rad", beyond_limit_text(v.value, v.limit),
                          v.limit);
+    case Check::fin_angle_of_attack:
+      return fmt::format("fin angle of attack {} rad exceeds validity.max_angle_of_attack = {:g} rad",
+                         beyond_limit_text(v.value, v.limit), v.limit);
     case Check::cavitator_angle_of_attack:
-      return fmt::format("cavitator angle of attack {:.4g} rad exceeds validity.max_angle_of_attack = {:g} rad",
-                         v.value, v.limit);
+      return fmt::format("cavitator angle of attack {} rad exceeds validity.max_angle_of_attack = {:g} rad",
+                         beyond_limit_text(v.value, v.limit), v.limit);
   }
   return {};
 }

@@ -169,7 +169,9 @@ TEST(TrackingBoundary, RejectsKeysThatCannotBeSearched) {
     }
     return std::string("no error");
   };
-  EXPECT_EQ(message("actuator.speed"), "--key: actuator.speed: not a scenario key");
+  EXPECT_EQ(message("actuator.speed"), "--key: actuator.speed: not a scenario key; `supercav keys` lists every key");
+  EXPECT_EQ(message("actuator.bandwith"),
+            "--key: actuator.bandwith: not a scenario key; did you mean actuator.bandwidth?");
   EXPECT_EQ(message("output.decimate"), "--key: output.decimate: a boundary search needs a real-valued key");
   EXPECT_EQ(message("controller.sample_time"),
             "--key: controller.sample_time: takes only multiples of simulation.dt, which bisection cannot respect");

@@ -105,6 +105,22 @@ TEST(FlightWarnings, TheHertzCheckOnlyWhereTheGainsFly) {
   s.controller.delay_error = 20.0;
   ASSERT_EQ(flight_warnings(s).size(), 1u);
   EXPECT_TRUE(flight_warnings(s)[0].starts_with("controller.delay_error: 20 makes"));
+  // unit_warnings without the gains flying is flight_warnings' own unit check.
+  EXPECT_EQ(unit_warnings(s, false), flight_warnings(s));
+}
+
+TEST(FlightWarnings, ADurationBetweenTwoStepsSaysWhereTheRunEnds) {
+  Scenario s = paper_scenario();
+  s.simulation.duration = 0.2;
+  EXPECT_TRUE(flight_warnings(s).empty());  // 2000 steps of 1e-4 s, though 0.2 / 1e-4 rounds
+  s.simulation.dt = 0.00015;
+  ASSERT_EQ(flight_warnings(s).size(), 1u);
+  EXPECT_EQ(flight_warnings(s)[0], "simulation.duration: 0.2 s is not a whole number of steps of simulation.dt = "
+                                   "0.00015 s; the run ends at the next step, t = 0.2001 s");
+  EXPECT_EQ(s.simulation.total_steps(), 1334u);
+  s.simulation.duration = 0.2001;  // 1334 steps, to rounding
+  EXPECT_TRUE(s.simulation.duration_is_whole_steps());
+  EXPECT_TRUE(flight_warnings(s).empty());
 }
 
 }  // namespace

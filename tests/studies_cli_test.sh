@@ -142,6 +142,13 @@ grep -q "do not bracket a boundary" "$work/no_bracket.err" || fail "no_bracket: 
 expect_bad_input fraction_without_seeds "$supercav" boundary --key actuator.bandwidth --from 40 --to 200 \
   --stable-fraction 0.5
 expect_bad_input boundary_unknown_key "$supercav" boundary --key actuator.speed --from 1 --to 2
+expect_bad_input boundary_misspelt_key "$supercav" boundary --key actuator.bandwith --from 40 --to 200
+grep -qxF "supercav: error: --key: actuator.bandwith: not a scenario key; did you mean actuator.bandwidth?" \
+  "$work/boundary_misspelt_key.err" || fail "boundary_misspelt_key: $(cat "$work/boundary_misspelt_key.err")"
+expect_bad_input boundary_set_searched_key "$supercav" boundary --key actuator.bandwidth --from 40 --to 200 \
+  --set actuator.bandwidth=100
+grep -qxF "supercav: error: --set: actuator.bandwidth: is searched by --key; it cannot also be set" \
+  "$work/boundary_set_searched_key.err" || fail "boundary_set_searched_key: $(cat "$work/boundary_set_searched_key.err")"
 
 if [ "$failures" -ne 0 ]; then
   echo "$failures check(s) failed" >&2

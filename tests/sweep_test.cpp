@@ -1,5 +1,6 @@
 #include "supercav/sweep.hpp"
 #include "supercav/closed_loop.hpp"
+#include "supercav/input_checks.hpp"
 
 #include "supercav/io.hpp"
 
@@ -807,9 +808,31 @@ TEST(SweepWarnings, ASweptKeyThatNoRunsControllerReads) {
       sweep_warnings(plan_of(set + "[grid]\n\"controller.type\" = [\"receding_horizon\", \"feedback_linearizing\"]\n"))
           .empty());
   // The base's other warnings stay, unless the runs override the key.
+  // ([set] gives the nominal value of a swept key; the grid's values fly.)
   const std::string hertz = std::string(short_runs) + "\"actuator.bandwidth\" = 30.0\n";
   EXPECT_EQ(sweep_warnings(plan_of(hertz)).size(), 1u);
   EXPECT_TRUE(sweep_warnings(plan_of(hertz + "[grid]\n\"actuator.bandwidth\" = [150.0, 200.0]\n")).empty());
+}
+
+TEST(SweepWarnings, AnAxisWhoseLargestValueReadsAsAnotherUnit) {
+  const std::string grid = std::string(short_runs) + "[grid]\n\"actuator.bandwidth\" = [30.0, 20.0, 31.0]\n";
+  Scenario thirty_one = paper_scenario();
+  thirty_one.actuator.bandwidth = 31.0;
+  ASSERT_EQ(unit_warnings(thirty_one).size(), 1u);
+  const std::string hertz = unit_warnings(thirty_one)[0] + " (the largest of the 3 swept values)";
+  EXPECT_EQ(sweep_warnings(plan_of(grid)), std::vector<std::string>{hertz});
+  // A study that reaches down into slow bandwidths from fast ones does not.
+  EXPECT_TRUE(sweep_warnings(plan_of(std::string(short_runs) + "[grid]\n\"actuator.bandwidth\" = [30.0, 400.0]\n"))
+                  .empty());
+  // Per cent for a fraction: the largest value is the one that reads as a percentage.
+  const std::vector<std::string> percent =
+      sweep_warnings(plan_of(std::string(short_runs) + "[grid]\n\"controller.delay_error\" = [0.0, 10.0, 20.0]\n"));
+  ASSERT_EQ(percent.size(), 1u);
+  EXPECT_TRUE(percent[0].starts_with("controller.delay_error: 20 makes")) << percent[0];
+  // The bandwidth check compares with the paper law's tracking poles: none when no run flies that law.
+  EXPECT_TRUE(sweep_warnings(plan_of(grid + "\"controller.type\" = [\"receding_horizon\"]\n")).empty());
+  EXPECT_EQ(sweep_warnings(plan_of(grid + "\"controller.type\" = [\"receding_horizon\", \"feedback_linearizing\"]\n")),
+            std::vector<std::string>{hertz});
 }
 
 }  // namespace

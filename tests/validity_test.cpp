@@ -1,6 +1,9 @@
 #include "supercav/validity.hpp"
+#include "supercav/number_text.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace {
 
@@ -49,6 +52,17 @@ TEST(Validity, EachCheckNamesItsLimit) {
   // Cavitator: w/V + delta_c = 7.5/75 + 0.35 = 0.45 (the fin sees 0.1 - 0.2 = -0.1).
   EXPECT_EQ(violation(PlantState(0, 0, 7.5, 0), Deflection(-0.2, 0.35), PlaningContact{}, strict()),
             "cavitator angle of attack 0.45 rad exceeds validity.max_angle_of_attack = 0.4 rad");
+}
+
+TEST(Validity, AValueJustBeyondItsLimitReadsDifferentlyFromIt) {
+  EXPECT_EQ(violation(PlantState(0, 0.400012, 0, 0), Deflection::Zero(), PlaningContact{}),
+            "pitch 0.40001 rad exceeds validity.max_pitch = 0.4 rad");
+  EXPECT_EQ(violation(PlantState::Zero(), Deflection::Zero(), contact(0.01, -0.4003)),
+            "planing angle -0.4003 rad exceeds validity.max_planing_angle = 0.4 rad");
+  EXPECT_EQ(beyond_limit_text(1.0004, 1.0), "1.0004");
+  EXPECT_EQ(beyond_limit_text(-1.0004, 1.0), "-1.0004");  // the magnitude against the limit, not the sign
+  EXPECT_EQ(beyond_limit_text(1.5, 1.0), "1.5");
+  EXPECT_EQ(beyond_limit_text(std::nextafter(1.0, 2.0), 1.0), "1.0000000000000002");
 }
 
 TEST(Validity, LimitsMustBePositive) {

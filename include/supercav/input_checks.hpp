@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -33,17 +34,21 @@ std::optional<FieldProblem> find_unit_problem(const Scenario& scenario);
 /// Values that are valid but look like a unit mix-up, as one-line warnings
 /// "key: reason": an actuator bandwidth that reads as hertz, slower than half
 /// the slowest tracking pole of controller.gains while 2 pi times it would
-/// not be; a delay error that reads as a percentage.
-std::vector<std::string> unit_warnings(const Scenario& scenario);
+/// not be (only when `gains_fly`: the paper's law, which those poles describe,
+/// flies or is analysed); a delay error that reads as a percentage.
+std::vector<std::string> unit_warnings(const Scenario& scenario, bool gains_fly = true);
 
 /// The warnings of a run flown by the scenario's own controller: unit_warnings
 /// (the bandwidth check only when the paper's law, whose poles it compares
-/// with, flies), and each setting of another controller type
+/// with, flies), a duration between two steps (the run ends at the next),
+/// and each setting of another controller type
 /// (controller.gains.* under receding_horizon, say), set away from its
 /// default, that the controller flown does not read.
 std::vector<std::string> flight_warnings(const Scenario& scenario);
 
-/// "key: has no effect: only controller.type = "reader" reads it".
-std::string unread_key_warning(std::string_view key, std::string_view reader);
+/// "key: has no effect: only controller.type = "X" reads it" when the one
+/// controller type that reads the key is none of the types flown; nullopt
+/// when every type reads it or one flown does.
+std::optional<std::string> unread_key_warning(std::string_view key, std::span<const std::string> flown);
 
 }  // namespace supercav

@@ -101,7 +101,7 @@ inline constexpr std::array<Quantity, 61> scenario_key_quantities = {{
     {"simulation.duration", "duration", "t_f", "s", "simulated time"},
     {"simulation.dt", "time step", "\\Delta t", "s", "RK4 step, at most the cavity delay tau = L/V"},
     {"simulation.max_depth_error", "divergence depth error", "", "m",
-     "a run whose |z - z_ref| exceeds this is stopped as diverged"},
+     "a run whose |z - z_ref| exceeds this is stopped as diverged (as is one whose |theta| exceeds 1 rad)"},
     {"output.decimate", "decimation", "", "-", "every this-th step goes to the trajectory record"},
     {"validity.max_immersion", "valid immersion", "h_{max}", "m",
      "deepest immersion the planing formula describes; unset: the body radius R"},

@@ -31,6 +31,11 @@ struct SimulationOptions {
   /// The first setting out of range: duration, dt, max_depth_error > 0,
   /// decimate >= 1. dt against tau is checked with the vehicle.
   std::optional<FieldProblem> validate() const;
+  /// Steps the run takes: duration / dt, or the next whole number when the
+  /// duration falls between two steps.
+  std::size_t total_steps() const;
+  /// Whether the duration is a whole number of steps (to 1e-9 of a step).
+  bool duration_is_whole_steps() const;
 };
 
 /// What a run returns: its metrics, its decimated trajectory and its planing
