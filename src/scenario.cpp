@@ -436,12 +436,17 @@ constexpr int max_base_depth = 16;
 constexpr std::string_view sweep_sections[] = {"grid", "monte_carlo", "set"};
 
 Scenario parse_layer(std::string_view toml_text, std::string_view source, std::span<const Override> overrides,
-                     const std::filesystem::path& base_dir, int depth);
+                     const std::filesystem::path& base_dir, int depth, std::string_view file_name = {});
 
 Scenario load_layer(const std::filesystem::path& file, std::span<const Override> overrides, int depth) {
-  Scenario s = parse_layer(read_input_file(file), file.string(), overrides, file.parent_path(), depth);
-  s.name = file.stem().string();
-  return s;
+  return parse_layer(read_input_file(file), file.string(), overrides, file.parent_path(), depth,
+                     file.stem().string());
+}
+
+// A name that can be an output folder's.
+bool is_run_name(std::string_view name) {
+  constexpr std::string_view separators("/\0", 2);
+  return !name.empty() && name != "." && name != ".." && name.find_first_of(separators) == std::string_view::npos;
 }
 
 Scenario base_layer(std::string_view base, const std::filesystem::path& base_dir, std::string_view source,
@@ -467,8 +472,10 @@ Scenario base_layer(std::string_view base, const std::filesystem::path& base_dir
   }
 }
 
+// The run's name: the file's `name` key, else the file's own name, else the
+// base's (a dict or the command line alone).
 Scenario parse_layer(std::string_view toml_text, std::string_view source, std::span<const Override> overrides,
-                     const std::filesystem::path& base_dir, int depth) {
+                     const std::filesystem::path& base_dir, int depth, std::string_view file_name) {
   toml::table table = parse_toml(toml_text, source);
   for (const std::string_view section : sweep_sections) {
     if (table.get(section)) {
@@ -489,7 +496,18 @@ Scenario parse_layer(std::string_view toml_text, std::string_view source, std::s
     base = name->get();
     table.erase("base");
   }
+  std::string run_name(file_name);
+  if (const toml::node* node = table.get("name")) {
+    const auto* name = node->as_string();
+    if (!name || !is_run_name(name->get())) {
+      throw InputError(std::string(source), "name",
+                       "expected the run's name as a string: not empty, no '/', not \".\" or \"..\"");
+    }
+    run_name = name->get();
+    table.erase("name");
+  }
   Scenario scenario = base_layer(base, base_dir, source, depth);
+  if (!run_name.empty()) scenario.name = std::move(run_name);
   KeyOrigins origin;
   for (const TomlEntry& entry : dotted_entries(table, source)) {
     if (const auto* header = entry.node->as_table(); header && header->empty() && !header->is_inline()) {
@@ -544,7 +562,8 @@ std::string to_toml(const Scenario& scenario) {
     if (key.starts_with("analysis.planing_")) return "unset (at the deepest point of the paper run)";
     return "unset (no limit)";
   };
-  std::string out = fmt::format("# supercav scenario '{}', fully resolved\n", scenario.name);
+  std::string out = fmt::format("# supercav scenario '{}', fully resolved\nname = {}\n", scenario.name,
+                                toml_value_text(scenario.name));
   std::string section;
   for_each_field(scenario, [&](std::string_view key, const auto& field) {
     if (section_of(key) != section) {

@@ -73,6 +73,29 @@ TEST(Scenario, BaseFileIsRelativeToTheFileAndChains) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Scenario, TheNameKeyNamesTheRunAndTheResolvedFileKeepsIt) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "supercav_scenario_name";
+  std::filesystem::create_directories(dir / "out");
+  std::ofstream(dir / "slow.toml") << "name = \"slow run\"\n[actuator]\nbandwidth = 150.0\n";
+  std::ofstream(dir / "mine.toml") << "base = \"slow.toml\"\n";
+  EXPECT_EQ(load_scenario(dir / "slow.toml").name, "slow run");
+  EXPECT_EQ(load_scenario(dir / "mine.toml").name, "mine");  // a file's own name wins over its base's
+  // A run folder's scenario.toml runs again under the run's name, not "scenario".
+  const Scenario slow = load_scenario(dir / "slow.toml");
+  std::ofstream(dir / "out" / "scenario.toml") << to_toml(slow);
+  const Scenario again = load_scenario(dir / "out" / "scenario.toml");
+  EXPECT_EQ(again.name, "slow run");
+  EXPECT_EQ(to_toml(again), to_toml(slow));
+  // A dict or the command line alone keeps the base's name unless it names the run.
+  EXPECT_EQ(parse_scenario("[maneuver]\namplitude = 15.0\n", "dict").name, "paper");
+  EXPECT_EQ(parse_scenario("name = \"fifteen\"\n[maneuver]\namplitude = 15.0\n", "dict").name, "fifteen");
+  EXPECT_EQ(error_of("name = \"a/b\"\n"),
+            "case.toml: name: expected the run's name as a string: not empty, no '/', not \".\" or \"..\"");
+  EXPECT_EQ(error_of("name = 3\n"), error_of("name = \"..\"\n"));
+  EXPECT_EQ(error_of("name = \"\"\n"), error_of("name = \"..\"\n"));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Scenario, PaperCaseFilesDifferFromThePaperOnlyWhereNamed) {
   const Scenario paper = paper_scenario();
   const std::vector<std::pair<std::string, std::string>> cases = {

@@ -42,6 +42,16 @@ def test_a_scenario_file_runs_like_on_the_command_line(cli, tmp_path, source_dir
     assert run.metrics == metrics
 
 
+def test_a_dict_names_its_run_with_the_name_key(tmp_path):
+    assert supercav.simulate({"maneuver": {"amplitude": 15}}, **SHORT).name == "paper"  # the base's
+    run = supercav.simulate({"name": "fifteen", "maneuver": {"amplitude": 15}}, **SHORT)
+    assert run.name == "fifteen"
+    # The resolved scenario keeps the name, so a saved run runs again under it.
+    saved = tmp_path / "scenario.toml"
+    saved.write_text(run.scenario_toml)
+    assert supercav.simulate(saved).name == "fifteen"
+
+
 def test_dotted_and_nested_overrides_are_the_same(source_dir):
     dotted = supercav.simulate(**SHORT, **{"maneuver.amplitude": 15, "cavity.noise.seed": 4})
     nested = supercav.simulate(simulation={"duration": 0.6}, maneuver={"amplitude": 15.0}, cavity={"noise": {"seed": 4}})
