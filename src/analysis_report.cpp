@@ -1,4 +1,5 @@
 #include "supercav/analysis.hpp"
+#include "supercav/number_text.hpp"
 
 #include "analysis_text.hpp"
 
@@ -103,7 +104,10 @@ json planing_json(const VehicleAnalysis& a) {
 
 std::string boundary_text(const LoopBoundary& b) {
   if (!b.value) return fmt::format("{}: none from {:g} to {:g} ({})", b.parameter, b.from, b.to, b.reason);
-  return fmt::format("{}: stable at {:.6g}, unstable at {:.6g}", b.parameter, *b.value, *b.unstable_side);
+  // As many digits as it takes for the bracket's ends to read differently.
+  const int digits = distinguishing_digits(*b.value, *b.unstable_side, 6);
+  return fmt::format("{}: stable at {:.{}g}, unstable at {:.{}g}", b.parameter, *b.value, digits, *b.unstable_side,
+                     digits);
 }
 
 std::string optional_text(const std::optional<double>& value, const char* format_none = "none") {

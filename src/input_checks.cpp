@@ -103,15 +103,22 @@ std::optional<std::string> unread_key_warning(std::string_view key, std::span<co
   return fmt::format("{}: has no effect: only controller.type = \"{}\" reads it", key, reader);
 }
 
-std::string key_suggestion(std::string_view key) {
+std::string key_suggestion(std::string_view key, const std::vector<std::string>& section_words) {
+  if (const std::vector<std::string> word = closest(key, section_words); !word.empty()) {
+    return fmt::format("did you mean {}?", one_of(word));
+  }
   const std::vector<std::string> keys = scenario_keys();
-  std::vector<std::string> ending, same_leaf;
+  std::vector<std::string> inside, ending, same_leaf;
   for (const std::string& candidate : keys) {
+    if (candidate.size() > key.size() && candidate.starts_with(key) && candidate[key.size()] == '.') {
+      inside.push_back(candidate);
+    }
     if (candidate.size() > key.size() && candidate.ends_with(key) && candidate[candidate.size() - key.size() - 1] == '.') {
       ending.push_back(candidate);
     }
     if (leaf_of(candidate) == leaf_of(key)) same_leaf.push_back(candidate);
   }
+  if (!inside.empty()) return fmt::format("{} is a table: did you mean {}?", key, one_of(inside));
   const std::vector<std::string> close = closest(key, keys);
   const std::vector<std::string>& guesses = !close.empty() ? close : !ending.empty() ? ending : same_leaf;
   if (guesses.empty()) return "`supercav keys` lists every key";

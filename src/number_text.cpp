@@ -15,13 +15,17 @@ void append_number(std::string& out, double value) {
   out.append(digits, write_number(digits, value));
 }
 
-std::string beyond_limit_text(double value, double limit) {
-  for (int digits = 4; digits < std::numeric_limits<double>::max_digits10; ++digits) {
-    if (fmt::format("{:.{}g}", std::abs(value), digits) != fmt::format("{:.{}g}", std::abs(limit), digits)) {
-      return fmt::format("{:.{}g}", value, digits);
-    }
+int distinguishing_digits(double a, double b, int at_least) {
+  int digits = at_least;
+  while (digits < std::numeric_limits<double>::max_digits10 &&
+         fmt::format("{:.{}g}", std::abs(a), digits) == fmt::format("{:.{}g}", std::abs(b), digits)) {
+    ++digits;
   }
-  return fmt::format("{}", value);
+  return digits;
+}
+
+std::string beyond_limit_text(double value, double limit) {
+  return fmt::format("{:.{}g}", value, distinguishing_digits(value, limit, 4));
 }
 
 }  // namespace supercav

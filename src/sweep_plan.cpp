@@ -116,7 +116,10 @@ void require_scenario_key(std::string_view source, std::string_view section, con
     }
     if (dot == 0) break;
   }
-  fail(source, key, fmt::format("unknown key in [{}]: not a scenario key; {}", section, key_suggestion(key)));
+  const std::vector<std::string> section_words =
+      section == "monte_carlo" ? std::vector<std::string>{"runs", "seed"} : std::vector<std::string>{};
+  fail(source, key,
+       fmt::format("unknown key in [{}]: not a scenario key; {}", section, key_suggestion(key, section_words)));
 }
 
 const toml::table& require_table(const toml::node& node, std::string_view source, std::string_view key) {

@@ -194,11 +194,11 @@ SweepOutcome run_sweep(const SweepPlan& plan, const fs::path& out, const SweepOp
   ExistingRows existing;
   if (fs::exists(results_path)) {
     if (!options.resume) {
-      fail(results_path.string(), "results.csv",
+      fail("--out", results_path.string(),
            "holds an earlier sweep; pass --resume to finish it, or choose another --out");
     }
     if (!fs::exists(plan_path) || read_file(plan_path) != resolved) {
-      fail(plan_path.string(), "sweep.toml", "differs from this sweep (another file, base or --set); cannot resume");
+      fail("--resume", plan_path.string(), "differs from this sweep (another file, base or --set); cannot resume");
     }
     existing = read_existing_rows(plan, read_file(results_path), results_path.string());
   }

@@ -21,6 +21,10 @@ TEST(KeySuggestion, SpellingSectionAndLeaf) {
   EXPECT_EQ(key_suggestion("noise.amplitude"), "did you mean cavity.noise.amplitude?");
   EXPECT_EQ(key_suggestion("vehicle.amplitude"), "did you mean cavity.noise.amplitude or maneuver.amplitude?");
   EXPECT_EQ(key_suggestion("vehicle.speed"), "`supercav keys` lists every key");
+  EXPECT_EQ(key_suggestion("cavity.noise"),
+            "cavity.noise is a table: did you mean cavity.noise.amplitude, cavity.noise.bandwidth or cavity.noise.seed?");
+  EXPECT_EQ(key_suggestion("run", {"runs", "seed"}), "did you mean runs?");
+  EXPECT_EQ(key_suggestion("actuator.bandwith", {"runs", "seed"}), "did you mean actuator.bandwidth?");
 }
 
 TEST(TableSuggestion, NearestTablesElseKeys) {

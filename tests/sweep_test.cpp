@@ -464,8 +464,8 @@ TEST(RunSweep, RefusesAnEarlierSweepWithoutResume) {
     run_sweep(plan, dir, {});
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), (dir / "results.csv").string() +
-                                         ": results.csv: holds an earlier sweep; pass --resume to finish it, or "
+    EXPECT_EQ(std::string(e.what()), "--out: " + (dir / "results.csv").string() +
+                                         ": holds an earlier sweep; pass --resume to finish it, or "
                                          "choose another --out");
   }
   EXPECT_EQ(read(dir / "results.csv"), before.results);
@@ -616,6 +616,8 @@ TEST(BadInput, UnknownScenarioKeys) {
             "study.toml: actuators: unknown key in [set]: not a scenario key; `supercav keys` lists every key");
   EXPECT_EQ(message_of("[monte_carlo]\nruns = 2\n\"vehicle.mass\" = { uniform = [1, 2] }\n"),
             "study.toml: vehicle.mass: unknown key in [monte_carlo]: not a scenario key; did you mean vehicle.m?");
+  EXPECT_EQ(message_of("[monte_carlo]\nrun = 2\n"),
+            "study.toml: run: unknown key in [monte_carlo]: not a scenario key; did you mean runs?");
   EXPECT_EQ(message_of("[monte_carlo]\nruns = 2\n\"cavity.noise.amplitude\" = { gaussian = [0.1, 0.02] }\n"),
             "study.toml: cavity.noise.amplitude: unknown 'gaussian' in [monte_carlo]: expected \"per-run\", "
             "{ uniform = [low, high] } or { normal = [mean, standard_deviation] }");

@@ -65,6 +65,12 @@ TEST(Validity, AValueJustBeyondItsLimitReadsDifferentlyFromIt) {
   EXPECT_EQ(beyond_limit_text(std::nextafter(1.0, 2.0), 1.0), "1.0000000000000002");
 }
 
+TEST(NumberText, TheDigitsThatTellTwoValuesApart) {
+  EXPECT_EQ(distinguishing_digits(150.9631, 150.9634, 6), 7);
+  EXPECT_EQ(distinguishing_digits(150.0, 226.0, 6), 6);
+  EXPECT_EQ(distinguishing_digits(2.0, 2.0, 4), 17);
+}
+
 TEST(Validity, LimitsMustBePositive) {
   ValidityEnvelope envelope;
   EXPECT_FALSE(envelope.validate());

@@ -21,8 +21,10 @@ std::size_t edit_distance(std::string_view a, std::string_view b);
 /// of its length), else the keys that end with it ("noise.amplitude" ->
 /// cavity.noise.amplitude), else the keys with its last part ("amplitude" ->
 /// cavity.noise.amplitude or maneuver.amplitude); without any, a pointer to
-/// `supercav keys`.
-std::string key_suggestion(std::string_view key);
+/// `supercav keys`. A table's name gets its keys ("cavity.noise is a table: did
+/// you mean cavity.noise.amplitude, ...?"); `section_words`, the words of the
+/// file section the key is in (runs, seed in [monte_carlo]), come first.
+std::string key_suggestion(std::string_view key, const std::vector<std::string>& section_words = {});
 /// The same for an unknown table name: "did you mean [actuator]?" among the
 /// tables that hold scenario keys, else key_suggestion(table).
 std::string table_suggestion(std::string_view table);

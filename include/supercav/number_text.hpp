@@ -29,6 +29,9 @@ char* write_integer(char* out, I value) {
 
 /// write_number at the end of a text.
 void append_number(std::string& out, double value);
+/// The fewest significant digits, `at_least` or more, at which |a| and |b|
+/// read differently (max_digits10, 17, when even they do not).
+int distinguishing_digits(double a, double b, int at_least);
 /// `value`, beyond `limit`, to 4 significant digits or as many more as it takes
 /// for the two to read differently: "1.001 rad exceeds 1 rad", not "1 exceeds 1".
 std::string beyond_limit_text(double value, double limit);
