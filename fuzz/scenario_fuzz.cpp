@@ -1,6 +1,6 @@
 // libFuzzer target: scenario TOML text. Any input either parses into a valid
 // scenario or throws InputError; a parsed scenario survives to_toml -> parse
-// with every key equal.
+// with every key and its name equal.
 
 #include "supercav/scenario.hpp"
 
@@ -24,6 +24,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::fprintf(stderr, "round trip changed %s\n", key.c_str());
       std::abort();
     }
+  }
+  if (again.name != scenario.name) {
+    std::fprintf(stderr, "round trip changed the name\n");
+    std::abort();
   }
   return 0;
 }

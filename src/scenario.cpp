@@ -50,7 +50,8 @@ void assign(Field& field, const FieldValue& value, std::string_view source, std:
     else fail("expected a name, got " + value_text(value));
   } else {
     const auto* i = std::get_if<std::int64_t>(&value);
-    if (!i) fail("expected an integer, got " + toml_value_text(value));  // 7.0, not 7
+    // value_text drops a whole double's ".0": "expected an integer, got 7" would contradict itself.
+    if (!i) fail("expected an integer, got " + toml_value_text(value));
     if constexpr (std::is_same_v<Field, std::uint64_t>) {
       if (*i < 0) fail("must be >= 0, got " + value_text(value));
       field = static_cast<std::uint64_t>(*i);
@@ -129,7 +130,19 @@ std::string value_text(const FieldValue& value) {
       value);
 }
 
+std::string toml_string(std::string_view text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') out += '\\', out += c;
+    else if (byte < 0x20 || byte == 0x7f) out += fmt::format("\\u{:04X}", byte);
+    else out += c;  // UTF-8 passes through: TOML strings are UTF-8
+  }
+  return out + '"';
+}
+
 std::string toml_value_text(const FieldValue& value) {
+  if (const auto* text = std::get_if<std::string>(&value)) return toml_string(*text);
   std::string text = value_text(value);
   if (std::holds_alternative<double>(value) && text.find_first_of(".en") == std::string::npos) text += ".0";
   return text;
@@ -443,11 +456,20 @@ Scenario load_layer(const std::filesystem::path& file, std::span<const Override>
                      file.stem().string());
 }
 
-// A name that can be an output folder's.
+// A name that can be an output folder's and that a file's first lines can
+// hold: no separator, no control character (C0, DEL, C1).
 bool is_run_name(std::string_view name) {
-  constexpr std::string_view separators("/\0", 2);
-  return !name.empty() && name != "." && name != ".." && name.find_first_of(separators) == std::string_view::npos;
+  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string_view::npos) return false;
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const auto byte = static_cast<unsigned char>(name[i]);
+    if (byte < 0x20 || byte == 0x7f) return false;
+    // U+0080..U+009F are 0xC2 0x80..0x9F in UTF-8.
+    if (byte == 0xc2 && i + 1 < name.size() && static_cast<unsigned char>(name[i + 1]) <= 0x9f) return false;
+  }
+  return true;
 }
+
+constexpr std::string_view run_name_rule = "not empty, no '/' or control character, not \".\" or \"..\"";
 
 Scenario base_layer(std::string_view base, const std::filesystem::path& base_dir, std::string_view source,
                     int depth) {
@@ -501,7 +523,7 @@ Scenario parse_layer(std::string_view toml_text, std::string_view source, std::s
     const auto* name = node->as_string();
     if (!name || !is_run_name(name->get())) {
       throw InputError(std::string(source), "name",
-                       "expected the run's name as a string: not empty, no '/', not \".\" or \"..\"");
+                       fmt::format("expected the run's name as a string: {}", run_name_rule));
     }
     run_name = name->get();
     table.erase("name");
@@ -562,8 +584,10 @@ std::string to_toml(const Scenario& scenario) {
     if (key.starts_with("analysis.planing_")) return "unset (at the deepest point of the paper run)";
     return "unset (no limit)";
   };
-  std::string out = fmt::format("# supercav scenario '{}', fully resolved\nname = {}\n", scenario.name,
-                                toml_value_text(scenario.name));
+  // A name from a file's name that no name key could give ("." from "..toml")
+  // stays out, so that the file still reads back.
+  std::string out = fmt::format("# supercav scenario {}, fully resolved\n", toml_string(scenario.name));
+  if (is_run_name(scenario.name)) out += fmt::format("name = {}\n", toml_string(scenario.name));
   std::string section;
   for_each_field(scenario, [&](std::string_view key, const auto& field) {
     if (section_of(key) != section) {

@@ -1,6 +1,7 @@
 #include "supercav/scenario.hpp"
 #include "supercav/closed_loop.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -90,10 +91,34 @@ TEST(Scenario, TheNameKeyNamesTheRunAndTheResolvedFileKeepsIt) {
   EXPECT_EQ(parse_scenario("[maneuver]\namplitude = 15.0\n", "dict").name, "paper");
   EXPECT_EQ(parse_scenario("name = \"fifteen\"\n[maneuver]\namplitude = 15.0\n", "dict").name, "fifteen");
   EXPECT_EQ(error_of("name = \"a/b\"\n"),
-            "case.toml: name: expected the run's name as a string: not empty, no '/', not \".\" or \"..\"");
+            "case.toml: name: expected the run's name as a string: not empty, no '/' or control character, not "
+            "\".\" or \"..\"");
   EXPECT_EQ(error_of("name = 3\n"), error_of("name = \"..\"\n"));
   EXPECT_EQ(error_of("name = \"\"\n"), error_of("name = \"..\"\n"));
+  // Control characters would break the resolved file's header line: refused, C1 too.
+  for (const std::string_view bad : {"a\\nb", "a\\u0001b", "a\\u007fb", "a\\u0085b"}) {
+    EXPECT_EQ(error_of(fmt::format("name = \"{}\"\n", bad)), error_of("name = \"..\"\n")) << bad;
+  }
   std::filesystem::remove_all(dir);
+}
+
+TEST(Scenario, ANameWithQuotesAndUnicodeRoundTripsThroughTheResolvedFile) {
+  for (const std::string_view name : {"Bob's \"run\"", "back\\slash", "caf\u00e9 \u00a0 \u2713 \U0001F680"}) {
+    Scenario s = paper_scenario();
+    s.name = std::string(name);
+    const std::string resolved = to_toml(s);
+    EXPECT_NE(resolved.find("\nname = \""), std::string::npos);
+    EXPECT_EQ(parse_scenario(resolved, "scenario.toml").name, s.name) << resolved.substr(0, 80);
+  }
+  // "." (from a file called "..toml") is no name a key could give: left out, so the file still reads back.
+  Scenario dot = paper_scenario();
+  dot.name = ".";
+  EXPECT_EQ(to_toml(dot).find("\nname = "), std::string::npos);
+  EXPECT_EQ(parse_scenario(to_toml(dot), "scenario.toml").name, "paper");
+}
+
+TEST(Scenario, AWholeNumberGivenAsAFloatWhereAnIntegerBelongs) {
+  EXPECT_EQ(error_of("", {"output.decimate=7.0"}), "--set: output.decimate: expected an integer, got 7.0");
 }
 
 TEST(Scenario, PaperCaseFilesDifferFromThePaperOnlyWhereNamed) {

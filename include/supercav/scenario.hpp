@@ -171,7 +171,12 @@ using FieldValue = std::variant<bool, std::int64_t, double, std::string>;
 /// doubles in their shortest form that reads back exactly.
 std::string value_text(const FieldValue& value);
 
-/// As value_text, but a double always reads back as a TOML float ("3.0", not "3").
+/// `text` as a TOML basic string: quoted, with '"', '\\' and control
+/// characters escaped.
+std::string toml_string(std::string_view text);
+
+/// As value_text, but as TOML: a double always reads back as a float ("3.0",
+/// not "3"), a string is toml_string.
 std::string toml_value_text(const FieldValue& value);
 
 /// Sets `key` to `value`; throws InputError(source, key, ...) for an unknown key,

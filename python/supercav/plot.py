@@ -59,9 +59,7 @@ class RunFolder:
         if scenario_file.is_file():
             text = scenario_file.read_text()
             scenario = tomllib.loads(text)
-            first = text.splitlines()[0] if text else ""
-            if first.startswith("# supercav scenario '"):
-                name = first.split("'")[1]
+            name = scenario.pop("name", name)
         episodes_file = folder / "planing_episodes.csv"
         episodes = read_planing_episodes(episodes_file) if episodes_file.is_file() else None
         return cls(read_trajectory(folder / "trajectory.csv"), metrics, scenario, name, episodes)

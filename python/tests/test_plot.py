@@ -142,6 +142,16 @@ def test_figures_of_a_folder_written_by_the_cli(cli, tmp_path):
     assert json.loads((folder / "metrics.json").read_text())["simulated_time"] == pytest.approx(0.2)
 
 
+def test_a_folders_run_is_named_by_its_scenario_file(cli, tmp_path):
+    scenario = tmp_path / "bob.toml"
+    scenario.write_text('name = "Bob\'s run"\n[simulation]\nduration = 0.05\n')
+    folder = tmp_path / "folder"
+    subprocess.run([cli, "simulate", str(scenario), "--out", str(folder)], check=True, capture_output=True)
+    run = plot.RunFolder.read(folder)
+    assert run.name == "Bob's run"
+    assert "name" not in run.scenario and plot.figure_title(run, "x").startswith("x: Bob's run\n")
+
+
 def test_plot_module_help_and_bad_arguments(tmp_path, python_env):
     run = [sys.executable, "-m", "supercav.plot"]
     shown = subprocess.run([*run, "--help"], capture_output=True, text=True, env=python_env)
