@@ -96,6 +96,7 @@ void add_keys_command(CLI::App& app, Action& action) {
       fmt::print(
           "\nDefaults are the paper scenario's, which a scenario file starts from unless it says otherwise;\n"
           "base = \"defaults\" starts from the model's defaults instead: {}.\n"
+          "name = \"...\" at the top of a file names the run (and its folder out/<name>/).\n"
           "Angles are in radians and frequencies in rad/s throughout.\n",
           differing);
       return 0;

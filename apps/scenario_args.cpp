@@ -48,7 +48,7 @@ Scenario load_scenario(const ScenarioArgs& args, ScenarioUse use) {
   std::optional<std::filesystem::path> file;
   if (args.file) file = *args.file;
   Scenario scenario = supercav::load_scenario(file, overrides);
-  print_warnings(use == ScenarioUse::flown ? flight_warnings(scenario) : unit_warnings(scenario));
+  print_warnings(use == ScenarioUse::flown ? flight_warnings(scenario) : unit_warnings(scenario, true));
   return scenario;
 }
 

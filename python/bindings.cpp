@@ -306,7 +306,7 @@ PYBIND11_MODULE(_supercav, m) {
         episodes["end"] = adopt(std::move(end));
         episodes["mode"] = adopt(std::move(mode));
         return py::make_tuple(trajectory, metrics_dict(result.metrics), scenario.name, scenario_dict(scenario),
-                              to_toml(scenario), controller ? unit_warnings(scenario) : flight_warnings(scenario),
+                              to_toml(scenario), controller ? custom_controller_warnings(scenario) : flight_warnings(scenario),
                               episodes,
                               run_warnings(scenario.name, result.metrics));
       },

@@ -95,6 +95,14 @@ std::optional<std::string> duration_warning(const SimulationOptions& simulation)
                      simulation.duration, simulation.dt, static_cast<double>(simulation.total_steps()) * simulation.dt);
 }
 
+// What a flown run warns about whoever flies it; the hertz check only where the
+// paper's law does.
+std::vector<std::string> common_flight_warnings(const Scenario& scenario, bool gains_fly) {
+  std::vector<std::string> warnings = unit_warnings(scenario, gains_fly);
+  if (std::optional<std::string> warning = duration_warning(scenario.simulation)) warnings.push_back(std::move(*warning));
+  return warnings;
+}
+
 }  // namespace
 
 std::optional<std::string> unread_key_warning(std::string_view key, std::span<const std::string> flown) {
@@ -104,6 +112,10 @@ std::optional<std::string> unread_key_warning(std::string_view key, std::span<co
 }
 
 std::string key_suggestion(std::string_view key, const std::vector<std::string>& section_words) {
+  if (key == "name" || key == "base") {
+    return "name and base go at the top of a scenario file or dict, not among its settings (--out chooses the "
+           "output folder)";
+  }
   if (const std::vector<std::string> word = closest(key, section_words); !word.empty()) {
     return fmt::format("did you mean {}?", one_of(word));
   }
@@ -117,6 +129,13 @@ std::string key_suggestion(std::string_view key, const std::vector<std::string>&
       ending.push_back(candidate);
     }
     if (leaf_of(candidate) == leaf_of(key)) same_leaf.push_back(candidate);
+  }
+  // A long table gets a few of its keys, not all.
+  constexpr std::size_t listed = 4;
+  if (inside.size() > listed) {
+    const std::size_t others = inside.size() - (listed - 1);
+    inside.resize(listed - 1);
+    inside.push_back(fmt::format("one of its {} other keys (`supercav keys` lists them)", others));
   }
   if (!inside.empty()) return fmt::format("{} is a table: did you mean {}?", key, one_of(inside));
   const std::vector<std::string> close = closest(key, keys);
@@ -155,11 +174,17 @@ std::vector<std::string> unit_warnings(const Scenario& scenario, bool gains_fly)
   return warnings;
 }
 
+bool paper_law_flies(std::span<const std::string> flown) {
+  return std::ranges::find(flown, controller_type_reading("controller.gains.")) != flown.end();
+}
+
+std::vector<std::string> custom_controller_warnings(const Scenario& scenario) {
+  return common_flight_warnings(scenario, false);
+}
+
 std::vector<std::string> flight_warnings(const Scenario& scenario) {
   const std::array flown = {scenario.controller.type};
-  std::vector<std::string> warnings =
-      unit_warnings(scenario, controller_type_reading("controller.gains.") == scenario.controller.type);
-  if (std::optional<std::string> warning = duration_warning(scenario.simulation)) warnings.push_back(std::move(*warning));
+  std::vector<std::string> warnings = common_flight_warnings(scenario, paper_law_flies(flown));
   const Scenario defaults;
   for (const std::string& key : scenario_keys()) {
     if (get_field(scenario, key) == get_field(defaults, key)) continue;

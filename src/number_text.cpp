@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -24,8 +25,9 @@ int distinguishing_digits(double a, double b, int at_least) {
   return digits;
 }
 
-std::string beyond_limit_text(double value, double limit) {
-  return fmt::format("{:.{}g}", value, distinguishing_digits(value, limit, 4));
+LimitTexts limit_texts(double value, double limit) {
+  const int digits = distinguishing_digits(value, limit, 4);
+  return {fmt::format("{:.{}g}", value, digits), fmt::format("{:.{}g}", limit, std::max(digits, 6))};
 }
 
 }  // namespace supercav

@@ -17,18 +17,20 @@ std::size_t whole_steps(double span, double dt) {
   return static_cast<std::size_t>(std::llround(span / dt));
 }
 
-// Within it of a whole number, a step count is taken as whole despite rounding.
+// Relative to the count: duration / dt carries the rounding of both, so a
+// whole number of steps may come out a few ulps off one.
 constexpr double step_count_tolerance = 1e-9;
 
 }  // namespace
 
 std::size_t SimulationOptions::total_steps() const {
-  return static_cast<std::size_t>(std::ceil(duration / dt - step_count_tolerance));
+  const double steps = duration / dt;
+  return static_cast<std::size_t>(std::ceil(steps - step_count_tolerance * std::max(1.0, steps)));
 }
 
 bool SimulationOptions::duration_is_whole_steps() const {
   const double steps = duration / dt;
-  return std::abs(steps - std::round(steps)) <= step_count_tolerance;
+  return std::abs(steps - std::round(steps)) <= step_count_tolerance * std::max(1.0, steps);
 }
 
 std::optional<FieldProblem> SimulationOptions::validate() const {
@@ -47,12 +49,14 @@ std::string divergence_reason(const Plant::State& y, double z_ref, double max_de
       return {};
     case Divergence::not_finite:
       return "the state is not finite";
-    case Divergence::depth:
-      return fmt::format("|z - z_ref| = {} m exceeds simulation.max_depth_error = {:g} m",
-                         beyond_limit_text(std::abs(y[0] - z_ref), max_depth_error), max_depth_error);
-    case Divergence::pitch:
-      return fmt::format("|theta| = {} rad exceeds {:g} rad", beyond_limit_text(std::abs(y[1]), divergence_pitch),
-                         divergence_pitch);
+    case Divergence::depth: {
+      const auto [error, limit] = limit_texts(std::abs(y[0] - z_ref), max_depth_error);
+      return fmt::format("|z - z_ref| = {} m exceeds simulation.max_depth_error = {} m", error, limit);
+    }
+    case Divergence::pitch: {
+      const auto [pitch, limit] = limit_texts(std::abs(y[1]), divergence_pitch);
+      return fmt::format("|theta| = {} rad exceeds {} rad", pitch, limit);
+    }
   }
   return {};
 }

@@ -1,6 +1,5 @@
 #include "supercav/sweep.hpp"
 
-#include "supercav/controller_factory.hpp"
 #include "supercav/input_checks.hpp"
 #include "supercav/io.hpp"
 #include "sweep_internal.hpp"
@@ -361,14 +360,19 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
       std::erase_if(warnings, [&](const std::string& w) { return std::ranges::find(found, w) == found.end(); });
     }
   }
-  // A base value that every run overrides is not flown.
+  // A base value that every run overrides is not flown; nor is the base's step
+  // when the duration's warning came from it.
+  const auto swept = [&](std::string_view key) {
+    return std::ranges::find(plan.parameter_keys, key) != plan.parameter_keys.end();
+  };
   std::erase_if(warnings, [&](const std::string& w) {
-    return std::ranges::any_of(plan.parameter_keys, [&](const std::string& key) { return w.starts_with(key + ":"); });
+    return std::ranges::any_of(plan.parameter_keys, [&](const std::string& key) { return w.starts_with(key + ":"); }) ||
+           (w.starts_with("simulation.duration:") && swept("simulation.dt"));
   });
   // An axis typed in the wrong unit: its largest value reads as one (a bandwidth
   // grid in hertz is slow throughout; a delay-error grid in per cent has values
   // >= 1). A study that merely reaches into slow bandwidths does not warn.
-  const bool gains_fly = std::ranges::find(flown, controller_type_reading("controller.gains.")) != flown.end();
+  const bool gains_fly = paper_law_flies(flown);
   for (const GridAxis& axis : plan.grid) {
     const auto largest = std::ranges::max_element(axis.values, std::less<>{}, [](const FieldValue& v) {
       const double* number = std::get_if<double>(&v);

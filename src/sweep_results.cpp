@@ -197,7 +197,11 @@ SweepOutcome run_sweep(const SweepPlan& plan, const fs::path& out, const SweepOp
       fail("--out", results_path.string(),
            "holds an earlier sweep; pass --resume to finish it, or choose another --out");
     }
-    if (!fs::exists(plan_path) || read_file(plan_path) != resolved) {
+    if (!fs::exists(plan_path)) {
+      fail("--resume", plan_path.string(), "is missing, so results.csv cannot be checked against this sweep; cannot "
+                                           "resume");
+    }
+    if (read_file(plan_path) != resolved) {
       fail("--resume", plan_path.string(), "differs from this sweep (another file, base or --set); cannot resume");
     }
     existing = read_existing_rows(plan, read_file(results_path), results_path.string());

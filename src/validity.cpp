@@ -33,22 +33,20 @@ std::optional<ValidityViolation> validity_violation(const ValidityEnvelope& enve
 
 std::string describe(const ValidityViolation& v, const ValidityEnvelope& envelope) {
   using Check = ValidityViolation::Check;
+  const auto [value, limit] = limit_texts(v.value, v.limit);
   switch (v.check) {
     case Check::immersion:
-      return fmt::format("immersion {} m exceeds {} = {:.4g} m", beyond_limit_text(v.value, v.limit),
-                         envelope.max_immersion ? "validity.max_immersion" : "R", v.limit);
+      return fmt::format("immersion {} m exceeds {} = {} m", value,
+                         envelope.max_immersion ? "validity.max_immersion" : "R", limit);
     case Check::planing_angle:
-      return fmt::format("planing angle {} rad exceeds validity.max_planing_angle = {:g} rad",
-                         beyond_limit_text(v.value, v.limit), v.limit);
+      return fmt::format("planing angle {} rad exceeds validity.max_planing_angle = {} rad", value, limit);
     case Check::pitch:
-      return fmt::format("pitch {} rad exceeds validity.max_pitch = {:g} rad", beyond_limit_text(v.value, v.limit),
-                         v.limit);
+      return fmt::format("pitch {} rad exceeds validity.max_pitch = {} rad", value, limit);
     case Check::fin_angle_of_attack:
-      return fmt::format("fin angle of attack {} rad exceeds validity.max_angle_of_attack = {:g} rad",
-                         beyond_limit_text(v.value, v.limit), v.limit);
+      return fmt::format("fin angle of attack {} rad exceeds validity.max_angle_of_attack = {} rad", value, limit);
     case Check::cavitator_angle_of_attack:
-      return fmt::format("cavitator angle of attack {} rad exceeds validity.max_angle_of_attack = {:g} rad",
-                         beyond_limit_text(v.value, v.limit), v.limit);
+      return fmt::format("cavitator angle of attack {} rad exceeds validity.max_angle_of_attack = {} rad", value,
+                         limit);
   }
   return {};
 }

@@ -24,6 +24,7 @@ set(SUPERCAV_TESTS
   integrator_test
   recorder_test
   validity_test
+  number_text_test
   simulator_test
   batch_simulator_test
   closed_loop_test

@@ -23,6 +23,10 @@ TEST(KeySuggestion, SpellingSectionAndLeaf) {
   EXPECT_EQ(key_suggestion("vehicle.speed"), "`supercav keys` lists every key");
   EXPECT_EQ(key_suggestion("cavity.noise"),
             "cavity.noise is a table: did you mean cavity.noise.amplitude, cavity.noise.bandwidth or cavity.noise.seed?");
+  EXPECT_EQ(key_suggestion("controller"),
+            "controller is a table: did you mean controller.type, controller.delay_error, controller.sample_time or "
+            "one of its 15 other keys (`supercav keys` lists them)?");
+  EXPECT_TRUE(key_suggestion("name").starts_with("name and base go at the top of a scenario file or dict"));
   EXPECT_EQ(key_suggestion("run", {"runs", "seed"}), "did you mean runs?");
   EXPECT_EQ(key_suggestion("actuator.bandwith", {"runs", "seed"}), "did you mean actuator.bandwidth?");
 }
@@ -49,25 +53,25 @@ TEST(UnitProblem, RadiansAboveAQuarterTurnAreRefused) {
 
 TEST(UnitWarnings, ABandwidthThatReadsAsHertz) {
   Scenario s = paper_scenario();
-  EXPECT_TRUE(unit_warnings(s).empty());
+  EXPECT_TRUE(unit_warnings(s, true).empty());
   s.actuator.bandwidth = 30.0;  // 30 Hz meant: 188 rad/s
-  ASSERT_EQ(unit_warnings(s).size(), 1u);
-  EXPECT_EQ(unit_warnings(s)[0],
+  ASSERT_EQ(unit_warnings(s, true).size(), 1u);
+  EXPECT_EQ(unit_warnings(s, true)[0],
             "actuator.bandwidth: 30 rad/s (4.77 Hz) is far slower than the tracking poles (slowest 200 rad/s) and "
             "will likely lose the vehicle; the unit is rad/s, not Hz: 30 Hz would be 188.5");
   s.actuator.bandwidth = 10.0;  // 63 rad/s would still be too slow: not a unit mix-up
-  EXPECT_TRUE(unit_warnings(s).empty());
+  EXPECT_TRUE(unit_warnings(s, true).empty());
   s.actuator.bandwidth = 150.0;
-  EXPECT_TRUE(unit_warnings(s).empty());
+  EXPECT_TRUE(unit_warnings(s, true).empty());
 }
 
 TEST(UnitWarnings, ADelayErrorThatReadsAsAPercentage) {
   Scenario s = paper_scenario();
   s.controller.delay_error = 0.8;  // the largest error the delay study sweeps
-  EXPECT_TRUE(unit_warnings(s).empty());
+  EXPECT_TRUE(unit_warnings(s, true).empty());
   s.controller.delay_error = 20.0;  // 20 % meant
-  ASSERT_EQ(unit_warnings(s).size(), 1u);
-  EXPECT_EQ(unit_warnings(s)[0],
+  ASSERT_EQ(unit_warnings(s, true).size(), 1u);
+  EXPECT_EQ(unit_warnings(s, true)[0],
             "controller.delay_error: 20 makes the controller assume a delay of 21 tau; the error is a fraction, not a "
             "percentage: 20 % would be 0.2");
 }
@@ -87,7 +91,7 @@ TEST(FlightWarnings, ASettingOfAControllerTypeNotFlown) {
                 "controller.planing_compensation: has no effect: only controller.type = \"feedback_linearizing\" reads it",
                 "controller.gains.k110: has no effect: only controller.type = \"feedback_linearizing\" reads it"}));
   // The analysis reads the paper's law whatever the type: no such warnings.
-  EXPECT_TRUE(unit_warnings(s).empty());
+  EXPECT_TRUE(unit_warnings(s, true).empty());
   // A key every type reads, or one at its default, says nothing.
   s = paper_scenario();
   s.controller.type = "receding_horizon";
@@ -99,12 +103,12 @@ TEST(FlightWarnings, ASettingOfAControllerTypeNotFlown) {
 TEST(FlightWarnings, TheHertzCheckOnlyWhereTheGainsFly) {
   Scenario s = paper_scenario();
   s.actuator.bandwidth = 30.0;
-  EXPECT_EQ(flight_warnings(s), unit_warnings(s));
+  EXPECT_EQ(flight_warnings(s), unit_warnings(s, true));
   ASSERT_EQ(flight_warnings(s).size(), 1u);
   // Under receding_horizon the tracking poles of controller.gains are not flown.
   s.controller.type = "receding_horizon";
   EXPECT_TRUE(flight_warnings(s).empty());
-  EXPECT_EQ(unit_warnings(s).size(), 1u);
+  EXPECT_EQ(unit_warnings(s, true).size(), 1u);
   // The delay error is every type's.
   s.controller.delay_error = 20.0;
   ASSERT_EQ(flight_warnings(s).size(), 1u);
@@ -125,6 +129,30 @@ TEST(FlightWarnings, ADurationBetweenTwoStepsSaysWhereTheRunEnds) {
   s.simulation.duration = 0.2001;  // 1334 steps, to rounding
   EXPECT_TRUE(s.simulation.duration_is_whole_steps());
   EXPECT_TRUE(flight_warnings(s).empty());
+  // Millions of steps: duration / dt is then off a whole number by more than 1e-9 of a step.
+  s.simulation.duration = 84.1;
+  s.simulation.dt = 1e-5;
+  ASSERT_NE(84.1 / 1e-5, 8410000.0);
+  EXPECT_TRUE(s.simulation.duration_is_whole_steps());
+  EXPECT_EQ(s.simulation.total_steps(), 8410000u);
+}
+
+TEST(FlightWarnings, AControllerOfTheUsersGetsTheChecksThatDoNotDependOnTheEngines) {
+  Scenario s = paper_scenario();
+  s.actuator.bandwidth = 30.0;                  // slow against the paper's gains, which a function need not use
+  s.controller.receding_horizon.horizon = 0.2;  // a setting of an engine controller type
+  EXPECT_TRUE(custom_controller_warnings(s).empty());
+  s.controller.delay_error = 20.0;
+  s.simulation.dt = 0.00015;
+  ASSERT_EQ(custom_controller_warnings(s).size(), 2u);
+  EXPECT_TRUE(custom_controller_warnings(s)[0].starts_with("controller.delay_error: 20 makes"));
+  EXPECT_TRUE(custom_controller_warnings(s)[1].starts_with("simulation.duration: 4 s is not a whole number"));
+}
+
+TEST(PaperLawFlies, WhenTheTypeThatReadsTheGainsIsFlown) {
+  const std::vector<std::string> both = {"receding_horizon", "feedback_linearizing"};
+  EXPECT_TRUE(paper_law_flies(both));
+  EXPECT_FALSE(paper_law_flies(std::span(both).first(1)));
 }
 
 }  // namespace

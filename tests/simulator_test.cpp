@@ -114,6 +114,16 @@ TEST(Simulator, TheDepthErrorRuleIsConfigurableAndSaysWhy) {
   EXPECT_TRUE(simulate(noise_free_paper()).metrics.stop_reason.empty());
 }
 
+TEST(Simulator, AStopReasonReadsApartFromItsLimit) {
+  Plant::State y = Plant::State::Zero();
+  y[1] = 1.0004;
+  EXPECT_EQ(divergence_reason(y, 0.0, 5.0), "|theta| = 1.0004 rad exceeds 1 rad");
+  y[1] = 0.0;
+  y[0] = 5.00002;
+  EXPECT_EQ(divergence_reason(y, 0.0, 5.0), "|z - z_ref| = 5.00002 m exceeds simulation.max_depth_error = 5 m");
+  EXPECT_EQ(divergence_reason(y, 0.0, 6.0), "");
+}
+
 TEST(Simulator, RateAndDeflectionLimitsHoldAtEveryStep) {
   Scenario s = noise_free_paper();
   s.simulation.duration = 1.0;

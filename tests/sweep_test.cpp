@@ -479,7 +479,21 @@ TEST(RunSweep, ResumeRefusesAnotherSweepsFolder) {
   const std::vector<Override> other{{"cavity.noise.amplitude", "0.2"}};
   SweepOptions options;
   options.resume = true;
-  EXPECT_THROW(run_sweep(plan_of(driver_sweep, other), dir, options), InputError);
+  const auto refusal = [&](const SweepPlan& plan) {
+    try {
+      run_sweep(plan, dir, options);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(refusal(plan_of(driver_sweep, other)),
+            "--resume: " + (dir / "sweep.toml").string() + ": differs from this sweep (another file, base or --set); "
+                                                          "cannot resume");
+  fs::remove(dir / "sweep.toml");
+  EXPECT_EQ(refusal(plan_of(driver_sweep)),
+            "--resume: " + (dir / "sweep.toml").string() + ": is missing, so results.csv cannot be checked against "
+                                                          "this sweep; cannot resume");
   EXPECT_EQ(read(dir / "results.csv"), before);
   fs::remove_all(dir);
 }
@@ -816,12 +830,20 @@ TEST(SweepWarnings, ASweptKeyThatNoRunsControllerReads) {
   EXPECT_TRUE(sweep_warnings(plan_of(hertz + "[grid]\n\"actuator.bandwidth\" = [150.0, 200.0]\n")).empty());
 }
 
+TEST(SweepWarnings, ADurationBetweenStepsOfTheBaseOnlyWhenTheRunsFlyItsStep) {
+  const std::string base = "[set]\n\"simulation.duration\" = 0.2\n\"simulation.dt\" = 0.00015\n";
+  ASSERT_EQ(sweep_warnings(plan_of(base)).size(), 1u);
+  EXPECT_TRUE(sweep_warnings(plan_of(base)).at(0).starts_with("simulation.duration: 0.2 s is not a whole number"));
+  EXPECT_TRUE(sweep_warnings(plan_of(base + "[grid]\n\"simulation.dt\" = [0.0001, 0.0002]\n")).empty());
+  EXPECT_TRUE(sweep_warnings(plan_of(base + "[grid]\n\"simulation.duration\" = [0.3, 0.6]\n")).empty());
+}
+
 TEST(SweepWarnings, AnAxisWhoseLargestValueReadsAsAnotherUnit) {
   const std::string grid = std::string(short_runs) + "[grid]\n\"actuator.bandwidth\" = [30.0, 20.0, 31.0]\n";
   Scenario thirty_one = paper_scenario();
   thirty_one.actuator.bandwidth = 31.0;
-  ASSERT_EQ(unit_warnings(thirty_one).size(), 1u);
-  const std::string hertz = unit_warnings(thirty_one)[0] + " (the largest of the 3 swept values)";
+  ASSERT_EQ(unit_warnings(thirty_one, true).size(), 1u);
+  const std::string hertz = unit_warnings(thirty_one, true)[0] + " (the largest of the 3 swept values)";
   EXPECT_EQ(sweep_warnings(plan_of(grid)), std::vector<std::string>{hertz});
   // A study that reaches down into slow bandwidths from fast ones does not.
   EXPECT_TRUE(sweep_warnings(plan_of(std::string(short_runs) + "[grid]\n\"actuator.bandwidth\" = [30.0, 400.0]\n"))

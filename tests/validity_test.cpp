@@ -1,9 +1,7 @@
 #include "supercav/validity.hpp"
-#include "supercav/number_text.hpp"
 
 #include <gtest/gtest.h>
 
-#include <cmath>
 
 namespace {
 
@@ -59,16 +57,11 @@ TEST(Validity, AValueJustBeyondItsLimitReadsDifferentlyFromIt) {
             "pitch 0.40001 rad exceeds validity.max_pitch = 0.4 rad");
   EXPECT_EQ(violation(PlantState::Zero(), Deflection::Zero(), contact(0.01, -0.4003)),
             "planing angle -0.4003 rad exceeds validity.max_planing_angle = 0.4 rad");
-  EXPECT_EQ(beyond_limit_text(1.0004, 1.0), "1.0004");
-  EXPECT_EQ(beyond_limit_text(-1.0004, 1.0), "-1.0004");  // the magnitude against the limit, not the sign
-  EXPECT_EQ(beyond_limit_text(1.5, 1.0), "1.5");
-  EXPECT_EQ(beyond_limit_text(std::nextafter(1.0, 2.0), 1.0), "1.0000000000000002");
-}
-
-TEST(NumberText, TheDigitsThatTellTwoValuesApart) {
-  EXPECT_EQ(distinguishing_digits(150.9631, 150.9634, 6), 7);
-  EXPECT_EQ(distinguishing_digits(150.0, 226.0, 6), 6);
-  EXPECT_EQ(distinguishing_digits(2.0, 2.0, 4), 17);
+  // The limit gets the value's digits too: not "0.0123451 m exceeds ... = 0.01235 m".
+  ValidityEnvelope fine;
+  fine.max_immersion = 0.012345;
+  EXPECT_EQ(violation(PlantState::Zero(), Deflection::Zero(), contact(0.0123451, 0.0), fine),
+            "immersion 0.0123451 m exceeds validity.max_immersion = 0.012345 m");
 }
 
 TEST(Validity, LimitsMustBePositive) {

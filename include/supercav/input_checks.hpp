@@ -38,7 +38,11 @@ std::optional<FieldProblem> find_unit_problem(const Scenario& scenario);
 /// the slowest tracking pole of controller.gains while 2 pi times it would
 /// not be (only when `gains_fly`: the paper's law, which those poles describe,
 /// flies or is analysed); a delay error that reads as a percentage.
-std::vector<std::string> unit_warnings(const Scenario& scenario, bool gains_fly = true);
+std::vector<std::string> unit_warnings(const Scenario& scenario, bool gains_fly);
+
+/// Whether the paper's law, which controller.gains describe, is among the
+/// controller types flown.
+bool paper_law_flies(std::span<const std::string> flown);
 
 /// The warnings of a run flown by the scenario's own controller: unit_warnings
 /// (the bandwidth check only when the paper's law, whose poles it compares
@@ -47,6 +51,12 @@ std::vector<std::string> unit_warnings(const Scenario& scenario, bool gains_fly 
 /// (controller.gains.* under receding_horizon, say), set away from its
 /// default, that the controller flown does not read.
 std::vector<std::string> flight_warnings(const Scenario& scenario);
+
+/// The warnings of a run flown by a controller of the user's (a Python
+/// function): the delay error that reads as a percentage and a duration
+/// between two steps; no hertz check against the paper's gains and no
+/// settings of controller types, since what the function reads is its own.
+std::vector<std::string> custom_controller_warnings(const Scenario& scenario);
 
 /// "key: has no effect: only controller.type = "X" reads it" when the one
 /// controller type that reads the key is none of the types flown; nullopt

@@ -32,9 +32,14 @@ void append_number(std::string& out, double value);
 /// The fewest significant digits, `at_least` or more, at which |a| and |b|
 /// read differently (max_digits10, 17, when even they do not).
 int distinguishing_digits(double a, double b, int at_least);
-/// `value`, beyond `limit`, to 4 significant digits or as many more as it takes
-/// for the two to read differently: "1.001 rad exceeds 1 rad", not "1 exceeds 1".
-std::string beyond_limit_text(double value, double limit);
+/// A value beyond a limit and the limit, as a message prints them: the value
+/// to 4 significant digits, the limit to 6, both to as many more as it takes
+/// for the two to read differently ("1.0004 rad exceeds 1 rad", not "1 exceeds 1").
+struct LimitTexts {
+  std::string value;
+  std::string limit;
+};
+LimitTexts limit_texts(double value, double limit);
 
 /// write_integer at the end of a text.
 template <std::integral I>

@@ -77,9 +77,10 @@ std::size_t run_count(const SweepPlan& plan);
 
 /// The plan's one-line warnings: the base scenario's flight_warnings that
 /// hold for every controller type the runs fly, except those of keys the runs
-/// sweep or sample; the unit_warnings of each swept value (a bandwidth grid
-/// typed in hertz); and the swept or sampled keys that only a type no run
-/// flies reads.
+/// sweep or sample (and its duration's when the runs sweep dt); the
+/// unit_warnings of each [grid] axis' largest value (a bandwidth grid typed in
+/// hertz; [monte_carlo] ranges are not checked); and the swept or sampled keys
+/// that only a type no run flies reads.
 std::vector<std::string> sweep_warnings(const SweepPlan& plan);
 
 /// Seed of run `index`: the (index+1)-th output of splitmix64 started at

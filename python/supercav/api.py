@@ -119,9 +119,10 @@ def resolve_scenario(scenario=None, **overrides) -> dict:
     ``simulate(cavity={"noise": {"amplitude": 0.2}})`` are the same run. `overrides` use
     the ``--set`` keys, dotted (``**{"vehicle.V": 70}``) or nested
     (``vehicle={"V": 70}``). A dict's ``name`` names the run (else it is its
-    base's, "paper"). In a scenario dict ``None`` leaves a key as the base
-    has it (what resolve_scenario gives back for an unset key), so a resolved
-    scenario runs again as it is; as an override ``None`` is refused, since
+    base's, "paper"); the dict returned holds the keys only, not the name. In
+    a scenario dict ``None`` leaves a key as the base has it (what
+    resolve_scenario gives back for an unset key), so a resolved scenario
+    runs again with the same numbers; as an override ``None`` is refused, since
     nothing can unset a key the base sets. Raises ValueError for bad input, naming the
     argument: ``supercav.simulate keyword argument: actuator.bandwith: unknown
     key; did you mean actuator.bandwidth?``.
