@@ -105,11 +105,11 @@ inline typename BasicStateHistory<T>::Bracket BasicStateHistory<T>::bracket(doub
   const double position = t * inverse_spacing_;
   assert(position > 0.0 && position <= static_cast<double>(count_ - 1) + 1e-9);
   // Truncation is floor for positive positions and, unlike std::floor on
-  // baseline x86-64, a single instruction (to a signed integer; to an unsigned
-  // one it takes a range test and a branch).
+  // baseline x86-64, a single instruction. Both conversions go through a signed
+  // integer: to or from an unsigned one takes a range test and a branch.
   const auto k = std::min(static_cast<std::size_t>(static_cast<std::int64_t>(position)), count_ - 2);
   assert(count_ - k <= states_.size());
-  return {k & mask_, (k + 1) & mask_, std::min(position - static_cast<double>(k), 1.0)};
+  return {k & mask_, (k + 1) & mask_, std::min(position - static_cast<double>(static_cast<std::int64_t>(k)), 1.0)};
 }
 
 template <class T>

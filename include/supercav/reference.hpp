@@ -58,7 +58,7 @@ class ReferenceTrack {
   /// The reference at time t, s.
   [[gnu::always_inline]] ReferencePoint at(double t) const;
   /// Its depth and pitch; inline, so that only they are computed.
-  ReferencePose pose_at(double t) const {
+  [[gnu::always_inline]] ReferencePose pose_at(double t) const {
     const ReferencePoint r = at(t);
     return {r.z, r.theta};
   }

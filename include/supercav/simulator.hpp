@@ -14,6 +14,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -102,8 +103,10 @@ class Simulator {
   /// reset(), then step() until done.
   SimulationResult run();
 
-  /// Time of the current step start, s.
-  double time() const { return static_cast<double>(step_index_) * options_.dt; }
+  /// Time of the current step start, s. The index converts as a signed number
+  /// (the same double below 2^63), which takes one instruction where an unsigned
+  /// one takes a test and a branch.
+  double time() const { return static_cast<double>(static_cast<std::int64_t>(step_index_)) * options_.dt; }
   /// Steps between controller samples, and the index of the last step.
   std::size_t steps_per_sample() const { return steps_per_sample_; }
   std::size_t total_steps() const { return total_steps_; }
