@@ -41,7 +41,7 @@ void add_boundary_command(CLI::App& app, Action& action) {
   command->add_option("--tol", args->tolerance, "stop when the bracket is this narrow (default: |to - from| / 1000)");
   CLI::Option* seeds =
       command->add_option("--seeds", args->search.seeds, "evaluate every value on N noise seeds (default: one run)")
-          ->check(count_in_range(max_seeds));
+          ->check(count_in_range(1, max_seeds));
   command->add_option("--stable-fraction", args->search.stable_fraction,
                       "with --seeds: share of runs that must track (default 1)")
       ->needs(seeds);
@@ -49,8 +49,8 @@ void add_boundary_command(CLI::App& app, Action& action) {
                       "a run tracks when it does not diverge and max |z - z_ref| stays below this, m (default 0.05)");
   command->add_flag("--allow-invalid", args->search.criterion.allow_invalid,
                     "count runs that leave the validity envelope as tracking (default: they do not track)");
-  command->add_option("--jobs,-j", args->search.threads, "parallel runs per value with --seeds (default: all cores)")
-      ->check(count_in_range(max_jobs));
+  command->add_option("--jobs,-j", args->search.threads, "parallel runs per value with --seeds (0 or default: all cores)")
+      ->check(count_in_range(0, max_jobs));
   command->add_flag("--json", args->json, "print one JSON object instead of the summary");
   command->callback([&action, args] {
     action = [args] {

@@ -48,11 +48,12 @@ CLI::Option* add_set_option(CLI::App* command, std::vector<std::string>& sets, c
 /// "..", from a file called "..toml") needs --out (InputError).
 std::filesystem::path output_folder(const std::optional<std::string>& out, const std::string& name);
 
-/// Most threads --jobs accepts.
+/// Most threads --jobs accepts; --jobs 0 is all cores, as the default and
+/// Python's jobs=0.
 inline constexpr std::uint64_t max_jobs = 1024;
 
-/// Accepts a whole number from 1 to `max` ("--jobs 0", "-1" and "1e3" are refused).
-CLI::Validator count_in_range(std::uint64_t max);
+/// Accepts a whole number from `min` to `max` ("-1", "1e3" and "2.0" are refused).
+CLI::Validator count_in_range(std::uint64_t min, std::uint64_t max);
 
 void add_simulate_command(CLI::App& app, Action& action);
 void add_analyze_command(CLI::App& app, Action& action);

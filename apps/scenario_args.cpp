@@ -26,15 +26,15 @@ std::filesystem::path output_folder(const std::optional<std::string>& out, const
   return std::filesystem::path("out") / name;
 }
 
-CLI::Validator count_in_range(std::uint64_t max) {
+CLI::Validator count_in_range(std::uint64_t min, std::uint64_t max) {
   return CLI::Validator(
-      [max](std::string& text) -> std::string {
+      [min, max](std::string& text) -> std::string {
         std::uint64_t value = 0;
         const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-        if (ec == std::errc() && end == text.data() + text.size() && value >= 1 && value <= max) return {};
-        return fmt::format("must be a whole number from 1 to {}, got '{}'", max, text);
+        if (ec == std::errc() && end == text.data() + text.size() && value >= min && value <= max) return {};
+        return fmt::format("must be a whole number from {} to {}, got '{}'", min, max, text);
       },
-      fmt::format("1..{}", max));
+      fmt::format("{}..{}", min, max));
 }
 
 void print_warnings(const std::vector<std::string>& warnings) {

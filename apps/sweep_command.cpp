@@ -78,7 +78,8 @@ void add_sweep_command(CLI::App& app, Action& action) {
   CLI::App* command = app.add_subcommand("sweep", "run a parameter sweep or Monte Carlo study in parallel");
   command->add_option("FILE", args->file, "sweep TOML file (docs/studies.md)")->required();
   add_set_option(command, args->sets, "override a key of the base scenario, e.g. --set cavity.noise.amplitude=0.2");
-  command->add_option("--jobs,-j", args->jobs, "parallel runs (default: all cores)")->check(count_in_range(max_jobs));
+  command->add_option("--jobs,-j", args->jobs, "parallel runs (0 or default: all cores)")
+      ->check(count_in_range(0, max_jobs));
   command->add_option("--out", args->out, "output folder (default: out/<sweep file stem>)");
   command->add_flag("--resume", args->resume, "finish the interrupted sweep in the output folder");
   command->add_option("--format", args->format, "csv (results.csv) or hdf5 (also results.h5, typed columns)")

@@ -122,7 +122,7 @@ expect_refusal "--seeds -1" "--seeds: must be a whole number from 1 to 1000000, 
   "$supercav" boundary --key actuator.bandwidth --from 40 --to 200 --seeds -1
 expect_refusal "--seeds huge" "--seeds: must be a whole number from 1 to 1000000, got '99999999999'" \
   "$supercav" boundary --key actuator.bandwidth --from 40 --to 200 --seeds 99999999999
-expect_refusal "--jobs -1" "--jobs: must be a whole number from 1 to 1024, got '-1'" \
+expect_refusal "--jobs -1" "--jobs: must be a whole number from 0 to 1024, got '-1'" \
   "$supercav" sweep "$source_dir/studies/actuator_bandwidth.toml" --jobs -1
 expect_refusal "sweep --out ''" "--out: : must name a folder to create or replace" \
   "$supercav" sweep "$source_dir/studies/actuator_bandwidth.toml" --out ""

@@ -32,6 +32,13 @@ EOF
 "$supercav" sweep "$work/small.toml" --jobs 2 --out "$work/j2" 2>/dev/null || fail "sweep --jobs 2 failed"
 cmp -s "$work/j1/results.csv" "$work/j2/results.csv" || fail "results.csv differs between --jobs 1 and 2"
 cmp -s "$work/j1/summary.json" "$work/j2/summary.json" || fail "summary.json differs between --jobs 1 and 2"
+# --jobs 0 is all cores, as without --jobs (and jobs=0 in Python).
+"$supercav" sweep "$work/small.toml" --jobs 0 --out "$work/j0" 2>"$work/j0.err" || fail "sweep --jobs 0 failed"
+cmp -s "$work/j1/results.csv" "$work/j0/results.csv" || fail "results.csv differs between --jobs 1 and 0"
+"$supercav" sweep "$work/small.toml" --out "$work/jdefault" 2>"$work/jdefault.err" || fail "sweep without --jobs failed"
+threads_of() { grep -o 'on [0-9]* thread' "$1"; }
+[ -n "$(threads_of "$work/j0.err")" ] && [ "$(threads_of "$work/j0.err")" = "$(threads_of "$work/jdefault.err")" ] ||
+  fail "--jobs 0 should use as many threads as no --jobs: $(cat "$work/j0.err" "$work/jdefault.err")"
 rows=$(($(wc -l <"$work/j1/results.csv") - 1))
 [ "$rows" -eq 24 ] || fail "expected 24 rows, got $rows"
 
