@@ -67,6 +67,14 @@ check "..toml: exit 2" test $? -eq 2
 check "..toml: asks for --out" grep -qxF "supercav: error: --out: out/.: the name '.' (from the file's name) is no folder name; pass --out" err.txt
 check "..toml: nothing written" test ! -e dots/out
 
+# A name longer than a folder name may be is refused as such, not as an unexaminable --out.
+long_name=a$(printf 'é%.0s' $(seq 1 150))  # byte 24 is inside an é, which is left out whole
+printf 'name = "%s"\n' "$long_name" > dots/long.toml
+(cd dots && "$SUPERCAV" simulate long.toml >/dev/null 2>../err.txt)
+check "long name: exit 2" test $? -eq 2
+check "long name: says why" grep -qxF "supercav: error: --out: out/: the run's name 'aééééééééééé...' is 301 bytes, longer than a folder name may be (255); pass --out or give the run a shorter name" err.txt
+check "long name: nothing written" test ! -e dots/out
+
 # A misspelt or missing command is named, with the commands there are.
 "$SUPERCAV" simlate >/dev/null 2>err.txt
 check "misspelt command: exit 2" test $? -eq 2
