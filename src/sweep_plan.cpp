@@ -369,22 +369,42 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
     return std::ranges::any_of(plan.parameter_keys, [&](const std::string& key) { return w.starts_with(key + ":"); }) ||
            (w.starts_with("simulation.duration:") && swept("simulation.dt"));
   });
-  // An axis typed in the wrong unit: its largest value reads as one (a bandwidth
+  // A swept or drawn key typed in the wrong unit: its largest value (a grid's,
+  // a uniform range's upper end, a normal draw's mean) reads as one (a bandwidth
   // grid in hertz is slow throughout; a delay-error grid in per cent has values
   // >= 1). A study that merely reaches into slow bandwidths does not warn.
-  const bool gains_fly = paper_law_flies(flown);
+  struct Representative {
+    const std::string& key;
+    double value;
+    std::string which;  // how the value stands for the key's values, for the message
+  };
+  std::vector<Representative> representatives;
   for (const GridAxis& axis : plan.grid) {
     const auto largest = std::ranges::max_element(axis.values, std::less<>{}, [](const FieldValue& v) {
       const double* number = std::get_if<double>(&v);
       return number ? *number : -std::numeric_limits<double>::infinity();
     });
     if (largest == axis.values.end() || !std::holds_alternative<double>(*largest)) continue;
+    representatives.push_back({axis.key, std::get<double>(*largest),
+                               axis.values.size() > 1
+                                   ? fmt::format(" (the largest of the {} swept values)", axis.values.size())
+                                   : std::string()});
+  }
+  for (const SampledKey& sampled : plan.sampled) {
+    const Distribution& d = sampled.distribution;
+    if (d.kind == Distribution::Kind::uniform) {
+      representatives.push_back({sampled.key, d.second, " (the upper end of its uniform range)"});
+    } else if (d.kind == Distribution::Kind::normal) {
+      representatives.push_back({sampled.key, d.first, " (the mean of its normal draw)"});
+    }
+  }
+  const bool gains_fly = paper_law_flies(flown);
+  for (const Representative& r : representatives) {
     Scenario point = plan.base;
-    set_field(point, axis.key, *largest, plan.source);
+    set_field(point, r.key, r.value, plan.source);
     for (std::string& warning : unit_warnings(point, gains_fly)) {
-      if (!warning.starts_with(axis.key + ":")) continue;
-      if (axis.values.size() > 1) warning += fmt::format(" (the largest of the {} swept values)", axis.values.size());
-      warnings.push_back(std::move(warning));
+      if (!warning.starts_with(r.key + ":")) continue;
+      warnings.push_back(std::move(warning) + r.which);
     }
   }
   for (const std::string& key : plan.parameter_keys) {

@@ -859,4 +859,22 @@ TEST(SweepWarnings, AnAxisWhoseLargestValueReadsAsAnotherUnit) {
             std::vector<std::string>{hertz});
 }
 
+TEST(SweepWarnings, ADrawnKeyWhoseRangeReadsAsAnotherUnit) {
+  const std::string drawn = std::string(short_runs) + "[monte_carlo]\nruns = 4\n";
+  Scenario thirty = paper_scenario();
+  thirty.actuator.bandwidth = 30.0;
+  ASSERT_EQ(unit_warnings(thirty, true).size(), 1u);
+  // A uniform range typed in hertz: its upper end reads as hertz.
+  EXPECT_EQ(sweep_warnings(plan_of(drawn + "\"actuator.bandwidth\" = { uniform = [20.0, 30.0] }\n")),
+            std::vector<std::string>{unit_warnings(thirty, true)[0] + " (the upper end of its uniform range)"});
+  EXPECT_TRUE(sweep_warnings(plan_of(drawn + "\"actuator.bandwidth\" = { uniform = [30.0, 300.0] }\n")).empty());
+  // A normal draw in per cent: its mean reads as a percentage, however narrow the spread.
+  const std::vector<std::string> percent =
+      sweep_warnings(plan_of(drawn + "\"controller.delay_error\" = { normal = [10.0, 0.5] }\n"));
+  ASSERT_EQ(percent.size(), 1u);
+  EXPECT_TRUE(percent[0].starts_with("controller.delay_error: 10 makes")) << percent[0];
+  EXPECT_TRUE(percent[0].ends_with(" (the mean of its normal draw)")) << percent[0];
+  EXPECT_TRUE(sweep_warnings(plan_of(drawn + "\"controller.delay_error\" = { normal = [0.1, 0.05] }\n")).empty());
+}
+
 }  // namespace
