@@ -2,6 +2,7 @@
 
 #include "supercav/analysis.hpp"
 #include "supercav/io.hpp"
+#include "supercav/number_text.hpp"
 
 #include <fmt/core.h>
 
@@ -63,7 +64,7 @@ void add_analyze_command(CLI::App& app, Action& action) {
         }
       }
       if (args->json) {
-        fmt::print("{}\n", to_json(analysis).dump(2));
+        fmt::print("{}\n", json_text(to_json(analysis)));
       } else {
         fmt::print("{}", format_report(analysis));
       }

@@ -2,6 +2,7 @@
 
 #include "supercav/boundary.hpp"
 #include "supercav/input_checks.hpp"
+#include "supercav/number_text.hpp"
 
 #include <fmt/core.h>
 
@@ -83,7 +84,7 @@ void add_boundary_command(CLI::App& app, Action& action) {
       const BoundaryResult result = find_tracking_boundary(scenario, source, search);
       if (interactive) fmt::print(stderr, "\r\x1b[K");
       if (args->json) {
-        fmt::print("{}\n", boundary_json(search, result).dump(2));
+        fmt::print("{}\n", json_text(boundary_json(search, result)));
         return 0;
       }
       const std::string seeds =

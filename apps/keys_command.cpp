@@ -1,5 +1,6 @@
 #include "commands.hpp"
 
+#include "supercav/number_text.hpp"
 #include "supercav/quantities.hpp"
 
 #include <fmt/core.h>
@@ -71,7 +72,7 @@ void add_keys_command(CLI::App& app, Action& action) {
           out.push_back({{"key", r.key}, {"type", r.type}, {"unit", r.unit}, {"default", value_json(r.paper)},
                          {"model_default", value_json(r.model)}, {"meaning", r.meaning}});
         }
-        fmt::print("{}\n", out.dump(2));
+        fmt::print("{}\n", json_text(out));
         return 0;
       }
       std::size_t key_width = 3, type_width = 4, unit_width = 4, value_width = 7;

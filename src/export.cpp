@@ -1,5 +1,6 @@
 #include "supercav/export.hpp"
 
+#include "supercav/number_text.hpp"
 #include "supercav/output.hpp"
 #include "supercav/quantities.hpp"
 #include "supercav/version.hpp"
@@ -333,7 +334,7 @@ std::vector<std::pair<std::string, std::string>> run_files(const Scenario& scena
   switch (format) {
     case ExportFormat::csv:
       return {{"planing_episodes.csv", planing_episodes_csv(result.planing_episodes)},
-              {"metrics.json", metrics_json(result.metrics).dump(2) + "\n"},
+              {"metrics.json", json_text(metrics_json(result.metrics)) + "\n"},
               {"scenario.toml", to_toml(scenario)}};
     case ExportFormat::mat:
       return {{"run.mat", mat_file(run_tree(scenario, result))}, {"scenario.toml", to_toml(scenario)}};

@@ -1,6 +1,7 @@
 #include "supercav/number_text.hpp"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <charconv>
@@ -10,6 +11,18 @@
 namespace supercav {
 
 char* write_number(char* out, double value) { return std::to_chars(out, out + max_number_chars, value).ptr; }
+
+std::string utf8_text(std::string_view text) {
+  // The JSON library's writer knows UTF-8 and can replace what is not; its
+  // reader turns the quoted, escaped string back into the text.
+  using nlohmann::json;
+  const std::string quoted = json(std::string(text)).dump(-1, ' ', false, json::error_handler_t::replace);
+  return json::parse(quoted).get<std::string>();
+}
+
+std::string json_text(const nlohmann::ordered_json& value) {
+  return value.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+}
 
 void append_number(std::string& out, double value) {
   char digits[max_number_chars];

@@ -4,6 +4,7 @@
 #include "supercav/history.hpp"
 #include "supercav/input_checks.hpp"
 #include "supercav/io.hpp"
+#include "supercav/number_text.hpp"
 #include "supercav/quantities.hpp"
 #include "supercav/receding_horizon_controller.hpp"
 #include "supercav/recorder.hpp"
@@ -132,7 +133,7 @@ std::string value_text(const FieldValue& value) {
 
 std::string toml_string(std::string_view text) {
   std::string out = "\"";
-  for (const char c : text) {
+  for (const char c : utf8_text(text)) {
     const auto byte = static_cast<unsigned char>(c);
     if (c == '"' || c == '\\') out += '\\', out += c;
     else if (byte < 0x20 || byte == 0x7f) out += fmt::format("\\u{:04X}", byte);
@@ -457,9 +458,11 @@ Scenario load_layer(const std::filesystem::path& file, std::span<const Override>
 }
 
 // A name that can be an output folder's and that a file's first lines can
-// hold: no separator, no control character (C0, DEL, C1).
+// hold: no separator, no control character (C0, DEL, C1), UTF-8 (a TOML file
+// is; a file's name need not be).
 bool is_run_name(std::string_view name) {
   if (name.empty() || name == "." || name == ".." || name.find('/') != std::string_view::npos) return false;
+  if (!is_utf8(name)) return false;
   for (std::size_t i = 0; i < name.size(); ++i) {
     const auto byte = static_cast<unsigned char>(name[i]);
     if (byte < 0x20 || byte == 0x7f) return false;

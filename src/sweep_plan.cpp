@@ -2,6 +2,7 @@
 
 #include "supercav/input_checks.hpp"
 #include "supercav/io.hpp"
+#include "supercav/number_text.hpp"
 #include "sweep_internal.hpp"
 #include "toml_input.hpp"
 
@@ -462,7 +463,7 @@ std::string resolved_sweep_toml(const SweepPlan& plan) {
   std::string out = fmt::format(
       "# supercav sweep '{}' ({}), fully resolved: every scenario key of the base is\n"
       "# listed in [set]; sweeping this file gives the same runs and rows.\n\n[set]\n",
-      plan.name, plan.source);
+      utf8_text(plan.name), utf8_text(plan.source));
   for (const std::string& key : scenario_keys()) {
     if (const std::optional<FieldValue> value = get_field(plan.base, key)) {
       out += fmt::format("\"{}\" = {}\n", key, toml_value_text(*value));

@@ -1,5 +1,6 @@
 #include "supercav/sweep.hpp"
 
+#include "supercav/number_text.hpp"
 #include "sweep_internal.hpp"
 
 #include <fmt/format.h>
@@ -135,7 +136,7 @@ std::string summary_json(const SweepPlan& plan, std::string_view results_csv) {
     by_value[plan.grid[a].key] = std::move(values);
   }
   summary["by_value"] = std::move(by_value);
-  return summary.dump(2) + "\n";
+  return json_text(summary) + "\n";
 }
 
 }  // namespace supercav

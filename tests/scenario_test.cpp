@@ -115,6 +115,14 @@ TEST(Scenario, ANameWithQuotesAndUnicodeRoundTripsThroughTheResolvedFile) {
   dot.name = ".";
   EXPECT_EQ(to_toml(dot).find("\nname = "), std::string::npos);
   EXPECT_EQ(parse_scenario(to_toml(dot), "scenario.toml").name, "paper");
+  // Nor is a file's name that is not UTF-8 (names are bytes, TOML files UTF-8):
+  // the header shows it with U+FFFD and the file reads back.
+  Scenario bytes = paper_scenario();
+  bytes.name = "bad\xffname";
+  const std::string resolved = to_toml(bytes);
+  EXPECT_TRUE(resolved.starts_with("# supercav scenario \"bad\xEF\xBF\xBDname\", fully resolved\n")) << resolved;
+  EXPECT_EQ(resolved.find("\nname = "), std::string::npos);
+  EXPECT_EQ(parse_scenario(resolved, "scenario.toml").name, "paper");
 }
 
 TEST(Scenario, AWholeNumberGivenAsAFloatWhereAnIntegerBelongs) {

@@ -42,6 +42,16 @@ threads_of() { grep -o 'on [0-9]* thread' "$1"; }
 rows=$(($(wc -l <"$work/j1/results.csv") - 1))
 [ "$rows" -eq 24 ] || fail "expected 24 rows, got $rows"
 
+# A file whose name is not UTF-8 (names are bytes): the run's name in the JSON and
+# TOML it writes is U+FFFD there, so both read back, and --resume reads the sweep back.
+bytes_name="$work/$(printf 'sw\377p').toml"
+cp "$work/small.toml" "$bytes_name"
+"$supercav" sweep "$bytes_name" --jobs 1 --out "$work/bytes" 2>"$work/bytes.err" || fail "sweep of a non-UTF-8 file name failed: $(cat "$work/bytes.err")"
+python3 -c 'import json, sys, tomllib; json.load(open(sys.argv[1])); tomllib.load(open(sys.argv[2], "rb"))' \
+  "$work/bytes/summary.json" "$work/bytes/sweep.toml" || fail "summary.json or sweep.toml of a non-UTF-8 file name do not read back"
+cmp -s "$work/j1/results.csv" "$work/bytes/results.csv" || fail "a non-UTF-8 file name changed the rows"
+"$supercav" sweep "$bytes_name" --jobs 1 --out "$work/bytes" --resume 2>/dev/null || fail "--resume of a non-UTF-8 file name failed"
+
 # Not a terminal: one summary line on stderr.
 lines=$("$supercav" sweep "$work/small.toml" --out "$work/summary_line" 2>&1 >/dev/null | wc -l)
 [ "$lines" -eq 1 ] || fail "expected a one-line summary on stderr, got $lines lines"

@@ -1,11 +1,13 @@
 #pragma once
-/// Numbers as output files spell them: the shortest decimal that reads back to
-/// the same double (std::to_chars), appended to a text buffer without allocating
-/// per number.
+/// Numbers and text as output files spell them: the shortest decimal that reads
+/// back to the same double (std::to_chars), appended to a text buffer without
+/// allocating per number; text as UTF-8, which JSON and TOML files must be.
 
 #include <charconv>
 #include <concepts>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
+#include <string_view>
 
 namespace supercav {
 
@@ -26,6 +28,16 @@ template <std::integral I>
 char* write_integer(char* out, I value) {
   return std::to_chars(out, out + max_integer_chars, value).ptr;
 }
+
+/// `text` as well-formed UTF-8: each byte that belongs to no UTF-8 character (a
+/// file name's, say: names are bytes) becomes U+FFFD. Valid text is unchanged.
+std::string utf8_text(std::string_view text);
+/// Whether `text` is well-formed UTF-8.
+inline bool is_utf8(std::string_view text) { return utf8_text(text) == text; }
+
+/// JSON text indented by two, as the files and --json print it; text that is
+/// not UTF-8 is written with U+FFFD (utf8_text) rather than refused.
+std::string json_text(const nlohmann::ordered_json& value);
 
 /// write_number at the end of a text.
 void append_number(std::string& out, double value);
