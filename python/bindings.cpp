@@ -333,6 +333,31 @@ PYBIND11_MODULE(_supercav, m) {
       "array and every eigenvalue list a complex array.");
 
   m.def(
+      "reference",
+      [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
+         const OverrideTriples& sets, const py::array_t<double, py::array::c_style | py::array::forcecast>& times) {
+        const Scenario scenario = read_scenario(toml_text, file, source, sets);
+        const ReferenceTrack track(scenario.maneuver, make_vehicle(scenario.vehicle, scenario.transom_radius).linear.V);
+        const auto t = times.unchecked<1>();
+        constexpr std::array<double ReferencePoint::*, 7> members = {
+            &ReferencePoint::z,     &ReferencePoint::z_dot, &ReferencePoint::z_ddot, &ReferencePoint::z_dddot,
+            &ReferencePoint::theta, &ReferencePoint::q,     &ReferencePoint::q_dot};
+        constexpr std::array<const char*, 7> names = {"z", "z_dot", "z_ddot", "z_dddot", "theta", "q", "q_dot"};
+        std::array<std::vector<double>, 7> columns;
+        for (std::vector<double>& column : columns) column.reserve(static_cast<std::size_t>(t.shape(0)));
+        for (py::ssize_t i = 0; i < t.shape(0); ++i) {
+          const ReferencePoint point = track.at(t(i));
+          for (std::size_t c = 0; c < members.size(); ++c) columns[c].push_back(point.*members[c]);
+        }
+        py::dict out;
+        for (std::size_t c = 0; c < columns.size(); ++c) out[names[c]] = adopt(std::move(columns[c]));
+        return out;
+      },
+      py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"), py::arg("times"),
+      "The scenario's reference manoeuvre at `times` (a 1-D float array): z, z_dot, z_ddot, z_dddot, theta, q, "
+      "q_dot, each a float array, as the simulator and the paper's controller evaluate it.");
+
+  m.def(
       "bode",
       [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
          const OverrideTriples& sets) {

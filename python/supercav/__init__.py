@@ -9,15 +9,17 @@ The C++ engine at full speed from Python::
 ``simulate`` runs one scenario, ``analyze`` gives the controllability analysis
 and the loop as built, ``bode`` its broken-loop frequency responses,
 ``sweep`` runs a sweep file locally or on a Dask cluster, ``tracks`` and
-``tracking_poles`` give the engine's tracking rule and poles, and ``supercav.plot``
+``tracking_poles`` give the engine's tracking rule and poles, ``reference`` the
+manoeuvre a run tracks (for one's own tracking law), and ``supercav.plot``
 draws the figures; ``quantities`` has the label, symbol and unit of every key,
 metric and trajectory column from the engine. Bad input raises ValueError with
 the command line's message, naming the argument.
 """
 
 from . import quantities
-from .api import Result, RunWarning, analyze, bode, resolve_scenario, scenario_keys, simulate, tracking_poles, tracks
+from .api import (Result, RunWarning, analyze, bode, reference, resolve_scenario, scenario_keys, simulate,
+                  tracking_poles, tracks)
 from .sweeps import sweep
 
-__all__ = ["Result", "RunWarning", "analyze", "bode", "quantities", "resolve_scenario", "scenario_keys", "simulate",
-           "sweep", "tracking_poles", "tracks"]
+__all__ = ["Result", "RunWarning", "analyze", "bode", "quantities", "reference", "resolve_scenario", "scenario_keys",
+           "simulate", "sweep", "tracking_poles", "tracks"]

@@ -246,7 +246,8 @@ def simulate(scenario=None, controller=None, **overrides) -> Result:
     and held in between. ``x`` is the measurement ``[z, theta, w, q, delta_f,
     delta_c]`` (plant state and actuator positions, SI units); ``history`` is a
     read-only array of the earlier samples, one row ``[t, z, theta, w, q,
-    delta_f, delta_c]`` each, for delay-aware designs. The plant applies the
+    delta_f, delta_c]`` each, for delay-aware designs; `reference` gives the
+    manoeuvre to track. The plant applies the
     scenario's actuator limits. An exception raised by ``fn`` stops the run and
     reaches the caller unchanged; a deflection that is not finite raises
     ValueError. A dict `controller` overrides the ``[controller]`` section
@@ -312,6 +313,28 @@ def tracking_poles(scenario=None, **overrides) -> dict[str, np.ndarray]:
     each pair sorted by real part. Arguments as in `resolve_scenario`."""
     text, file, source = _source(scenario, "tracking_poles")
     return _supercav.tracking_poles(text, file, source, _overrides(overrides, "tracking_poles"))
+
+
+def reference(t, scenario=None, **overrides) -> dict:
+    """The reference manoeuvre of the scenario at time `t` (s, a number or a 1-D
+    array), as the simulator records it and the paper's controller tracks it:
+    ``z``, ``z_dot``, ``z_ddot``, ``z_dddot`` (m and its derivatives) and
+    ``theta``, ``q``, ``q_dot`` (rad and its derivatives), floats for a number
+    and float arrays for an array. For one's own tracking law::
+
+        def law(t, x, history):
+            r = supercav.reference(t)
+            ...
+
+    (faster: evaluate it once on the sample times and look it up). Arguments
+    after `t` as in `resolve_scenario`.
+    """
+    times = np.asarray(t, dtype=float) if not isinstance(t, (str, bytes)) else None
+    if times is None or times.ndim > 1 or not np.all(np.isfinite(times)):
+        raise ValueError(f"supercav.reference: t must be a finite time in s or a 1-D array of them, not {t!r}")
+    text, file, source = _source(scenario, "reference")
+    columns = _supercav.reference(text, file, source, _overrides(overrides, "reference"), np.atleast_1d(times))
+    return {name: float(values[0]) for name, values in columns.items()} if times.ndim == 0 else columns
 
 
 def analyze(scenario=None, **overrides) -> dict:
