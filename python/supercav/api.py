@@ -320,14 +320,18 @@ def reference(t, scenario=None, **overrides) -> dict:
     array), as the simulator records it and the paper's controller tracks it:
     ``z``, ``z_dot``, ``z_ddot``, ``z_dddot`` (m and its derivatives) and
     ``theta``, ``q``, ``q_dot`` (rad and its derivatives), floats for a number
-    and float arrays for an array. For one's own tracking law::
+    and float arrays for an array. Each call resolves the scenario (about
+    0.2 ms), so a tracking law evaluates it once on the sample times::
+
+        dt = 1e-4  # the scenario's controller sample time
+        r = supercav.reference(np.arange(40001) * dt)
 
         def law(t, x, history):
-            r = supercav.reference(t)
+            k = round(t / dt)
+            z_error = x[0] - r["z"][k]
             ...
 
-    (faster: evaluate it once on the sample times and look it up). Arguments
-    after `t` as in `resolve_scenario`.
+    Arguments after `t` as in `resolve_scenario`.
     """
     times = np.asarray(t, dtype=float) if not isinstance(t, (str, bytes)) else None
     if times is None or times.ndim > 1 or not np.all(np.isfinite(times)):
