@@ -124,16 +124,18 @@ def _setting(run, key: str):
 
 def valid_until(run) -> float | None:
     """For a diverged run, the last time its record is still physical, s: before
-    |z - z_ref| reaches the engine's tracking limit and before any deflection,
-    actual or commanded, passes a quarter turn (pi/2 rad). The axes are scaled to
-    the data before it. None for a run that did not diverge."""
+    |z - z_ref| reaches the engine's tracking limit and before an actual
+    deflection passes a quarter turn (pi/2 rad). The axes are scaled to the data
+    before it, so they show the vehicle leaving its track. (A commanded
+    deflection runs away earlier, while the vehicle is still on track; it is
+    not what is lost.) None for a run that did not diverge."""
     if not _metrics(run).get("diverged"):
         return None
     trajectory = _columns(run)
     t = np.asarray(trajectory["t"], dtype=float)
     error = np.abs(np.asarray(trajectory["z"]) - np.asarray(trajectory["z_ref"]))
     fine = error < _supercav.default_tracking_limit
-    for name in ("delta_f", "delta_c", "delta_f_cmd", "delta_c_cmd"):
+    for name in ("delta_f", "delta_c"):
         fine &= np.abs(np.asarray(trajectory[name])) <= np.pi / 2
     lost = np.flatnonzero(~fine)
     return float(t[lost[0]]) if lost.size else float(t[-1])
@@ -141,16 +143,17 @@ def valid_until(run) -> float | None:
 
 def _scale_to_valid(ax, t: np.ndarray, curves: list[np.ndarray], until: float | None) -> None:
     """Limits the y axis to the curves before `until`, so that the blow-up of a
-    diverged run does not dwarf everything before it."""
+    diverged run does not dwarf everything before it. A curve that is flat
+    there has nothing to dwarf: its axis keeps matplotlib's own range."""
     if until is None:
         return
     keep = t <= until
     values = np.concatenate([np.asarray(c)[keep] for c in curves])
     values = values[np.isfinite(values)]
-    if values.size == 0:
+    if values.size == 0 or values.min() == values.max():
         return
     low, high = values.min(), values.max()
-    pad = _MARGIN * (high - low) or 1e-3 * max(abs(high), 1.0)
+    pad = _MARGIN * (high - low)
     ax.set_ylim(low - pad, high + pad)
 
 
@@ -237,7 +240,8 @@ def controls_figure(run) -> plt.Figure:
         commanded, actual = np.asarray(trajectory[f"{name}_cmd"]), np.asarray(trajectory[name])
         ax.plot(t, commanded, color="0.6", lw=0.8, label="commanded")
         ax.plot(t, actual, "tab:blue", lw=1.2, label="actual")
-        curves = [commanded, actual]
+        # A command beyond a quarter turn leaves the axes at its top or bottom.
+        curves = [np.clip(commanded, -np.pi / 2, np.pi / 2), actual]
         limit = deflection_limit(run, channel)
         if limit is not None:
             for sign in (1, -1):

@@ -103,10 +103,26 @@ def test_a_diverged_run_is_marked_and_scaled_to_its_valid_part():
     markers = [line for line in fin.get_lines() if line.get_label().startswith("diverged at")]
     assert len(markers) == 1 and markers[0].get_xdata()[0] == run.metrics["diverged_at"]
     t = run.trajectory["t"]
-    valid = run.trajectory["delta_f_cmd"][t <= until]
+    valid = run.trajectory["delta_f"][t <= until]
     low, high = fin.get_ylim()
     assert low <= valid.min() and valid.max() <= high
     assert np.abs(run.trajectory["delta_f_cmd"]).max() > 10 * max(abs(low), abs(high))
+
+
+def test_a_diverged_runs_axes_show_the_vehicle_leaving_its_track():
+    # With a slow actuator the command runs past a quarter turn while the vehicle
+    # is still on track: the axes must go on to where the fin itself does.
+    run = supercav.simulate(**{"actuator.bandwidth": 30})
+    assert run.metrics["diverged"]
+    t, tr = run.trajectory["t"], run.trajectory
+    command_lost = t[np.abs(tr["delta_f_cmd"]) > np.pi / 2][0]
+    until = plot.valid_until(run)
+    assert until > command_lost
+    assert np.abs(tr["delta_f"][t > until][0]) > np.pi / 2 or np.abs(tr["delta_c"][t > until][0]) > np.pi / 2
+    error_mm = 1e3 * np.abs(tr["z"] - tr["z_ref"])[t <= until]
+    _, error, immersion = plot.trajectory_figure(run).axes
+    assert max(np.abs(error.get_ylim())) >= error_mm.max()
+    assert np.ptp(immersion.get_ylim()) > 1.0  # mm: not a flat panel's hairline range
 
 
 def test_a_run_that_leaves_the_validity_envelope_is_marked():
