@@ -170,8 +170,13 @@ def _mark_events(axes, run) -> None:
             ax.axvline(at, color="black", lw=1.0, ls=style, label=label if n == 0 else None)
 
 
+# Characters of a title line that fit the figures' 8 inches at the title's size.
+_TITLE_WIDTH = 95
+
+
 def figure_title(run, what: str) -> str:
-    """'what: name' and, on a second line, the keys that differ from the paper scenario."""
+    """'what: name' and, on the lines below, the keys that differ from the paper
+    scenario, wrapped to the figure's width."""
     name = getattr(run, "name", "") or ""
     title = f"{what}: {name}" if name else what
     scenario = _scenario(run)
@@ -179,8 +184,13 @@ def figure_title(run, what: str) -> str:
         paper = dict(flatten(_paper_scenario()))
         changed = [f"{key} = {value:g}" if isinstance(value, float) else f"{key} = {value}"
                    for key, value in flatten(scenario) if key in paper and paper[key] != value]
-        if changed:
-            title += "\n" + ", ".join(changed)
+        lines = []
+        for item in changed:  # whole "key = value" items, never split
+            if lines and len(lines[-1]) + 2 + len(item) <= _TITLE_WIDTH:
+                lines[-1] += ", " + item
+            else:
+                lines.append(item)
+        title += "".join("\n" + line for line in lines)
     return title
 
 

@@ -158,6 +158,19 @@ def test_figures_of_a_folder_written_by_the_cli(cli, tmp_path):
     assert json.loads((folder / "metrics.json").read_text())["simulated_time"] == pytest.approx(0.2)
 
 
+def test_a_title_with_many_changed_keys_is_wrapped_between_keys(source_dir):
+    run = supercav.simulate(str(source_dir / "scenarios" / "constrained.toml"), **{"simulation.duration": 0.05})
+    title = plot.figure_title(run, "x")
+    lines = title.split("\n")[1:]
+    assert len(lines) > 1 and all(len(line) <= plot._TITLE_WIDTH for line in lines)
+    items = ", ".join(lines).split(", ")
+    assert "controller.type = receding_horizon" in items and all(" = " in item for item in items)
+    fig = plot.controls_figure(run)
+    fig.canvas.draw()
+    box = fig._suptitle.get_window_extent()
+    assert box.x0 >= 0 and box.x1 <= fig.bbox.width  # inside the figure
+
+
 def test_a_folders_run_is_named_by_its_scenario_file(cli, tmp_path):
     scenario = tmp_path / "bob.toml"
     scenario.write_text('name = "Bob\'s run"\n[simulation]\nduration = 0.05\n')
