@@ -1,6 +1,7 @@
 #include "commands.hpp"
 
 #include "supercav/input_checks.hpp"
+#include "supercav/io.hpp"
 
 #include <fmt/format.h>
 
@@ -23,15 +24,13 @@ std::filesystem::path output_folder(const std::optional<std::string>& out, const
     throw InputError("--out", "out/" + name,
                      fmt::format("the name '{}' (from the file's name) is no folder name; pass --out", name));
   }
-  // Most file systems take at most 255 bytes a name (NAME_MAX).
-  constexpr std::size_t longest_folder_name = 255;
-  if (name.size() > longest_folder_name) {
+  if (name.size() > max_output_folder_name) {
     std::size_t shown = 24;  // bytes of the name in the message, not cutting a UTF-8 character
     while ((static_cast<unsigned char>(name[shown]) & 0xC0) == 0x80) --shown;
     throw InputError("--out", "out/",
                      fmt::format("the run's name '{}...' is {} bytes, longer than a folder name may be ({}); "
                                  "pass --out or give the run a shorter name",
-                                 name.substr(0, shown), name.size(), longest_folder_name));
+                                 name.substr(0, shown), name.size(), max_output_folder_name));
   }
   return std::filesystem::path("out") / name;
 }

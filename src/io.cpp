@@ -192,6 +192,11 @@ fs::path output_path(const fs::path& dir) {
   if (target.empty() || target == "." || target == ".." || target.filename() == "..") {
     refuse_output(dir, "must name a folder to create or replace");
   }
+  if (const std::size_t length = target.filename().string().size(); length > max_output_folder_name) {
+    refuse_output(dir, fmt::format("its name is {} bytes; an output folder's may have at most {} (its staging "
+                                   "folder beside it adds 16 to the file system's 255)",
+                                   length, max_output_folder_name));
+  }
   return target;
 }
 

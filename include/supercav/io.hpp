@@ -82,8 +82,13 @@ enum class OutputState {
   ours,    ///< a supercav output folder of the expected kind
 };
 
+/// Longest name an output folder may have, bytes: a file system's 255 (NAME_MAX)
+/// less the staging folder's ".NAME.tmp-PID" (a process id has at most 10 digits).
+inline constexpr std::size_t max_output_folder_name = 255 - 16;
+
 /// `dir` without a trailing slash; throws InputError("--out", dir, ...) for an
-/// empty path, ".", ".." or a path ending in "..".
+/// empty path, ".", ".." or a path ending in "..", and for a last name longer
+/// than max_output_folder_name.
 std::filesystem::path output_path(const std::filesystem::path& dir);
 
 /// Checks that supercav may write `dir` as an output folder of `kind`. Throws
