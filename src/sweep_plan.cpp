@@ -371,7 +371,8 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
            (w.starts_with("simulation.duration:") && swept("simulation.dt"));
   });
   // A swept or drawn key typed in the wrong unit: its largest value (a grid's,
-  // a uniform range's upper end, a normal draw's mean) reads as one (a bandwidth
+  // a uniform range's upper end, a normal draw's mean plus two standard
+  // deviations, which 98 % of draws stay below) reads as one (a bandwidth
   // grid in hertz is slow throughout; a delay-error grid in per cent has values
   // >= 1). A study that merely reaches into slow bandwidths does not warn.
   struct Representative {
@@ -396,7 +397,8 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
     if (d.kind == Distribution::Kind::uniform) {
       representatives.push_back({sampled.key, d.second, " (the upper end of its uniform range)"});
     } else if (d.kind == Distribution::Kind::normal) {
-      representatives.push_back({sampled.key, d.first, " (the mean of its normal draw)"});
+      representatives.push_back(
+          {sampled.key, d.first + 2.0 * d.second, " (the mean plus two standard deviations of its normal draw)"});
     }
   }
   const bool gains_fly = paper_law_flies(flown);

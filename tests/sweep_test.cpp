@@ -868,12 +868,15 @@ TEST(SweepWarnings, ADrawnKeyWhoseRangeReadsAsAnotherUnit) {
   EXPECT_EQ(sweep_warnings(plan_of(drawn + "\"actuator.bandwidth\" = { uniform = [20.0, 30.0] }\n")),
             std::vector<std::string>{unit_warnings(thirty, true)[0] + " (the upper end of its uniform range)"});
   EXPECT_TRUE(sweep_warnings(plan_of(drawn + "\"actuator.bandwidth\" = { uniform = [30.0, 300.0] }\n")).empty());
-  // A normal draw in per cent: its mean reads as a percentage, however narrow the spread.
-  const std::vector<std::string> percent =
-      sweep_warnings(plan_of(drawn + "\"controller.delay_error\" = { normal = [10.0, 0.5] }\n"));
-  ASSERT_EQ(percent.size(), 1u);
-  EXPECT_TRUE(percent[0].starts_with("controller.delay_error: 10 makes")) << percent[0];
-  EXPECT_TRUE(percent[0].ends_with(" (the mean of its normal draw)")) << percent[0];
+  // A normal draw in per cent: two standard deviations above its mean read as a
+  // percentage, whether the mean does or not.
+  for (const auto& [draw, value] : {std::pair{"[10.0, 0.5]", "11"}, std::pair{"[0.0, 10.0]", "20"}}) {
+    const std::vector<std::string> percent =
+        sweep_warnings(plan_of(drawn + fmt::format("\"controller.delay_error\" = {{ normal = {} }}\n", draw)));
+    ASSERT_EQ(percent.size(), 1u) << draw;
+    EXPECT_TRUE(percent[0].starts_with(fmt::format("controller.delay_error: {} makes", value))) << percent[0];
+    EXPECT_TRUE(percent[0].ends_with(" (the mean plus two standard deviations of its normal draw)")) << percent[0];
+  }
   EXPECT_TRUE(sweep_warnings(plan_of(drawn + "\"controller.delay_error\" = { normal = [0.1, 0.05] }\n")).empty());
 }
 
