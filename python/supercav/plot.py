@@ -331,7 +331,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     csv = args.folder / "trajectory.csv"
     if not csv.is_file():
-        parser.exit(2, f"supercav.plot: error: {csv}: no such file\n")
+        exported = [name for name in ("run.mat", "run.h5") if (args.folder / name).is_file()]
+        why = (f"; the folder holds {exported[0]}: figures are drawn from a CSV run folder (supercav simulate "
+               f"without --format) or, in Python, from the Result of supercav.simulate") if exported else ""
+        parser.exit(2, f"supercav.plot: error: {csv}: no such file{why}\n")
     if args.dpi <= 0:
         parser.exit(2, f"supercav.plot: error: --dpi: must be > 0, got {args.dpi}\n")
     for path in save_run_figures(RunFolder.read(args.folder), args.folder, args.format, args.dpi):

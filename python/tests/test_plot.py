@@ -188,3 +188,8 @@ def test_plot_module_help_and_bad_arguments(tmp_path, python_env):
     missing = subprocess.run([*run, str(tmp_path)], capture_output=True, text=True, env=python_env)
     assert missing.returncode == 2
     assert missing.stderr == f"supercav.plot: error: {tmp_path}/trajectory.csv: no such file\n"
+    (tmp_path / "run.h5").write_bytes(b"")  # a folder written with --format hdf5
+    exported = subprocess.run([*run, str(tmp_path)], capture_output=True, text=True, env=python_env)
+    assert exported.returncode == 2
+    assert exported.stderr.startswith(f"supercav.plot: error: {tmp_path}/trajectory.csv: no such file; "
+                                      "the folder holds run.h5: figures are drawn from a CSV run folder")
