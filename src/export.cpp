@@ -272,13 +272,17 @@ void write_values(hid_t parent, const std::string& name, hid_t type, std::option
   write_dataset(parent, name, type, space, data);
 }
 
-void write_node(hid_t parent, const std::string& name, const ExportNode& node) {
+// `group_creation` keeps every group's members in the order they were written
+// (trajectory columns as in trajectory.csv, run_10 after run_9), which readers
+// such as h5py list them in; the top level stays in name order.
+void write_node(hid_t parent, const std::string& name, const ExportNode& node, hid_t group_creation) {
   std::visit(
       [&](const auto& v) {
         using T = std::decay_t<decltype(v)>;
         if constexpr (std::is_same_v<T, std::monostate>) {
-          const Handle group(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, name);
-          for (const auto& [child_name, child] : node.children) write_node(group, child_name, child);
+          const Handle group(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, group_creation, H5P_DEFAULT), H5Gclose,
+                             name);
+          for (const auto& [child_name, child] : node.children) write_node(group, child_name, child, group_creation);
         } else if constexpr (std::is_same_v<T, std::vector<double>>) {
           write_values(parent, name, H5T_NATIVE_DOUBLE, v.size(), v.data());
         } else if constexpr (std::is_same_v<T, std::vector<std::int64_t>>) {
@@ -314,10 +318,13 @@ void write_node(hid_t parent, const std::string& name, const ExportNode& node) {
 std::string hdf5_file(const ExportNode& root) {
   const Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access list");
   check(H5Pset_fapl_core(access, 1 << 20, /*backing_store=*/0), "in-memory file");
+  const Handle group_creation(H5Pcreate(H5P_GROUP_CREATE), H5Pclose, "group creation list");
+  check(H5Pset_link_creation_order(group_creation, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED),
+        "group creation order");
   std::string image;
   {
     const Handle file(H5Fcreate("supercav-export.h5", H5F_ACC_TRUNC, H5P_DEFAULT, access), H5Fclose, "file");
-    for (const auto& [name, node] : root.children) write_node(file, name, node);
+    for (const auto& [name, node] : root.children) write_node(file, name, node, group_creation);
     check(H5Fflush(file, H5F_SCOPE_GLOBAL), "file");
     const ssize_t size = H5Fget_file_image(file, nullptr, 0);
     if (size < 0) throw std::runtime_error("hdf5: cannot read back the file image");

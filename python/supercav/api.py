@@ -224,11 +224,12 @@ class Result:
         def write(group, tree):
             for key, value in tree.items():
                 if isinstance(value, Mapping):
-                    write(group.create_group(key), value)
+                    write(group.create_group(key, track_order=True), value)
                 else:
                     group[key] = value
 
-        with h5py.File(path, "w") as file:
+        # Members listed in the order written, as in the engine's files.
+        with h5py.File(path, "w", track_order=True) as file:
             write(file, self.export_tree())
         return Path(path)
 

@@ -86,6 +86,14 @@ def test_cli_hdf5_reads_back_with_h5py(cli, tmp_path, run):
     check_h5(read_h5(cli_export(cli, tmp_path / "h5", "hdf5")), run)
 
 
+def test_hdf5_groups_list_their_members_in_the_order_written(cli, tmp_path, run):
+    # Trajectory columns as in trajectory.csv, metrics as in metrics.json, from both writers.
+    for path in (cli_export(cli, tmp_path / "h5", "hdf5"), run.to_hdf5(tmp_path / "python.h5")):
+        with h5py.File(path, "r") as file:
+            assert list(file["trajectory"]) == list(run.trajectory), path
+            assert list(file["metrics"]) == list(run.metrics), path
+
+
 def test_to_hdf5_writes_the_same_tree(cli, tmp_path, run):
     python_tree = read_h5(run.to_hdf5(tmp_path / "python.h5"))
     check_h5(python_tree, run)

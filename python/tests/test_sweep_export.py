@@ -36,7 +36,7 @@ def test_results_h5_holds_the_csv_columns_typed(sweep_folder):
     csv = pd.read_csv(sweep_folder / "results.csv", float_precision="round_trip")
     with h5py.File(sweep_folder / "results.h5", "r") as file:
         results = file["results"]
-        assert list(results) == sorted(csv.columns)  # h5py lists names in order
+        assert list(results) == list(csv.columns)  # in the file's order, which h5py lists
         assert len(results) == len(csv.columns)
         for name in csv.columns:
             values = results[name][()]
