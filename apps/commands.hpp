@@ -45,8 +45,10 @@ void print_warnings(const std::vector<std::string>& warnings);
 CLI::Option* add_set_option(CLI::App* command, std::vector<std::string>& sets, const std::string& help);
 
 /// `out` when given, else out/<name>; a name that is no folder name ("." or
-/// "..", from a file called "..toml") needs --out (InputError).
-std::filesystem::path output_folder(const std::optional<std::string>& out, const std::string& name);
+/// "..", from a file called "..toml") or is longer than `longest_name` bytes
+/// (max_run_folder_name, max_folder_name) needs --out (InputError).
+std::filesystem::path output_folder(const std::optional<std::string>& out, const std::string& name,
+                                    std::size_t longest_name);
 
 /// Most threads --jobs accepts; --jobs 0 is all cores, as the default and
 /// Python's jobs=0.

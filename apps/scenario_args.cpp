@@ -2,6 +2,7 @@
 
 #include "supercav/input_checks.hpp"
 #include "supercav/io.hpp"
+#include "supercav/number_text.hpp"
 
 #include <fmt/format.h>
 
@@ -18,19 +19,22 @@ CLI::Option* add_set_option(CLI::App* command, std::vector<std::string>& sets, c
   return command->add_option("--set", sets, help)->type_name("KEY=VALUE")->allow_extra_args(false);
 }
 
-std::filesystem::path output_folder(const std::optional<std::string>& out, const std::string& name) {
+std::filesystem::path output_folder(const std::optional<std::string>& out, const std::string& name,
+                                    std::size_t longest_name) {
   if (out) return *out;
   if (name.empty() || name == "." || name == "..") {
     throw InputError("--out", "out/" + name,
                      fmt::format("the name '{}' (from the file's name) is no folder name; pass --out", name));
   }
-  if (name.size() > max_output_folder_name) {
-    std::size_t shown = 24;  // bytes of the name in the message, not cutting a UTF-8 character
-    while ((static_cast<unsigned char>(name[shown]) & 0xC0) == 0x80) --shown;
+  if (name.size() > longest_name) {
+    // The name's first bytes, not cutting a UTF-8 character; a file's name need not be UTF-8.
+    const std::string shown = utf8_text(name.substr(0, 24 + 3));
+    std::size_t end = std::min<std::size_t>(24, shown.size());
+    while (end > 0 && (static_cast<unsigned char>(shown[end]) & 0xC0) == 0x80) --end;
     throw InputError("--out", "out/",
-                     fmt::format("the run's name '{}...' is {} bytes, longer than a folder name may be ({}); "
-                                 "pass --out or give the run a shorter name",
-                                 name.substr(0, shown), name.size(), max_output_folder_name));
+                     fmt::format("the name '{}...' is {} bytes, longer than this folder's name may be ({}); "
+                                 "pass --out or a shorter name",
+                                 shown.substr(0, end), name.size(), longest_name));
   }
   return std::filesystem::path("out") / name;
 }

@@ -31,7 +31,7 @@ void add_simulate_command(CLI::App& app, Action& action) {
     action = [args] {
       const ExportFormat format = parse_export_format(args->format);
       const Scenario scenario = load_scenario(args->scenario, ScenarioUse::flown);
-      const std::filesystem::path dir = output_folder(args->out, scenario.name);
+      const std::filesystem::path dir = output_folder(args->out, scenario.name, max_run_folder_name);
       // Refused before the run, not after it.
       checked_output_path(dir, run_folder_kind(), args->force);
       const SimulationResult result = simulate(scenario);

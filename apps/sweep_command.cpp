@@ -1,6 +1,7 @@
 #include "commands.hpp"
 
 #include "supercav/batch_simulator.hpp"
+#include "supercav/io.hpp"
 #include "supercav/sweep.hpp"
 
 #include <fmt/core.h>
@@ -97,7 +98,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
       if (args->trajectories && !hdf5) throw InputError("--trajectories", args->format, "needs --format hdf5");
       const SweepPlan plan = load_sweep(args->file, overrides);
       print_warnings(sweep_warnings(plan));
-      const std::filesystem::path dir = output_folder(args->out, plan.name);
+      const std::filesystem::path dir = output_folder(args->out, plan.name, max_folder_name);
       const bool interactive = ::isatty(::fileno(stderr)) != 0;
       // The exports are written at the end, so the resumed sweep must ask for them again.
       print_resume_on_interrupt(args->file, args->sets, dir,

@@ -192,11 +192,6 @@ fs::path output_path(const fs::path& dir) {
   if (target.empty() || target == "." || target == ".." || target.filename() == "..") {
     refuse_output(dir, "must name a folder to create or replace");
   }
-  if (const std::size_t length = target.filename().string().size(); length > max_output_folder_name) {
-    refuse_output(dir, fmt::format("its name is {} bytes; an output folder's may have at most {} (its staging "
-                                   "folder beside it adds 16 to the file system's 255)",
-                                   length, max_output_folder_name));
-  }
   return target;
 }
 
@@ -316,6 +311,11 @@ void check_output_file(const fs::path& path, std::string_view option, bool repla
 
 fs::path checked_output_path(const fs::path& dir, const OutputFolderKind& kind, bool replace) {
   fs::path target = output_path(dir);
+  if (const std::size_t length = target.filename().string().size(); length > max_run_folder_name) {
+    refuse_output(dir, fmt::format("its name is {} bytes; a run folder's may have at most {} (its staging "
+                                   "folder beside it adds 16 to the file system's {})",
+                                   length, max_run_folder_name, max_folder_name));
+  }
   const OutputState state = check_output_folder(target, kind);
   if (state == OutputState::ours && !replace) {
     refuse_output(target, "holds an earlier run; pass --force to replace it, or choose another --out");

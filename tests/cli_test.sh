@@ -72,7 +72,7 @@ long_name=a$(printf 'é%.0s' $(seq 1 150))  # byte 24 is inside an é, which is 
 printf 'name = "%s"\n' "$long_name" > dots/long.toml
 (cd dots && "$SUPERCAV" simulate long.toml >/dev/null 2>../err.txt)
 check "long name: exit 2" test $? -eq 2
-check "long name: says why" grep -qxF "supercav: error: --out: out/: the run's name 'aééééééééééé...' is 301 bytes, longer than a folder name may be (239); pass --out or give the run a shorter name" err.txt
+check "long name: says why" grep -qxF "supercav: error: --out: out/: the name 'aééééééééééé...' is 301 bytes, longer than this folder's name may be (239); pass --out or a shorter name" err.txt
 check "long name: nothing written" test ! -e dots/out
 # The longest name that fits beside its staging folder is written; one byte more is refused.
 printf 'name = "%s"\n' "$(printf 'a%.0s' $(seq 1 239))" > dots/longest.toml
@@ -81,7 +81,13 @@ check "239-byte name: written" test -f "dots/out/$(printf 'a%.0s' $(seq 1 239))/
 rm -rf dots/out
 "$SUPERCAV" simulate --set simulation.duration=0.01 --out "dots/$(printf 'b%.0s' $(seq 1 240))" >/dev/null 2>err.txt
 check "240-byte --out: exit 2" test $? -eq 2
-check "240-byte --out: says why" grep -qF "its name is 240 bytes; an output folder's may have at most 239" err.txt
+check "240-byte --out: says why" grep -qF "its name is 240 bytes; a run folder's may have at most 239" err.txt
+# A file's name of bytes that are no UTF-8 characters: its first bytes shown as U+FFFD, nothing read out of bounds.
+bytes_name="$(printf '\200%.0s' $(seq 1 240)).toml"
+printf '[maneuver]\namplitude = 12.0\n' > "dots/$bytes_name"
+(cd dots && "$SUPERCAV" simulate "$bytes_name" >/dev/null 2>../err.txt)
+check "non-UTF-8 long name: exit 2" test $? -eq 2
+check "non-UTF-8 long name: shown as U+FFFD" grep -qF "the name '$(printf '\357\277\275%.0s' $(seq 1 8))...' is 240 bytes" err.txt
 
 # A misspelt or missing command is named, with the commands there are.
 "$SUPERCAV" simlate >/dev/null 2>err.txt

@@ -82,13 +82,15 @@ enum class OutputState {
   ours,    ///< a supercav output folder of the expected kind
 };
 
-/// Longest name an output folder may have, bytes: a file system's 255 (NAME_MAX)
-/// less the staging folder's ".NAME.tmp-PID" (a process id has at most 10 digits).
-inline constexpr std::size_t max_output_folder_name = 255 - 16;
+/// Longest name a folder may have on most file systems, bytes (NAME_MAX).
+inline constexpr std::size_t max_folder_name = 255;
+/// Longest name a run folder may have, bytes: it is staged beside its place as
+/// ".NAME.tmp-PID", 16 bytes longer (a process id has at most 10 digits). A
+/// sweep folder is written in place and may have max_folder_name.
+inline constexpr std::size_t max_run_folder_name = max_folder_name - 16;
 
 /// `dir` without a trailing slash; throws InputError("--out", dir, ...) for an
-/// empty path, ".", ".." or a path ending in "..", and for a last name longer
-/// than max_output_folder_name.
+/// empty path, ".", ".." or a path ending in "..".
 std::filesystem::path output_path(const std::filesystem::path& dir);
 
 /// Checks that supercav may write `dir` as an output folder of `kind`. Throws
@@ -104,8 +106,10 @@ OutputState check_output_folder(const std::filesystem::path& dir, const OutputFo
 void check_output_file(const std::filesystem::path& path, std::string_view option, bool replace,
                        std::string_view first_line, std::string_view what);
 
-/// output_path(dir) after check_output_folder; an earlier folder of `kind` is
-/// accepted only with `replace`, otherwise InputError names --force. Never writes.
+/// output_path(dir) after check_output_folder, for a folder that StagedFolder
+/// writes: a name longer than max_run_folder_name is refused, and an earlier
+/// folder of `kind` is accepted only with `replace`, otherwise InputError names
+/// --force. Never writes.
 std::filesystem::path checked_output_path(const std::filesystem::path& dir, const OutputFolderKind& kind,
                                           bool replace);
 
