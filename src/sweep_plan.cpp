@@ -403,6 +403,7 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
   }
   const bool gains_fly = paper_law_flies(flown);
   for (const Representative& r : representatives) {
+    if (!std::isfinite(r.value)) continue;  // a mean plus two deviations past the largest double reads in no unit
     Scenario point = plan.base;
     set_field(point, r.key, r.value, plan.source);
     for (std::string& warning : unit_warnings(point, gains_fly)) {
@@ -463,9 +464,9 @@ SweepRun sweep_run(const SweepPlan& plan, std::size_t index) {
 
 std::string resolved_sweep_toml(const SweepPlan& plan) {
   std::string out = fmt::format(
-      "# supercav sweep '{}' ({}), fully resolved: every scenario key of the base is\n"
+      "# supercav sweep {} ({}), fully resolved: every scenario key of the base is\n"
       "# listed in [set]; sweeping this file gives the same runs and rows.\n\n[set]\n",
-      utf8_text(plan.name), utf8_text(plan.source));
+      toml_string(plan.name), toml_string(plan.source));
   for (const std::string& key : scenario_keys()) {
     if (const std::optional<FieldValue> value = get_field(plan.base, key)) {
       out += fmt::format("\"{}\" = {}\n", key, toml_value_text(*value));

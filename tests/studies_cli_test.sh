@@ -51,6 +51,12 @@ python3 -c 'import json, sys, tomllib; json.load(open(sys.argv[1])); tomllib.loa
   "$work/bytes/summary.json" "$work/bytes/sweep.toml" || fail "summary.json or sweep.toml of a non-UTF-8 file name do not read back"
 cmp -s "$work/j1/results.csv" "$work/bytes/results.csv" || fail "a non-UTF-8 file name changed the rows"
 "$supercav" sweep "$bytes_name" --jobs 1 --out "$work/bytes" --resume 2>/dev/null || fail "--resume of a non-UTF-8 file name failed"
+# Nor a control character in it (a newline would end sweep.toml's comment line).
+newline_name="$work/$(printf 'a\nb').toml"
+cp "$work/small.toml" "$newline_name"
+"$supercav" sweep "$newline_name" --jobs 1 --out "$work/newline" 2>/dev/null || fail "sweep of a file name with a newline failed"
+python3 -c 'import sys, tomllib; tomllib.load(open(sys.argv[1], "rb"))' "$work/newline/sweep.toml" ||
+  fail "sweep.toml of a file name with a newline does not read back"
 
 # Not a terminal: one summary line on stderr.
 lines=$("$supercav" sweep "$work/small.toml" --out "$work/summary_line" 2>&1 >/dev/null | wc -l)

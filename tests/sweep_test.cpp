@@ -878,6 +878,9 @@ TEST(SweepWarnings, ADrawnKeyWhoseRangeReadsAsAnotherUnit) {
     EXPECT_TRUE(percent[0].ends_with(" (the mean plus two standard deviations of its normal draw)")) << percent[0];
   }
   EXPECT_TRUE(sweep_warnings(plan_of(drawn + "\"controller.delay_error\" = { normal = [0.1, 0.05] }\n")).empty());
+  // Two deviations past the largest double are no value to check: no warning, and no refusal.
+  // (The draws of this seed are finite; 2 * 0.9e308 is not.)
+  EXPECT_TRUE(sweep_warnings(plan_of(drawn + "\"maneuver.hold\" = { normal = [1.0, 0.9e308] }\n")).empty());
 }
 
 }  // namespace

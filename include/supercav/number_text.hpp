@@ -29,8 +29,8 @@ char* write_integer(char* out, I value) {
   return std::to_chars(out, out + max_integer_chars, value).ptr;
 }
 
-/// `text` as well-formed UTF-8: each byte that belongs to no UTF-8 character (a
-/// file name's, say: names are bytes) becomes U+FFFD. Valid text is unchanged.
+/// `text` as well-formed UTF-8: each run of bytes that forms no UTF-8 character
+/// (a file name's, say: names are bytes) becomes U+FFFD. Valid text is unchanged.
 std::string utf8_text(std::string_view text);
 /// Whether `text` is well-formed UTF-8.
 inline bool is_utf8(std::string_view text) { return utf8_text(text) == text; }
