@@ -273,8 +273,8 @@ void write_values(hid_t parent, const std::string& name, hid_t type, std::option
 }
 
 // `group_creation` keeps every group's members in the order they were written
-// (trajectory columns as in trajectory.csv, run_10 after run_9), which readers
-// such as h5py list them in; the top level stays in name order.
+// (trajectory columns as in trajectory.csv, results/ as in results.csv), which
+// readers such as h5py list them in; the top level stays in name order.
 void write_node(hid_t parent, const std::string& name, const ExportNode& node, hid_t group_creation) {
   std::visit(
       [&](const auto& v) {

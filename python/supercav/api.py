@@ -228,8 +228,9 @@ class Result:
                 else:
                     group[key] = value
 
-        # Members listed in the order written, as in the engine's files.
-        with h5py.File(path, "w", track_order=True) as file:
+        # Groups list their members in the order written, as in the engine's
+        # files; the top level, as there, in name order.
+        with h5py.File(path, "w") as file:
             write(file, self.export_tree())
         return Path(path)
 
@@ -334,9 +335,10 @@ def reference(t, scenario=None, **overrides) -> dict:
 
     Arguments after `t` as in `resolve_scenario`.
     """
-    times = np.asarray(t, dtype=float) if not isinstance(t, (str, bytes)) else None
-    if times is None or times.ndim > 1 or not np.all(np.isfinite(times)):
+    given = np.asarray(t)
+    if given.dtype.kind not in "iuf" or given.ndim > 1 or not np.all(np.isfinite(given)):
         raise ValueError(f"supercav.reference: t must be a finite time in s or a 1-D array of them, not {t!r}")
+    times = given.astype(float)
     text, file, source = _source(scenario, "reference")
     columns = _supercav.reference(text, file, source, _overrides(overrides, "reference"), np.atleast_1d(times))
     return {name: float(values[0]) for name, values in columns.items()} if times.ndim == 0 else columns

@@ -138,7 +138,7 @@ def valid_until(run) -> float | None:
     for name in ("delta_f", "delta_c"):
         fine &= np.abs(np.asarray(trajectory[name])) <= np.pi / 2
     lost = np.flatnonzero(~fine)
-    return float(t[lost[0]]) if lost.size else float(t[-1])
+    return float(t[max(lost[0] - 1, 0)]) if lost.size else float(t[-1])
 
 
 def _scale_to_valid(ax, t: np.ndarray, curves: list[np.ndarray], until: float | None) -> None:

@@ -118,6 +118,8 @@ def test_a_diverged_runs_axes_show_the_vehicle_leaving_its_track():
     command_lost = t[np.abs(tr["delta_f_cmd"]) > np.pi / 2][0]
     until = plot.valid_until(run)
     assert until > command_lost
+    # The last physical sample: every deflection within a quarter turn up to it, not one after it.
+    assert np.all(np.abs(tr["delta_f"][t <= until]) <= np.pi / 2) and np.all(np.abs(tr["delta_c"][t <= until]) <= np.pi / 2)
     assert np.abs(tr["delta_f"][t > until][0]) > np.pi / 2 or np.abs(tr["delta_c"][t > until][0]) > np.pi / 2
     error_mm = 1e3 * np.abs(tr["z"] - tr["z_ref"])[t <= until]
     _, error, immersion = plot.trajectory_figure(run).axes

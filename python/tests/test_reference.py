@@ -40,7 +40,7 @@ def test_a_number_gives_numbers_and_an_array_gives_arrays():
     assert many["z"][1] == one["z"]
 
 
-@pytest.mark.parametrize("t", [float("nan"), float("inf"), "1.0", [[0.0, 1.0]]])
+@pytest.mark.parametrize("t", [float("nan"), float("inf"), "1.0", [[0.0, 1.0]], 1j, ["a"], True, None])
 def test_a_time_that_is_no_time_is_refused(t):
     with pytest.raises(ValueError, match="supercav.reference: t must be a finite time"):
         supercav.reference(t)
