@@ -51,6 +51,10 @@ python3 -c 'import json, sys, tomllib; json.load(open(sys.argv[1])); tomllib.loa
   "$work/bytes/summary.json" "$work/bytes/sweep.toml" || fail "summary.json or sweep.toml of a non-UTF-8 file name do not read back"
 cmp -s "$work/j1/results.csv" "$work/bytes/results.csv" || fail "a non-UTF-8 file name changed the rows"
 "$supercav" sweep "$bytes_name" --jobs 1 --out "$work/bytes" --resume 2>/dev/null || fail "--resume of a non-UTF-8 file name failed"
+# A sweep folder is written in place, not staged beside it: its name may have the file system's 255 bytes.
+long_out="$work/$(printf 'c%.0s' $(seq 1 250))"
+"$supercav" sweep "$work/small.toml" --jobs 1 --out "$long_out" 2>/dev/null || fail "a 250-byte sweep folder was refused"
+"$supercav" sweep "$work/small.toml" --jobs 1 --out "$long_out" --resume 2>/dev/null || fail "--resume of a 250-byte sweep folder failed"
 # Nor a control character in it (a newline would end sweep.toml's comment line).
 newline_name="$work/$(printf 'a\nb').toml"
 cp "$work/small.toml" "$newline_name"
