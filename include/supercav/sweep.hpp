@@ -78,8 +78,9 @@ std::size_t run_count(const SweepPlan& plan);
 /// The plan's one-line warnings: the base scenario's flight_warnings that
 /// hold for every controller type the runs fly, except those of keys the runs
 /// sweep or sample (and its duration's when the runs sweep dt); the
-/// unit_warnings of each [grid] axis' largest value (a bandwidth grid typed in
-/// hertz; [monte_carlo] ranges are not checked); and the swept or sampled keys
+/// unit_warnings of each [grid] axis' largest value, of each [monte_carlo]
+/// uniform range's upper end and of each normal draw's mean plus two standard
+/// deviations (a bandwidth typed in hertz); and the swept or sampled keys
 /// that only a type no run flies reads.
 std::vector<std::string> sweep_warnings(const SweepPlan& plan);
 
