@@ -89,9 +89,9 @@ BENCHMARK(BM_RecedingHorizonManeuver)->Unit(benchmark::kMillisecond);
 class TimedController final : public Controller {
  public:
   explicit TimedController(std::unique_ptr<Controller> inner) : inner_(std::move(inner)) {}
-  Deflection compute(double t, const Measurement& measured) override {
+  Deflection compute(double t, const Measurement& measured, const ReferencePoint& reference) override {
     const auto start = std::chrono::steady_clock::now();
-    const Deflection command = inner_->compute(t, measured);
+    const Deflection command = inner_->compute(t, measured, reference);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return command;
   }

@@ -134,7 +134,7 @@ class PythonController final : public Controller {
 
   PythonController(py::function fn, py::ssize_t max_samples)
       : fn_(std::move(fn)), history_(std::vector<py::ssize_t>{max_samples, columns}) {}
-  Deflection compute(double t, const Measurement& measured) override {
+  Deflection compute(double t, const Measurement& measured, const ReferencePoint& /*reference*/) override {
     py::gil_scoped_acquire gil;
     std::array<double, columns> row = {t, measured.x[0], measured.x[1], measured.x[2], measured.x[3],
                                        measured.delta[0], measured.delta[1]};

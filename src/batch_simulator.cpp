@@ -105,7 +105,7 @@ class LaneGroup {
     for (std::size_t step = 0;; ++step) {
       const double t = static_cast<double>(step) * dt;
       for (std::size_t i = 0; i < lanes_; ++i) gap[i] = nominal_gap_[i] * (1.0 + noise_[i].advance());
-      if (step % steps_per_sample_ == 0) kernel_->sample(t);
+      if (step % steps_per_sample_ == 0) kernel_->sample(t, track.at(t));
       const bool events = kernel_->first_stage(t, gap, reference);
       for (std::size_t i = 0; i < lanes_; ++i) {
         if (done[i] || !((events && v.events[i] != 0.0) || recorders_[i].records_row(step))) continue;

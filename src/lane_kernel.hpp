@@ -54,9 +54,9 @@ struct LaneKernelSetup {
 class LaneKernel {
  public:
   virtual ~LaneKernel();
-  /// The paper's law on the state at t: a new held command, counted in the
-  /// running lanes' totals.
-  virtual void sample(double t) = 0;
+  /// The paper's law on the state at t, tracking `reference` (the manoeuvre at
+  /// t): a new held command, counted in the running lanes' totals.
+  virtual void sample(double t, const ReferencePoint& reference) = 0;
   /// The contact and rates at the step start t with the wall gap (m) of each lane
   /// held over the step; stores the state in the cavity memory and adds the
   /// step to the running lanes' totals against `reference`. Returns whether a
@@ -100,8 +100,8 @@ class BatchLaneKernel final : public LaneKernel {
     store(command_, values_.command);
   }
 
-  void sample(double t) override {
-    command_ = law_.compute(t, y_.template head<4>());
+  void sample(double t, const ReferencePoint& reference) override {
+    command_ = law_.compute(t, y_.template head<4>(), reference);
     store(command_, values_.command);
     const ActuatorParams& actuator = plant_.actuator();
     totals_.add_sample(active_ != B(0.0), actuator_clips(actuator.fin, y_[4], command_[0]) ||

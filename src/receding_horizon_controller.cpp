@@ -205,7 +205,9 @@ Deflection RecedingHorizonController::limited(const Deflection& u, const Deflect
   return u.cwiseMax(lo).cwiseMin(hi);
 }
 
-Deflection RecedingHorizonController::compute(double t, const Measurement& measured) {
+// The plan previews the manoeuvre over its horizon, so it reads the track itself.
+Deflection RecedingHorizonController::compute(double t, const Measurement& measured,
+                                              const ReferencePoint& /*reference*/) {
   memory_.push(measured.x);
   if (samples_++ % solve_every_ == 0) {
     Vector6 y0;

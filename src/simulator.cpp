@@ -83,14 +83,27 @@ void Simulator::reset() {
   recorder_.reset();
   y_ = plant_.initial_state();
   command_ = y_.tail<2>();
-  reference_ = reference_track_.pose_at(0.0);
   step_index_ = 0;
   next_sample_step_ = 0;
   done_ = false;
+  look_up_reference();
+}
+
+// The reference at the step start, in full when the step samples the
+// controller: the record, the divergence rule and the controller share it.
+// Inline, since it runs every step.
+[[gnu::always_inline]] inline void Simulator::look_up_reference() {
+  const double t = time();
+  if (step_index_ == next_sample_step_) {
+    sample_reference_ = reference_track_.at(t);
+    reference_ = {sample_reference_.z, sample_reference_.theta};
+  } else {
+    reference_ = reference_track_.pose_at(t);
+  }
 }
 
 Deflection Simulator::sample_controller(double t, const State& y) {
-  const Deflection command = controller_.compute(t, Measurement{y.head<4>(), y.tail<2>()});
+  const Deflection command = controller_.compute(t, Measurement{y.head<4>(), y.tail<2>()}, sample_reference_);
   const ActuatorParams& actuator = plant_.actuator();
   recorder_.record_sample(actuator_clips(actuator.fin, y[4], command[0]) ||
                           actuator_clips(actuator.cavitator, y[5], command[1]));
@@ -133,7 +146,7 @@ bool Simulator::step() {
   });
   ++step_index_;
 
-  reference_ = reference_track_.pose_at(time());
+  look_up_reference();
   if (divergence_of(y_, reference_.z, options_.max_depth_error) != Divergence::none) {
     done_ = true;
     recorder_.finish(time(), divergence_reason(y_, reference_.z, options_.max_depth_error));

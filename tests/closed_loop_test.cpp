@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
+#include <vector>
+
 namespace {
 
 using namespace supercav;
@@ -18,8 +21,9 @@ Scenario short_paper() {
 class FixedCommand final : public Controller {
  public:
   explicit FixedCommand(const ControllerSetup& setup) : sample_time(setup.sample_time), vehicle(&setup.vehicle) {}
-  Deflection compute(double t, const Measurement& measured) override {
+  Deflection compute(double t, const Measurement& measured, const ReferencePoint& reference) override {
     last_t = t, last = measured, ++calls;
+    references.emplace_back(t, reference);
     return Deflection(0.1, 0.03);
   }
   void reset() override { calls = 0; }
@@ -28,6 +32,7 @@ class FixedCommand final : public Controller {
   double last_t = -1.0;
   Measurement last{};
   int calls = 0;
+  std::vector<std::pair<double, ReferencePoint>> references;
 };
 
 TEST(ClosedLoop, ThePlantAndTheControllerShareOneVehicleAndSampleTime) {
@@ -47,6 +52,34 @@ TEST(ClosedLoop, ThePlantAndTheControllerShareOneVehicleAndSampleTime) {
   // The measurement carries the actuator positions the plant holds.
   EXPECT_NEAR(built->last.delta[0], 0.1, 1e-6);
   EXPECT_EQ(r.trajectory.columns[7].back(), 0.1);
+}
+
+TEST(ClosedLoop, TheControllerIsGivenTheManeuverAtEachSample) {
+  Scenario s = short_paper();
+  s.controller.sample_time = 1.3e-3;  // 13 steps: most steps do not sample
+  s.maneuver.start = 0.05;            // the rise, with every derivative nonzero, inside the run
+  FixedCommand* built = nullptr;
+  ClosedLoop loop(s, [&](const ControllerSetup& setup) {
+    auto controller = std::make_unique<FixedCommand>(setup);
+    built = controller.get();
+    return controller;
+  });
+  loop.simulator().run();
+  const ReferenceTrack track(s.maneuver, loop.plant().vehicle().linear.V);
+  ASSERT_EQ(built->references.size(), 385u);  // t = 0, 1.3 ms, ..., 499.2 ms
+  int rising = 0;
+  for (const auto& [t, given] : built->references) {
+    const ReferencePoint expected = track.at(t);
+    ASSERT_EQ(given.z, expected.z) << "t = " << t;
+    EXPECT_EQ(given.z_dot, expected.z_dot);
+    EXPECT_EQ(given.z_ddot, expected.z_ddot);
+    EXPECT_EQ(given.z_dddot, expected.z_dddot);
+    EXPECT_EQ(given.theta, expected.theta);
+    EXPECT_EQ(given.q, expected.q);
+    EXPECT_EQ(given.q_dot, expected.q_dot);
+    rising += given.z_ddot != 0.0;
+  }
+  EXPECT_GT(rising, 300);
 }
 
 TEST(ClosedLoop, ByDefaultTheScenarioChoosesThePapersController) {

@@ -27,6 +27,8 @@ struct Case {
     return FeedbackLinearizingController(
         ControllerSetup{vehicle, actuator, maneuver, params, sample_time, Measurement{initial, Deflection::Zero()}});
   }
+  // The manoeuvre at t, as the simulator hands it to the controller.
+  ReferencePoint reference(double t) const { return reference_at(maneuver, vehicle.linear.V, t); }
 };
 
 Measurement measurement(const PlantState& x) { return Measurement{x, Deflection::Zero()}; }
@@ -36,7 +38,7 @@ Deflection steady_command(FeedbackLinearizingController& c, const Case& k, doubl
   Deflection u;
   for (int i = 0; i <= 100; ++i) {
     t = i * k.sample_time;
-    u = c.compute(t, measurement(k.x));
+    u = c.compute(t, measurement(k.x), k.reference(t));
   }
   return u;
 }
@@ -102,8 +104,8 @@ TEST(FeedbackLinearization, PlaningEstimateReadsTheMemoryAtTheAssumedDelay) {
   double t = 0;
   for (int i = 0; i <= 100; ++i) {
     t = i * k.sample_time;
-    a = exact.compute(t, measurement(measured(t)));
-    b = delayed.compute(t, measurement(measured(t)));
+    a = exact.compute(t, measurement(measured(t)), k.reference(t));
+    b = delayed.compute(t, measurement(measured(t)), k.reference(t));
   }
   const double tau = k.vehicle.delay, gap = k.vehicle.cavity.nominal_gap;
   const double f_exact = planing_contact(k.vehicle.params, measured(t), measured(t - tau), gap).force;

@@ -125,7 +125,8 @@ TEST_F(PaperLoop, LawEqualsTheControllerInFreeFlight) {
   const Eigen::Vector2d r(ref.z_ddot + k.k110 * ref.z + k.k111 * ref.z_dot,
                           ref.q_dot + k.k220 * ref.theta + k.k221 * ref.q);
   const Eigen::Vector2d expected = loop().law.K_x * x + loop().law.reference_gain * r + loop().law.trim;
-  EXPECT_LT((controller.compute(t, {x, trim_deflection(vehicle().linear)}) - expected).norm(), 1e-9 * expected.norm());
+  const Deflection command = controller.compute(t, {x, trim_deflection(vehicle().linear)}, ref);
+  EXPECT_LT((command - expected).norm(), 1e-9 * expected.norm());
 }
 
 TEST_F(PaperLoop, FastActuatorsGiveBackTheTrackingPoles) {

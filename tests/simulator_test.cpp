@@ -154,7 +154,7 @@ TEST(Simulator, PerChannelSettingsOverrideTheSharedOnes) {
 // Fails from its third sample on, as an optimisation-based controller may.
 class FailingController final : public Controller {
  public:
-  Deflection compute(double, const Measurement& measured) override {
+  Deflection compute(double, const Measurement& measured, const ReferencePoint&) override {
     if (++calls > 2) throw ControllerFailure("no feasible plan");
     return measured.delta;
   }

@@ -21,8 +21,8 @@ class RespectfulController final : public Controller {
  public:
   explicit RespectfulController(const ControllerSetup& setup) : paper_(setup), actuator_(setup.actuator) {}
 
-  Deflection compute(double t, const Measurement& measured) override {
-    const Deflection wanted = paper_.compute(t, measured);
+  Deflection compute(double t, const Measurement& measured, const ReferencePoint& reference) override {
+    const Deflection wanted = paper_.compute(t, measured, reference);
     return Deflection(reachable(actuator_.fin, measured.delta[0], wanted[0]),
                       reachable(actuator_.cavitator, measured.delta[1], wanted[1]));
   }

@@ -24,9 +24,11 @@ struct Measurement {
 class Controller {
  public:
   virtual ~Controller() = default;
-  /// Commanded deflections [delta_f, delta_c] (rad) for the measurement taken at t.
-  /// Throws ControllerFailure when it cannot give a command.
-  virtual Deflection compute(double t, const Measurement& measured) = 0;
+  /// Commanded deflections [delta_f, delta_c] (rad) for the measurement taken at
+  /// t, with `reference` the manoeuvre at t (the values the run records as z_ref
+  /// and theta_ref; the simulator works it out once for the record and the
+  /// controller). Throws ControllerFailure when it cannot give a command.
+  virtual Deflection compute(double t, const Measurement& measured, const ReferencePoint& reference) = 0;
   /// Forgets everything from a previous run.
   virtual void reset() = 0;
 };

@@ -30,8 +30,9 @@ class FeedbackLinearizingLaw {
   /// Throws std::invalid_argument when the decoupling matrix b is singular.
   FeedbackLinearizingLaw(const ControllerSetup& setup, const T& nominal_gap);
 
-  /// Stores the measurement x taken at t, then inverts the model for the demanded accelerations.
-  Vec2<T> compute(double t, const Vec4<T>& x);
+  /// Stores the measurement x taken at t, then inverts the model for the
+  /// accelerations that track `reference`, the manoeuvre at t.
+  Vec2<T> compute(double t, const Vec4<T>& x, const ReferencePoint& reference);
   /// Empties the measurement memory.
   void reset() { memory_.clear(); }
 
@@ -40,7 +41,6 @@ class FeedbackLinearizingLaw {
 
  private:
   const Vehicle& vehicle_;
-  ReferenceTrack reference_;
   bool planing_compensation_;
   TrackingGains gains_;
   double assumed_delay_;
@@ -59,7 +59,6 @@ extern template class FeedbackLinearizingLaw<Batch>;
 template <class T>
 FeedbackLinearizingLaw<T>::FeedbackLinearizingLaw(const ControllerSetup& setup, const T& nominal_gap)
     : vehicle_(setup.vehicle),
-      reference_(setup.maneuver, setup.vehicle.linear.V),
       planing_compensation_(setup.params.planing_compensation),
       gains_(setup.params.gains),
       assumed_delay_(setup.vehicle.delay * (1.0 + setup.params.delay_error)),
@@ -72,7 +71,7 @@ FeedbackLinearizingLaw<T>::FeedbackLinearizingLaw(const ControllerSetup& setup, 
 }
 
 template <class T>
-Vec2<T> FeedbackLinearizingLaw<T>::compute(double t, const Vec4<T>& x) {
+Vec2<T> FeedbackLinearizingLaw<T>::compute(double t, const Vec4<T>& x, const ReferencePoint& reference) {
   memory_.push(x);
   const LinearModel& lm = vehicle_.linear;
   T planing_estimate(0.0);
@@ -80,15 +79,15 @@ Vec2<T> FeedbackLinearizingLaw<T>::compute(double t, const Vec4<T>& x) {
     const Vec4<T> remembered = memory_.linear(t - assumed_delay_);
     planing_estimate = planing_contact<T>(vehicle_.params, x, remembered, nominal_gap_).force;
   }
-  const ReferencePoint ref = reference_.at(t);
   const TrackingGains& k = gains_;
   const T &w = x[2], &q = x[3];
   const T z_rate = w - lm.V * x[1];
-  const T v1 = -k.k110 * (x[0] - ref.z) - k.k111 * (z_rate - ref.z_dot);
-  const T v2 = -k.k220 * (x[1] - ref.theta) - k.k221 * (q - ref.q);
+  const T v1 = -k.k110 * (x[0] - reference.z) - k.k111 * (z_rate - reference.z_dot);
+  const T v2 = -k.k220 * (x[1] - reference.theta) - k.k221 * (q - reference.q);
   const T demand_z =
-      ref.z_ddot + v1 - lm.a(0, 0) * w - (lm.a(0, 1) - lm.V) * q - lm.gv[0] - lm.pv[0] * planing_estimate;
-  const T demand_theta = ref.q_dot + v2 - lm.a(1, 0) * w - lm.a(1, 1) * q - lm.gv[1] - lm.pv[1] * planing_estimate;
+      reference.z_ddot + v1 - lm.a(0, 0) * w - (lm.a(0, 1) - lm.V) * q - lm.gv[0] - lm.pv[0] * planing_estimate;
+  const T demand_theta =
+      reference.q_dot + v2 - lm.a(1, 0) * w - lm.a(1, 1) * q - lm.gv[1] - lm.pv[1] * planing_estimate;
   // b^-1 * demand, in Eigen's order.
   const Matrix2& b = b_inverse_;
   return Vec2<T>(b(0, 0) * demand_z + b(0, 1) * demand_theta, b(1, 0) * demand_z + b(1, 1) * demand_theta);
@@ -102,7 +101,9 @@ class FeedbackLinearizingController final : public Controller {
   explicit FeedbackLinearizingController(const ControllerSetup& setup)
       : law_(setup, setup.vehicle.cavity.nominal_gap) {}
 
-  Deflection compute(double t, const Measurement& measured) override { return law_.compute(t, measured.x); }
+  Deflection compute(double t, const Measurement& measured, const ReferencePoint& reference) override {
+    return law_.compute(t, measured.x, reference);
+  }
   void reset() override { law_.reset(); }
 
   /// The controller's assumed delay tau_hat, s.

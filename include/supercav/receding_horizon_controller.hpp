@@ -85,7 +85,7 @@ class RecedingHorizonController final : public Controller {
 
   /// Stores the measurement, re-plans when due, returns the plan's command for t.
   /// Throws ControllerFailure when the optimisation fails.
-  Deflection compute(double t, const Measurement& measured) override;
+  Deflection compute(double t, const Measurement& measured, const ReferencePoint& reference) override;
   /// Forgets the memory and the plan.
   void reset() override;
 

@@ -117,6 +117,7 @@ class Simulator {
  private:
   using State = Plant::State;
   Deflection sample_controller(double t, const State& y);
+  void look_up_reference();
 
   const Plant& plant_;
   Controller& controller_;
@@ -132,7 +133,8 @@ class Simulator {
   Recorder recorder_;
   State y_;
   Deflection command_;
-  ReferencePose reference_;  // at the current step start
+  ReferencePose reference_;          // at the current step start
+  ReferencePoint sample_reference_;  // in full, at the latest controller sample
   std::size_t step_index_ = 0;
   std::size_t next_sample_step_ = 0;  // a counter, not step_index_ % steps_per_sample_: no division per step
   bool done_ = false;
