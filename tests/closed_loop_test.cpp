@@ -69,14 +69,7 @@ TEST(ClosedLoop, TheControllerIsGivenTheManeuverAtEachSample) {
   ASSERT_EQ(built->references.size(), 385u);  // t = 0, 1.3 ms, ..., 499.2 ms
   int rising = 0;
   for (const auto& [t, given] : built->references) {
-    const ReferencePoint expected = track.at(t);
-    ASSERT_EQ(given.z, expected.z) << "t = " << t;
-    EXPECT_EQ(given.z_dot, expected.z_dot);
-    EXPECT_EQ(given.z_ddot, expected.z_ddot);
-    EXPECT_EQ(given.z_dddot, expected.z_dddot);
-    EXPECT_EQ(given.theta, expected.theta);
-    EXPECT_EQ(given.q, expected.q);
-    EXPECT_EQ(given.q_dot, expected.q_dot);
+    ASSERT_TRUE(given == track.at(t)) << "t = " << t;
     rising += given.z_ddot != 0.0;
   }
   EXPECT_GT(rising, 300);

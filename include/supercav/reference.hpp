@@ -38,6 +38,8 @@ struct SmoothStep {
 struct ReferencePoint {
   double z, z_dot, z_ddot, z_dddot;  ///< m, m/s, m/s^2, m/s^3
   double theta, q, q_dot;            ///< rad, rad/s, rad/s^2
+
+  bool operator==(const ReferencePoint&) const = default;
 };
 
 /// The reference's depth and pitch alone: what the record and the divergence
