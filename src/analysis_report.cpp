@@ -62,12 +62,17 @@ json loop_json(const LoopAnalysis& loop) {
   j["margins"] = loop.stable ? margins : json(nullptr);
   j["disk_margin"] = loop.disk ? disk_json(*loop.disk) : json(nullptr);
   json boundaries = json::object();
+  const auto search_json = [](const StabilitySearch& s) {
+    return json{{"to", s.to},
+                {"value", optional_json(s.value)},
+                {"unstable_side", optional_json(s.unstable_side)},
+                {"reason", s.reason}};
+  };
   for (const LoopBoundary& b : loop.boundaries) {
-    boundaries[b.parameter] = {{"from", b.from},
-                               {"to", b.to},
-                               {"value", optional_json(b.value)},
-                               {"unstable_side", optional_json(b.unstable_side)},
-                               {"reason", b.reason}};
+    boundaries[b.parameter] = {{"configured", b.configured},
+                               {"configured_stable", b.configured_stable},
+                               {"down", search_json(b.down)},
+                               {"up", search_json(b.up)}};
   }
   j["boundaries"] = std::move(boundaries);
   return j;
@@ -102,12 +107,16 @@ json planing_json(const VehicleAnalysis& a) {
   return j;
 }
 
-std::string boundary_text(const LoopBoundary& b) {
-  if (!b.value) return fmt::format("{}: none from {:g} to {:g} ({})", b.parameter, b.from, b.to, b.reason);
+std::string search_text(const StabilitySearch& s) {
+  if (!s.value) return fmt::format("none to {:g} ({})", s.to, s.reason);
   // As many digits as it takes for the bracket's ends to read differently.
-  const int digits = distinguishing_digits(*b.value, *b.unstable_side, 6);
-  return fmt::format("{}: stable at {:.{}g}, unstable at {:.{}g}", b.parameter, *b.value, digits, *b.unstable_side,
-                     digits);
+  const int digits = distinguishing_digits(*s.value, *s.unstable_side, 6);
+  return fmt::format("stable at {:.{}g}, unstable at {:.{}g}", *s.value, digits, *s.unstable_side, digits);
+}
+
+std::string boundary_text(const LoopBoundary& b) {
+  return fmt::format("{} from {:g} ({}): down, {}; up, {}", b.parameter, b.configured,
+                     b.configured_stable ? "stable" : "unstable", search_text(b.down), search_text(b.up));
 }
 
 std::string optional_text(const std::optional<double>& value, const char* format_none = "none") {

@@ -282,6 +282,20 @@ std::optional<Bracket> bisect_stability(const std::function<bool(double)>& stabl
   return Bracket{a, b};
 }
 
+std::optional<Bracket> nearest_stability_change(const std::function<bool(double)>& stable, double from, double to,
+                                                int per_decade, double tol) {
+  const bool from_answer = stable(from);
+  const int steps = static_cast<int>(std::ceil(std::abs(std::log10(to / from)) * per_decade));
+  const double ratio = std::pow(to / from, 1.0 / std::max(steps, 1));
+  double previous = from;
+  for (int k = 1; k <= steps; ++k) {
+    const double point = k == steps ? to : from * std::pow(ratio, k);
+    if (stable(point) != from_answer) return bisect_stability(stable, previous, point, tol);
+    previous = point;
+  }
+  return std::nullopt;
+}
+
 FreeFlightLaw free_flight_law(const LinearModel& linear, const TrackingGains& gains) {
   const double V = linear.V;
   const Matrix2& a = linear.a;
@@ -349,32 +363,38 @@ LoopAnalysis analyze_loop(const LinearModel& linear, const TrackingGains& gains,
     loop.disk = disk_margin(loop.hold.Phi, loop.hold.Gamma, loop.K, T);
   }
 
-  // From the configured value towards the end where stability is lost: down to
-  // bandwidth_from from a stable bandwidth (up to bandwidth_to from an unstable
-  // one), up to sample_time_to from a stable sample time (down from an unstable one).
-  const auto boundary = [&](std::string parameter, double configured, double low, double high, bool search_low,
+  // From the configured value towards both ends of the range: a faster actuator
+  // is not always safer (the two channels' lags must stay matched to the law).
+  const auto boundary = [&](std::string parameter, double configured, double low, double high,
                             const std::function<bool(double)>& stable) {
-    const bool configured_stable = stable(configured);
-    const double end = configured_stable == search_low ? low : high;
-    LoopBoundary b{std::move(parameter), configured, end, std::nullopt, std::nullopt, ""};
-    if (const auto bracket = bisect_stability(stable, configured, end)) {
-      b.value = configured_stable ? bracket->from_side : bracket->to_side;
-      b.unstable_side = configured_stable ? bracket->to_side : bracket->from_side;
-    } else {
-      b.reason = fmt::format("the loop is {} from {:g} to {:g}", configured_stable ? "stable" : "unstable",
-                             configured, end);
-    }
+    LoopBoundary b{std::move(parameter), configured, stable(configured), {}, {}};
+    const auto search = [&](double end, bool end_is_low) {
+      StabilitySearch side{end, std::nullopt, std::nullopt, ""};
+      if (end_is_low ? end >= configured : end <= configured) {
+        side.reason = fmt::format("nothing to search: the range ends at {:g}, on the other side of {:g}", end,
+                                  configured);
+      } else if (const auto bracket = nearest_stability_change(stable, configured, end)) {
+        side.value = b.configured_stable ? bracket->from_side : bracket->to_side;
+        side.unstable_side = b.configured_stable ? bracket->to_side : bracket->from_side;
+      } else {
+        side.reason = fmt::format("the loop is {} from {:g} to {:g}", b.configured_stable ? "stable" : "unstable",
+                                  configured, end);
+      }
+      return side;
+    };
+    b.down = search(low, true);
+    b.up = search(high, false);
     loop.boundaries.push_back(std::move(b));
   };
   const Eigen::Vector2d& w = settings.bandwidths;
   const double w_low = settings.bandwidth_from, w_high = settings.bandwidth_to;
-  boundary("bandwidth", std::min(w[0], w[1]), w_low, w_high, true,
+  boundary("bandwidth", std::min(w[0], w[1]), w_low, w_high,
            [&](double x) { return sampled_loop_stable(linear, gains, {x, x}, T); });
-  boundary("fin_bandwidth", w[0], w_low, w_high, true,
+  boundary("fin_bandwidth", w[0], w_low, w_high,
            [&](double x) { return sampled_loop_stable(linear, gains, {x, w[1]}, T); });
-  boundary("cavitator_bandwidth", w[1], w_low, w_high, true,
+  boundary("cavitator_bandwidth", w[1], w_low, w_high,
            [&](double x) { return sampled_loop_stable(linear, gains, {w[0], x}, T); });
-  boundary("sample_time", T, settings.sample_time_from, settings.sample_time_to, false,
+  boundary("sample_time", T, settings.sample_time_from, settings.sample_time_to,
            [&](double x) { return sampled_loop_stable(linear, gains, w, x); });
   return loop;
 }

@@ -276,17 +276,30 @@ TEST(BisectStability, FindsAStepAndReportsNoneWhenBothEndsAgree) {
   EXPECT_FALSE(bisect_stability(stable, 200.0, 1e4));
 }
 
-TEST_F(PaperLoop, BoundariesBracketTheStabilityChange) {
+TEST(NearestStabilityChange, FindsTheChangeNearestTheStartAndAWindowABisectionMisses) {
+  // Stable except on (300, 340), wider than a scan step of 12 %, and above 2000:
+  // a bisection of [200, 1000] sees two stable ends and reports nothing.
+  const auto stable = [](double x) { return !(x > 300.0 && x < 340.0) && x < 2000.0; };
+  EXPECT_FALSE(bisect_stability(stable, 200.0, 1000.0));
+  EXPECT_TRUE(nearest_stability_change(stable, 200.0, 1000.0));
+  const auto up = nearest_stability_change(stable, 200.0, 1e4, 20, 1e-9);
+  ASSERT_TRUE(up);
+  EXPECT_NEAR(up->to_side, 300.0, 1e-6);
+  EXPECT_LE(up->from_side, 300.0);
+  const auto beyond = nearest_stability_change(stable, 400.0, 1e4, 20, 1e-9);
+  ASSERT_TRUE(beyond);
+  EXPECT_NEAR(beyond->to_side, 2000.0, 1e-5);
+  // Downwards from inside the window: its lower edge.
+  const auto down = nearest_stability_change(stable, 320.0, 1.0, 20, 1e-9);
+  ASSERT_TRUE(down);
+  EXPECT_NEAR(down->to_side, 300.0, 1e-6);
+  EXPECT_FALSE(nearest_stability_change(stable, 200.0, 1.0));
+}
+
+TEST_F(PaperLoop, BoundariesBracketTheNearestStabilityChangeOnBothSides) {
   const double T = loop().settings.sample_time;
+  const Eigen::Vector2d w = loop().settings.bandwidths;
   for (const LoopBoundary& b : loop().boundaries) {
-    if (!b.value) {
-      // No change of stability in the range: both ends agree, and the reason says so.
-      EXPECT_NE(b.reason.find("the loop is stable from"), std::string::npos) << b.parameter;
-      continue;
-    }
-    const double stable = *b.value, unstable = *b.unstable_side;
-    EXPECT_LT(std::abs(stable - unstable), 1e-5 * stable) << b.parameter;
-    const Eigen::Vector2d w = loop().settings.bandwidths;
     const auto check = [&](double value) {
       if (b.parameter == "bandwidth") return sampled_loop_stable(vehicle().linear, TrackingGains{}, {value, value}, T);
       if (b.parameter == "fin_bandwidth") return sampled_loop_stable(vehicle().linear, TrackingGains{}, {value, w[1]}, T);
@@ -295,9 +308,37 @@ TEST_F(PaperLoop, BoundariesBracketTheStabilityChange) {
       }
       return sampled_loop_stable(vehicle().linear, TrackingGains{}, w, value);
     };
-    EXPECT_TRUE(check(stable)) << b.parameter;
-    EXPECT_FALSE(check(unstable)) << b.parameter;
+    ASSERT_TRUE(b.configured_stable) << b.parameter;
+    for (const StabilitySearch* side : {&b.down, &b.up}) {
+      if (!side->value) {
+        // No change of stability in the range: the far end agrees, and the reason says so.
+        EXPECT_NE(side->reason.find("the loop is stable from"), std::string::npos) << b.parameter;
+        EXPECT_TRUE(check(side->to)) << b.parameter;
+        continue;
+      }
+      const double stable = *side->value, unstable = *side->unstable_side;
+      EXPECT_LT(std::abs(stable - unstable), 1e-5 * stable) << b.parameter;
+      EXPECT_EQ(side == &b.down, stable < b.configured) << b.parameter;
+      EXPECT_TRUE(check(stable)) << b.parameter;
+      EXPECT_FALSE(check(unstable)) << b.parameter;
+      // Nearest: the loop is stable all the way from the configured value.
+      for (double f = 0.05; f < 1.0; f += 0.05) EXPECT_TRUE(check(b.configured + f * (stable - b.configured)));
+    }
   }
+}
+
+// With the fin at 200 rad/s, a cavitator actuator faster than about 215 rad/s
+// loses the loop: the upper boundary of its bandwidth, which a search towards
+// slower actuators alone does not see.
+TEST_F(PaperLoop, AFasterCavitatorActuatorAloneLosesTheLoop) {
+  const LoopBoundary& cavitator = loop().boundaries[2];
+  ASSERT_EQ(cavitator.parameter, "cavitator_bandwidth");
+  ASSERT_TRUE(cavitator.up.value);
+  EXPECT_GT(*cavitator.up.value, 200.0);
+  EXPECT_LT(*cavitator.up.value, 250.0);
+  EXPECT_FALSE(sampled_loop_stable(vehicle().linear, TrackingGains{}, {200.0, 300.0}, loop().settings.sample_time));
+  ASSERT_TRUE(cavitator.down.value);
+  EXPECT_LT(*cavitator.down.value, 200.0);
 }
 
 TEST_F(PaperLoop, BodeCsvHasAHeaderAndOneRowPerFrequency) {
@@ -383,15 +424,15 @@ TEST(LoopBoundary, PredictedActuatorBoundaryBoundsTheSimulatedOne) {
                                          {.sample_time = controller_sample_time(scenario)});
   const LoopBoundary& predicted = loop.boundaries.front();
   ASSERT_EQ(predicted.parameter, "bandwidth");
-  ASSERT_TRUE(predicted.value);
+  ASSERT_TRUE(predicted.down.value);
   BoundarySearch search;
   search.key = "actuator.bandwidth";
   search.from = 100.0;
   search.to = 200.0;
   search.tolerance = 0.5;
   const BoundaryResult simulated = find_tracking_boundary(scenario, "no_noise.toml", search);
-  EXPECT_LE(simulated.boundary, 1.01 * *predicted.value);
-  EXPECT_GE(simulated.boundary, 0.85 * *predicted.value);
+  EXPECT_LE(simulated.boundary, 1.01 * *predicted.down.value);
+  EXPECT_GE(simulated.boundary, 0.85 * *predicted.down.value);
 }
 
 }  // namespace

@@ -159,6 +159,15 @@ struct Bracket {
 std::optional<Bracket> bisect_stability(const std::function<bool(double)>& stable, double from, double to,
                                        double tol = 1e-6);
 
+/// The change of stability nearest `from` on the way to `to` (both positive):
+/// a geometric scan of `per_decade` points a decade finds the first point whose
+/// answer differs from stable(from), and bisect_stability refines that step.
+/// nullopt when every point agrees with `from`. Unlike one bisection of the
+/// whole range, it does not jump over a window of the other answer wider than
+/// a step, nor report a change beyond a nearer one.
+std::optional<Bracket> nearest_stability_change(const std::function<bool(double)>& stable, double from, double to,
+                                                int per_decade = 20, double tol = 1e-6);
+
 // ---------------------------------------------------------------------------
 // The vehicle's loop
 
@@ -194,18 +203,25 @@ struct LoopSettings {
   double sample_time_to = 0.1;
 };
 
-/// A stability boundary found by bisection from the configured value `from`
-/// towards `to`: for a bandwidth towards bandwidth_from when the configured loop
-/// is stable (the slowest stable actuator), towards bandwidth_to when it is not
-/// (the slowest one that stabilises); for the sample time towards sample_time_to
-/// when stable (the longest stable sample), else towards sample_time_from.
+/// The search of a LoopBoundary towards one end of its range.
+struct StabilitySearch {
+  double to = 0.0;                      ///< the end searched towards (the configured value starts it)
+  std::optional<double> value;          ///< the stable end of the final bracket of the nearest change
+  std::optional<double> unstable_side;  ///< its unstable end
+  std::string reason;                   ///< when value is empty
+};
+
+/// The stability changes nearest the configured value of one setting, the
+/// others as configured, on both sides: `down` towards the range's lower end
+/// (bandwidth_from, sample_time_from), `up` towards its upper end. For a stable
+/// loop, down.value of a bandwidth is the slowest stable actuator and up.value
+/// the fastest; up.value of the sample time is the longest stable sample.
 /// ("bandwidth" moves both channels together, from the slower of the two.)
 struct LoopBoundary {
-  std::string parameter;             ///< "bandwidth", "fin_bandwidth", "cavitator_bandwidth", "sample_time"
-  double from = 0.0, to = 0.0;       ///< the range searched
-  std::optional<double> value;       ///< the stable end of the final bracket
-  std::optional<double> unstable_side;
-  std::string reason;                ///< when value is empty
+  std::string parameter;   ///< "bandwidth", "fin_bandwidth", "cavitator_bandwidth", "sample_time"
+  double configured = 0.0;
+  bool configured_stable = false;
+  StabilitySearch down, up;
 };
 
 /// Margins for one input with the other closed, and its own disk margin.

@@ -26,6 +26,8 @@ from supercav.report_data import poles_text
 SAMPLE_TIMES = [round(0.0005 + 0.0001 * i, 4) for i in range(8)]
 # Actuator bandwidths around the boundaries, run noise-free (rad/s).
 BANDWIDTHS = [135.0, 137.5, 140.0, 142.5, 145.0, 147.5, 150.0, 152.5, 155.0]
+# Cavitator actuator bandwidths around its upper boundary, the fin as configured, run noise-free (rad/s).
+CAVITATOR_BANDWIDTHS = [200.0, 205.0, 210.0, 215.0, 220.0, 230.0, 250.0, 300.0]
 # Duration of the run that shows a growth too slow for the 4 s manoeuvre (s).
 LONG_RUN = 12.0
 
@@ -38,6 +40,7 @@ class LoopReport:
     boundary_no_noise: dict | None
     sample_time_runs: dict[float, dict]
     bandwidth_runs: dict[float, dict]
+    cavitator_runs: dict[float, dict]
     radius: float
     no_noise_scenario: Path
 
@@ -51,6 +54,8 @@ class LoopReport:
             warnings.simplefilter("ignore", api.RunWarning)  # boundary runs leave the envelope; the report says so
             runs = {T: api.simulate(no_noise, **{"controller.sample_time": T}).metrics for T in SAMPLE_TIMES}
             bandwidth_runs = {w: api.simulate(no_noise, **{"actuator.bandwidth": w}).metrics for w in BANDWIDTHS}
+            cavitator_runs = {w: api.simulate(no_noise, **{"actuator.cavitator.bandwidth": w}).metrics
+                              for w in CAVITATOR_BANDWIDTHS}
         analysis = api.analyze()
         return cls(
             analysis=analysis,
@@ -59,6 +64,7 @@ class LoopReport:
             boundary_no_noise=boundary(root / "loop" / "actuator_bandwidth_no_noise.json"),
             sample_time_runs=runs,
             bandwidth_runs=bandwidth_runs,
+            cavitator_runs=cavitator_runs,
             radius=api.resolve_scenario()["vehicle"]["R"],
             no_noise_scenario=no_noise,
         )
@@ -91,8 +97,9 @@ class LoopReport:
         return fig
 
 
-def _boundary(loop: dict, parameter: str) -> float:
-    return loop["boundaries"][parameter]["value"]
+def _boundary(loop: dict, parameter: str, side: str) -> float:
+    """The stable end of the nearest change of stability on `side` ("down" or "up")."""
+    return loop["boundaries"][parameter][side]["value"]
 
 
 def _number(value: float | None, spec: str, unit: str = "") -> str:
@@ -121,6 +128,15 @@ def _simulated_sample_time(r: LoopReport, tracking_limit: float) -> tuple[str, s
     return tracks, inside, f"{1e3 * min(diverged):.1f} ms" if diverged else "none", inside_s
 
 
+def _simulated_fastest_cavitator(r: LoopReport, tracking_limit: float) -> tuple[str, str, float | None]:
+    """Fastest cavitator bandwidth that tracks below the first that does not (text and rad/s), and that first one."""
+    tracked = {w: not m["diverged"] and m["max_abs_z_error"] < tracking_limit for w, m in r.cavitator_runs.items()}
+    lost = [w for w in sorted(tracked) if not tracked[w]]
+    below = [w for w in sorted(tracked) if tracked[w] and (not lost or w < lost[0])]
+    fastest = max(below) if below else None
+    return (_number(fastest, "g", " rad/s"), f"{lost[0]:g} rad/s" if lost else "none", fastest)
+
+
 def _margins_table(loop: dict) -> str:
     rows = ["| input broken | gain margin | phase margin | delay margin | disk margin (alpha; gain range) |", "|---|---|---|---|---|"]
     for name, m in loop["margins"].items():
@@ -142,8 +158,8 @@ def _margins_table(loop: dict) -> str:
 def section(r: LoopReport, tracking_limit: float, figure, number: int) -> str:
     """Markdown for the section; ``figure(stem, caption)`` embeds a figure."""
     loop, planing = r.analysis["loop"], r.analysis["planing_loop"]
-    predicted_bandwidth = _boundary(loop, "bandwidth")
-    predicted_sample = _boundary(loop, "sample_time")
+    predicted_bandwidth = _boundary(loop, "bandwidth", "down")
+    predicted_sample = _boundary(loop, "sample_time", "up")
     s_plane = loop["s_plane_eigenvalues"]
     slow = s_plane[np.argmax(s_plane.real)]
     continuous = loop["continuous_eigenvalues"]
@@ -164,6 +180,17 @@ def section(r: LoopReport, tracking_limit: float, figure, number: int) -> str:
     rows.append(
         f"| longest controller sample, noise-free | {1e3 * predicted_sample:.3f} ms | tracks up to {tracks}; "
         f"immersion below R up to {inside}; diverges from {diverges} | {sample_difference} |"
+    )
+    predicted_cavitator = _boundary(loop, "cavitator_bandwidth", "up")
+    fastest, first_lost, fastest_value = _simulated_fastest_cavitator(r, tracking_limit)
+    cavitator_difference = (
+        f"{100 * (fastest_value / predicted_cavitator - 1):+.1f} % (last tracking run)"
+        if fastest_value is not None and predicted_cavitator is not None else ""
+    )
+    rows.append(
+        f"| fastest cavitator actuator, fin at {loop['bandwidths']['fin']:g} rad/s, noise-free "
+        f"| {_number(predicted_cavitator, '.1f', ' rad/s')} | tracks up to {fastest}; loses the track from "
+        f"{first_lost} | {cavitator_difference} |"
     )
     table = "\n".join(rows)
 

@@ -55,7 +55,8 @@ def test_loop_and_planing_loop_come_with_complex_roots():
     assert loop["discrete"] and loop["stable"]
     assert loop["eigenvalues"].dtype.kind == "c" and np.all(np.abs(loop["eigenvalues"]) < 1.0)
     assert set(loop["margins"]) == {"fin", "cavitator"}
-    assert loop["boundaries"]["bandwidth"]["value"] < 200.0
+    assert loop["boundaries"]["bandwidth"]["down"]["value"] < 200.0
+    assert 200.0 < loop["boundaries"]["cavitator_bandwidth"]["up"]["value"] < 250.0
     planing = report["planing_loop"]
     assert planing["roots"].dtype.kind == "c"
     assert planing["spectral_abscissa"] == pytest.approx(planing["roots"][0].real)
