@@ -42,17 +42,6 @@ std::string one_of(const std::vector<std::string>& keys) {
   return text;
 }
 
-// The candidates nearest to `name` within two edits (or a quarter of its length).
-std::vector<std::string> closest(std::string_view name, const std::vector<std::string>& candidates) {
-  std::vector<std::string> close;
-  std::size_t best = std::max<std::size_t>(2, name.size() / 4);
-  for (const std::string& candidate : candidates) {
-    const std::size_t distance = edit_distance(name, candidate);
-    if (distance < best) close.clear(), best = distance;
-    if (distance == best) close.push_back(candidate);
-  }
-  return close;
-}
 
 // An actuator bandwidth that reads as hertz against the tracking poles of
 // controller.gains.
@@ -104,6 +93,17 @@ std::vector<std::string> common_flight_warnings(const Scenario& scenario, bool g
 }
 
 }  // namespace
+
+std::vector<std::string> closest(std::string_view name, const std::vector<std::string>& candidates) {
+  std::vector<std::string> close;
+  std::size_t best = std::max<std::size_t>(2, name.size() / 4);
+  for (const std::string& candidate : candidates) {
+    const std::size_t distance = edit_distance(name, candidate);
+    if (distance < best) close.clear(), best = distance;
+    if (distance == best) close.push_back(candidate);
+  }
+  return close;
+}
 
 std::optional<std::string> unread_key_warning(std::string_view key, std::span<const std::string> flown) {
   const std::string_view reader = controller_type_reading(key);

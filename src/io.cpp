@@ -88,7 +88,16 @@ std::string read_input_file(const fs::path& file) {
   const auto refuse = [&](std::string reason) { throw InputError(file.string(), "file", std::move(reason)); };
   // Non-blocking, so that opening a pipe without a writer cannot hang.
   const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-  if (fd < 0) refuse(fmt::format("cannot be opened for reading: {}", system_reason(errno)));
+  if (fd < 0) {
+    const int error = errno;
+    // "scenarios/paper" for scenarios/paper.toml.
+    fs::path with_toml = file;
+    with_toml += ".toml";
+    std::error_code ignored;
+    const bool hint = error == ENOENT && !file.has_extension() && fs::is_regular_file(with_toml, ignored);
+    refuse(fmt::format("cannot be opened for reading: {}{}", system_reason(error),
+                       hint ? fmt::format("; did you mean {}?", with_toml.string()) : std::string()));
+  }
   struct stat info {};
   std::string text;
   std::string problem;
@@ -278,8 +287,16 @@ OutputState check_output_folder(const fs::path& dir, const OutputFolderKind& kin
   for (const auto& entry : fs::directory_iterator(dir, error)) names.push_back(entry.path().filename().string());
   if (error) refuse_output(dir, fmt::format("cannot be listed: {}", error.message()));
   if (names.empty()) return OutputState::empty;
-  if (marker_of(dir) != kind.marker_text) {
-    refuse_output(dir, "is not empty and is not a supercav output folder of this kind; choose another --out");
+  if (const std::string marker = marker_of(dir); marker != kind.marker_text) {
+    // A folder of the other command says which it is: "is a supercav run folder (supercav simulate), not ...".
+    const auto named = [](std::string_view text) { return text.substr(0, text.find('\n')); };
+    for (const OutputFolderKind* other : {&run_folder_kind(), &sweep_folder_kind()}) {
+      if (marker == other->marker_text) {
+        refuse_output(dir, fmt::format("is a {}, not a {}; choose another --out", named(marker),
+                                       named(kind.marker_text)));
+      }
+    }
+    refuse_output(dir, "is not empty and is not a supercav output folder; choose another --out");
   }
   std::vector<std::string> foreign;
   for (const std::string& name : names) {

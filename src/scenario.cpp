@@ -40,7 +40,14 @@ void assign(Field& field, const FieldValue& value, std::string_view source, std:
     double number = 0.0;
     if (const auto* d = std::get_if<double>(&value)) number = *d;
     else if (const auto* i = std::get_if<std::int64_t>(&value)) number = static_cast<double>(*i);
-    else fail("expected a number, got " + value_text(value));
+    else if (std::is_same_v<Field, std::optional<double>> && std::holds_alternative<std::string>(value)) {
+      // "unset", as `keys` and scenario.toml show an optional key without a value.
+      fail(fmt::format("expected a number, got {}: a key that a file or its base sets cannot be unset; start from "
+                       "a base that leaves it unset, or give a value no run reaches",
+                       value_text(value)));
+    } else {
+      fail("expected a number, got " + value_text(value));
+    }
     if (!std::isfinite(number)) fail("must be finite, got " + value_text(value));
     field = number;
   } else if constexpr (std::is_same_v<Field, bool>) {
@@ -488,12 +495,14 @@ Scenario base_layer(std::string_view base, const std::filesystem::path& base_dir
   } catch (const InputError& e) {
     // A base that cannot be read is an error of the file that names it.
     if (e.source() != file.string() || e.key() != "file") throw;
-    std::string lower(base);
+    // "Paper", "default" and "paper.toml" (where no such file is) are the built-in bases misspelt.
+    std::string lower = std::filesystem::path(base).stem().string();
     std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
-    const bool builtin = lower == "paper" || lower == "defaults";
+    const std::vector<std::string> builtin = closest(lower, {"paper", "defaults"});
     throw InputError(std::string(source), "base",
                      fmt::format("{}: {}{}", file.string(), e.reason(),
-                                 builtin ? fmt::format("; did you mean \"{}\"?", lower) : std::string()));
+                                 builtin.size() == 1 ? fmt::format("; did you mean \"{}\"?", builtin.front())
+                                                     : std::string()));
   }
 }
 

@@ -193,16 +193,30 @@ SweepOutcome run_sweep(const SweepPlan& plan, const fs::path& out, const SweepOp
   // Every refusal comes before the first write of a sweep's files.
   ExistingRows existing;
   if (fs::exists(results_path)) {
+    const bool same_plan = fs::exists(plan_path) && read_file(plan_path) == resolved;
     if (!options.resume) {
+      // Only this sweep's own rows are counted: another sweep's need not parse as this one's.
+      const std::size_t done = same_plan ? read_existing_rows(plan, read_file(results_path), results_path.string())
+                                               .lines.size()
+                                         : 0;
       fail("--out", results_path.string(),
-           "holds an earlier sweep; pass --resume to finish it, or choose another --out");
+           !same_plan      ? "holds another sweep (its sweep.toml differs); remove the folder to start again, or "
+                             "choose another --out"
+           : done == total ? fmt::format("holds this sweep, finished ({} runs); remove the folder to run it again, "
+                                         "or choose another --out",
+                                         total)
+                           : fmt::format("holds this sweep, {} of {} runs done; pass --resume to finish it, or "
+                                         "choose another --out",
+                                         done, total));
     }
     if (!fs::exists(plan_path)) {
       fail("--resume", plan_path.string(), "is missing, so results.csv cannot be checked against this sweep; cannot "
                                            "resume");
     }
-    if (read_file(plan_path) != resolved) {
-      fail("--resume", plan_path.string(), "differs from this sweep (another file, base or --set); cannot resume");
+    if (!same_plan) {
+      fail("--resume", plan_path.string(),
+           "differs from this sweep (another file, base or --set); cannot resume: remove the folder to start "
+           "again, or choose another --out");
     }
     existing = read_existing_rows(plan, read_file(results_path), results_path.string());
   }

@@ -88,8 +88,7 @@ TEST_F(IoTest, AnythingButAnOutputFolderIsRefusedAndKept) {
     return input_error_of([&] { stage_run(target, "{}", true); });
   };
   EXPECT_EQ(refusal(dir / "d"), "--out: " + (dir / "d").string() +
-                                    ": is not empty and is not a supercav output folder of this kind; choose another "
-                                    "--out");
+                                    ": is not empty and is not a supercav output folder; choose another --out");
   EXPECT_EQ(refusal(dir / "notes.txt"),
             "--out: " + (dir / "notes.txt").string() +
                 ": exists and is not a folder; supercav replaces only its own folders");

@@ -227,6 +227,10 @@ TEST(BadInput, WrongTypes) {
   EXPECT_EQ(error_of("[output]\ndecimate = 2.5\n"), "case.toml: output.decimate: expected an integer, got 2.5");
   EXPECT_EQ(error_of("[cavity.noise]\nseed = -1\n"), "case.toml: cavity.noise.seed: must be >= 0, got -1");
   EXPECT_EQ(error_of("", {"vehicle.V=fast"}), "--set: vehicle.V: expected a number, got \"fast\"");
+  // An optional key's "unset", as `supercav keys` shows it, says why it cannot be given.
+  EXPECT_EQ(error_of("", {"actuator.max_deflection=unset"}),
+            "--set: actuator.max_deflection: expected a number, got \"unset\": a key that a file or its base sets "
+            "cannot be unset; start from a base that leaves it unset, or give a value no run reaches");
   EXPECT_EQ(error_of("", {"vehicle.V=[1]"}), "--set: vehicle.V: expected a number, boolean or name, got an array");
   EXPECT_EQ(error_of("", {"vehicle.V=1 2"}), "--set: vehicle.V: '1 2' is not a number, boolean or name");
   EXPECT_EQ(error_of("", {"cavity.noise.seed=9223372036854775808"}),
@@ -388,6 +392,29 @@ TEST(BadInput, AMissingBaseIsAnErrorOfTheFileThatNamesIt) {
             "case.toml: base: Paper: cannot be opened for reading: No such file or directory; did you mean \"paper\"?");
   EXPECT_EQ(error_of("base = \"no_such.toml\"\n"),
             "case.toml: base: no_such.toml: cannot be opened for reading: No such file or directory");
+  // The built-in bases misspelt, or named as files that are not there.
+  EXPECT_EQ(error_of("base = \"default\"\n"),
+            "case.toml: base: default: cannot be opened for reading: No such file or directory; did you mean "
+            "\"defaults\"?");
+  EXPECT_EQ(error_of("base = \"paper.toml\"\n"),
+            "case.toml: base: paper.toml: cannot be opened for reading: No such file or directory; did you mean "
+            "\"paper\"?");
+}
+
+TEST(BadInput, AFileNamedWithoutItsExtensionIsSuggestedWithIt) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "supercav_extension_hint";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "mine.toml") << "[maneuver]\namplitude = 12.0\n";
+  try {
+    load_scenario(dir / "mine");
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "mine").string() + ": file: cannot be opened for reading: No such file "
+                                                               "or directory; did you mean " +
+                                         (dir / "mine.toml").string() + "?");
+  }
+  EXPECT_EQ(load_scenario(dir / "mine.toml").maneuver.amplitude, 12.0);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(BadInput, OverrideWithoutEquals) {

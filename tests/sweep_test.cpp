@@ -465,10 +465,32 @@ TEST(RunSweep, RefusesAnEarlierSweepWithoutResume) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()), "--out: " + (dir / "results.csv").string() +
-                                         ": holds an earlier sweep; pass --resume to finish it, or "
-                                         "choose another --out");
+                                         ": holds this sweep, finished (" + std::to_string(run_count(plan)) +
+                                         " runs); remove the folder to run it again, or choose another --out");
   }
   EXPECT_EQ(read(dir / "results.csv"), before.results);
+  // Without its last row it is unfinished, and --resume finishes it.
+  const std::string rows = read(dir / "results.csv");
+  write(dir / "results.csv", rows.substr(0, rows.rfind('\n', rows.size() - 2) + 1));
+  try {
+    run_sweep(plan, dir, {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "--out: " + (dir / "results.csv").string() + ": holds this sweep, " +
+                                         std::to_string(run_count(plan) - 1) + " of " +
+                                         std::to_string(run_count(plan)) +
+                                         " runs done; pass --resume to finish it, or choose another --out");
+  }
+  // Another sweep's folder says so.
+  const std::vector<Override> other{{"cavity.noise.amplitude", "0.2"}};
+  try {
+    run_sweep(plan_of(driver_sweep, other), dir, {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "--out: " + (dir / "results.csv").string() +
+                                         ": holds another sweep (its sweep.toml differs); remove the folder to "
+                                         "start again, or choose another --out");
+  }
   fs::remove_all(dir);
 }
 
@@ -488,8 +510,9 @@ TEST(RunSweep, ResumeRefusesAnotherSweepsFolder) {
     return std::string("no error");
   };
   EXPECT_EQ(refusal(plan_of(driver_sweep, other)),
-            "--resume: " + (dir / "sweep.toml").string() + ": differs from this sweep (another file, base or --set); "
-                                                          "cannot resume");
+            "--resume: " + (dir / "sweep.toml").string() +
+                ": differs from this sweep (another file, base or --set); cannot resume: remove the folder to start "
+                "again, or choose another --out");
   fs::remove(dir / "sweep.toml");
   EXPECT_EQ(refusal(plan_of(driver_sweep)),
             "--resume: " + (dir / "sweep.toml").string() + ": is missing, so results.csv cannot be checked against "
@@ -619,6 +642,12 @@ TEST(RunSweep, ResumeRejectsRowsWithMalformedMetrics) {
 TEST(BadInput, UnknownTopLevelKey) {
   EXPECT_EQ(message_of("[gird]\n\"actuator.bandwidth\" = [1]\n"),
             "study.toml: gird: unknown key (expected base, set, grid, monte_carlo)");
+}
+
+TEST(BadInput, AScenarioFileGivenAsASweepIsNamedSo) {
+  EXPECT_EQ(message_of("[actuator]\nbandwidth = 150\n"),
+            "study.toml: actuator: [actuator] belongs to a scenario file, not a sweep: run a scenario with `supercav "
+            "simulate`, or name it as the sweep's base and put changed keys under [set]");
 }
 
 TEST(BadInput, UnknownScenarioKeys) {
