@@ -13,12 +13,16 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <set>
 #include <type_traits>
+#include <utility>
 
 namespace supercav {
 
@@ -70,6 +74,24 @@ void assign(Field& field, const FieldValue& value, std::string_view source, std:
       field = static_cast<Field>(*i);
     }
   }
+}
+
+// "20%" and "15deg": a number with a unit the scenario does not take, and what it is in the scenario's units.
+std::string unit_suffix_hint(std::string_view literal) {
+  constexpr std::array<std::pair<std::string_view, double>, 4> suffixes{
+      {{"%", 0.01}, {"deg", std::numbers::pi / 180.0}, {"\u00b0", std::numbers::pi / 180.0}, {"rad", 1.0}}};
+  for (const auto& [suffix, factor] : suffixes) {
+    if (!literal.ends_with(suffix)) continue;
+    std::string_view number = literal.substr(0, literal.size() - suffix.size());
+    while (number.ends_with(' ')) number.remove_suffix(1);
+    double value = 0.0;
+    const auto [end, error] = std::from_chars(number.data(), number.data() + number.size(), value);
+    if (error != std::errc() || end != number.data() + number.size()) return {};
+    if (factor == 1.0) return fmt::format(": give the number alone ({})", number);
+    return fmt::format(": give the number alone, in the key's unit ({}{} would be {:.4g}{})", number, suffix,
+                       value * factor, suffix == "%" ? " as a fraction" : " rad");
+  }
+  return {};
 }
 
 // A name such as receding_horizon, which --set accepts without TOML's quotes.
@@ -212,7 +234,7 @@ FieldValue parse_value(std::string_view literal, std::string_view source, std::s
     // A long literal is cut: the message stays one readable line.
     const std::string shown = literal.size() <= 40 ? std::string(literal) : fmt::format("{}...", literal.substr(0, 40));
     throw InputError(std::string(source), std::string(key),
-                     fmt::format("'{}' is not a number, boolean or name", shown));
+                     fmt::format("'{}' is not a number, boolean or name{}", shown, unit_suffix_hint(literal)));
   };
   // One line, one value: "2\nvehicle.V=3" would otherwise set a second key unseen.
   if (literal.find_first_of("\n\r") != std::string_view::npos) {
