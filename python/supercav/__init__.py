@@ -12,14 +12,16 @@ and the loop as built, ``bode`` its broken-loop frequency responses,
 ``tracking_poles`` give the engine's tracking rule and poles, ``reference`` the
 manoeuvre a run tracks (for one's own tracking law), and ``supercav.plot``
 draws the figures; ``quantities`` has the label, symbol and unit of every key,
-metric and trajectory column from the engine. Bad input raises ValueError with
-the command line's message, naming the argument.
+metric and trajectory column from the engine. Bad input raises
+``supercav.InputError``, a ValueError, with the command line's message, naming
+the argument.
 """
 
 from . import quantities
+from ._supercav import InputError
 from .api import (Result, RunWarning, analyze, bode, reference, resolve_scenario, scenario_keys, simulate,
                   tracking_poles, tracks)
 from .sweeps import sweep
 
-__all__ = ["Result", "RunWarning", "analyze", "bode", "quantities", "reference", "resolve_scenario", "scenario_keys",
+__all__ = ["InputError", "Result", "RunWarning", "analyze", "bode", "quantities", "reference", "resolve_scenario", "scenario_keys",
            "simulate", "sweep", "tracking_poles", "tracks"]

@@ -330,6 +330,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--dpi", type=int, default=200, help="resolution of raster formats (default: 200)")
     args = parser.parse_args(argv)
     csv = args.folder / "trajectory.csv"
+    if not args.folder.is_dir():
+        what = ("is a file: give the run folder that holds it" if args.folder.exists()
+                else "no such folder")
+        parser.exit(2, f"supercav.plot: error: {args.folder}: {what}\n")
+    if (args.folder / "results.csv").is_file():
+        parser.exit(2, f"supercav.plot: error: {args.folder}: is a sweep folder; this command draws a run folder "
+                       "(a sweep's figures: supercav.plot.metric_panels(pandas.read_csv(results.csv), key))\n")
     if not csv.is_file():
         exported = [name for name in ("run.mat", "run.h5") if (args.folder / name).is_file()]
         why = (f"; the folder holds {exported[0]}: figures are drawn from a CSV run folder (supercav simulate "

@@ -190,6 +190,20 @@ def test_plot_module_help_and_bad_arguments(tmp_path, python_env):
     missing = subprocess.run([*run, str(tmp_path)], capture_output=True, text=True, env=python_env)
     assert missing.returncode == 2
     assert missing.stderr == f"supercav.plot: error: {tmp_path}/trajectory.csv: no such file\n"
+    (tmp_path / "trajectory.csv").write_text("t\n")
+    given_the_file = subprocess.run([*run, str(tmp_path / "trajectory.csv")], capture_output=True, text=True,
+                                    env=python_env)
+    assert given_the_file.returncode == 2
+    assert given_the_file.stderr == (f"supercav.plot: error: {tmp_path}/trajectory.csv: is a file: give the run "
+                                     "folder that holds it\n")
+    (tmp_path / "trajectory.csv").unlink()
+    nowhere = subprocess.run([*run, str(tmp_path / "none")], capture_output=True, text=True, env=python_env)
+    assert nowhere.returncode == 2 and nowhere.stderr == f"supercav.plot: error: {tmp_path}/none: no such folder\n"
+    sweep_folder = tmp_path / "sweep"
+    sweep_folder.mkdir()
+    (sweep_folder / "results.csv").write_text("run\n")
+    swept = subprocess.run([*run, str(sweep_folder)], capture_output=True, text=True, env=python_env)
+    assert swept.returncode == 2 and swept.stderr.startswith(f"supercav.plot: error: {sweep_folder}: is a sweep folder")
     (tmp_path / "run.h5").write_bytes(b"")  # a folder written with --format hdf5
     exported = subprocess.run([*run, str(tmp_path)], capture_output=True, text=True, env=python_env)
     assert exported.returncode == 2

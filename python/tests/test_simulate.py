@@ -123,8 +123,9 @@ def test_bad_keyword_arguments_are_named_as_keyword_arguments(overrides, message
 
 
 def test_each_function_names_itself_and_the_argument():
-    with pytest.raises(ValueError) as error:
+    with pytest.raises(supercav.InputError) as error:
         supercav.resolve_scenario(**{"actuator.bandwith": 1})
+    assert isinstance(error.value, ValueError)
     assert str(error.value) == ("supercav.resolve_scenario keyword argument: actuator.bandwith: unknown key; "
                                 "did you mean actuator.bandwidth?")
     with pytest.raises(ValueError) as error:
