@@ -14,7 +14,9 @@ from supercav import plot
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "out/examples")
 out.mkdir(parents=True, exist_ok=True)
-runs = {f"{a:g} m": supercav.simulate(**{"maneuver.amplitude": a}) for a in (15.0, 18.0, 20.0)}
+# Each run named for its amplitude, so that a warning says which one it is about.
+runs = {f"{a:g} m": supercav.simulate({"name": f"amplitude_{a:g}", "maneuver": {"amplitude": a}})
+        for a in (15.0, 18.0, 20.0)}
 figure = plot.trajectory_overlay({label: run.to_dataframe() for label, run in runs.items()},
                                  title="Obstacle avoidance at 15, 18 and 20 m")
 figure.savefig(out / "fig9_amplitudes.png", dpi=120)
