@@ -69,8 +69,8 @@ json loop_json(const LoopAnalysis& loop) {
                 {"reason", s.reason}};
   };
   for (const LoopBoundary& b : loop.boundaries) {
-    boundaries[b.parameter] = {{"configured", b.configured},
-                               {"configured_stable", b.configured_stable},
+    boundaries[b.parameter] = {{"start", b.start},
+                               {"start_stable", b.start_stable},
                                {"down", search_json(b.down)},
                                {"up", search_json(b.up)}};
   }
@@ -115,8 +115,8 @@ std::string search_text(const StabilitySearch& s) {
 }
 
 std::string boundary_text(const LoopBoundary& b) {
-  return fmt::format("{} from {:g} ({}): down, {}; up, {}", b.parameter, b.configured,
-                     b.configured_stable ? "stable" : "unstable", search_text(b.down), search_text(b.up));
+  return fmt::format("{} from {:g} ({}): down, {}; up, {}", b.parameter, b.start,
+                     b.start_stable ? "stable" : "unstable", search_text(b.down), search_text(b.up));
 }
 
 std::string optional_text(const std::optional<double>& value, const char* format_none = "none") {

@@ -285,11 +285,12 @@ std::optional<Bracket> bisect_stability(const std::function<bool(double)>& stabl
 std::optional<Bracket> nearest_stability_change(const std::function<bool(double)>& stable, double from, double to,
                                                 int per_decade, double tol) {
   const bool from_answer = stable(from);
-  const int steps = static_cast<int>(std::ceil(std::abs(std::log10(to / from)) * per_decade));
-  const double ratio = std::pow(to / from, 1.0 / std::max(steps, 1));
+  // In logarithms, since to / from may overflow for a wide range.
+  const double decades = std::log10(to) - std::log10(from);
+  const int steps = static_cast<int>(std::ceil(std::abs(decades) * per_decade));
   double previous = from;
   for (int k = 1; k <= steps; ++k) {
-    const double point = k == steps ? to : from * std::pow(ratio, k);
+    const double point = k == steps ? to : from * std::pow(10.0, decades * k / steps);
     if (stable(point) != from_answer) return bisect_stability(stable, previous, point, tol);
     previous = point;
   }
@@ -370,14 +371,16 @@ LoopAnalysis analyze_loop(const LinearModel& linear, const TrackingGains& gains,
     LoopBoundary b{std::move(parameter), configured, stable(configured), {}, {}};
     const auto search = [&](double end, bool end_is_low) {
       StabilitySearch side{end, std::nullopt, std::nullopt, ""};
-      if (end_is_low ? end >= configured : end <= configured) {
+      if (end == configured) {
+        side.reason = fmt::format("nothing to search: the range ends at the configured {:g}", end);
+      } else if (end_is_low ? end > configured : end < configured) {
         side.reason = fmt::format("nothing to search: the range ends at {:g}, on the other side of {:g}", end,
                                   configured);
       } else if (const auto bracket = nearest_stability_change(stable, configured, end)) {
-        side.value = b.configured_stable ? bracket->from_side : bracket->to_side;
-        side.unstable_side = b.configured_stable ? bracket->to_side : bracket->from_side;
+        side.value = b.start_stable ? bracket->from_side : bracket->to_side;
+        side.unstable_side = b.start_stable ? bracket->to_side : bracket->from_side;
       } else {
-        side.reason = fmt::format("the loop is {} from {:g} to {:g}", b.configured_stable ? "stable" : "unstable",
+        side.reason = fmt::format("the loop is {} from {:g} to {:g}", b.start_stable ? "stable" : "unstable",
                                   configured, end);
       }
       return side;

@@ -294,6 +294,26 @@ TEST(NearestStabilityChange, FindsTheChangeNearestTheStartAndAWindowABisectionMi
   ASSERT_TRUE(down);
   EXPECT_NEAR(down->to_side, 300.0, 1e-6);
   EXPECT_FALSE(nearest_stability_change(stable, 200.0, 1.0));
+  // A range whose ratio overflows a double is scanned all the same.
+  const auto wide = nearest_stability_change([](double x) { return x > 141.25; }, 1e4, 5e-324, 20, 1e-9);
+  ASSERT_TRUE(wide);
+  EXPECT_NEAR(wide->to_side, 141.25, 1e-6);
+}
+
+TEST(LoopAnalysis, ARangeEndAtOrBeyondTheStartSearchesNothingThatWay) {
+  const Vehicle vehicle = make_vehicle(VehicleParams{});
+  LoopSettings settings;
+  settings.bandwidth_from = 500.0;  // above the configured 200 rad/s
+  settings.sample_time_to = settings.sample_time;
+  const LoopAnalysis loop = analyze_loop(vehicle.linear, TrackingGains{}, settings);
+  EXPECT_FALSE(loop.boundaries[1].down.value);
+  EXPECT_EQ(loop.boundaries[1].down.reason, "nothing to search: the range ends at 500, on the other side of 200");
+  EXPECT_EQ(loop.boundaries[3].parameter, "sample_time");
+  EXPECT_FALSE(loop.boundaries[3].up.value);
+  EXPECT_EQ(loop.boundaries[3].up.reason, "nothing to search: the range ends at the configured 0.0001");
+  // The other side is searched as usual.
+  ASSERT_TRUE(loop.boundaries[2].up.value);
+  EXPECT_GT(*loop.boundaries[2].up.value, 200.0);
 }
 
 TEST_F(PaperLoop, BoundariesBracketTheNearestStabilityChangeOnBothSides) {
@@ -308,7 +328,7 @@ TEST_F(PaperLoop, BoundariesBracketTheNearestStabilityChangeOnBothSides) {
       }
       return sampled_loop_stable(vehicle().linear, TrackingGains{}, w, value);
     };
-    ASSERT_TRUE(b.configured_stable) << b.parameter;
+    ASSERT_TRUE(b.start_stable) << b.parameter;
     for (const StabilitySearch* side : {&b.down, &b.up}) {
       if (!side->value) {
         // No change of stability in the range: the far end agrees, and the reason says so.
@@ -318,11 +338,11 @@ TEST_F(PaperLoop, BoundariesBracketTheNearestStabilityChangeOnBothSides) {
       }
       const double stable = *side->value, unstable = *side->unstable_side;
       EXPECT_LT(std::abs(stable - unstable), 1e-5 * stable) << b.parameter;
-      EXPECT_EQ(side == &b.down, stable < b.configured) << b.parameter;
+      EXPECT_EQ(side == &b.down, stable < b.start) << b.parameter;
       EXPECT_TRUE(check(stable)) << b.parameter;
       EXPECT_FALSE(check(unstable)) << b.parameter;
       // Nearest: the loop is stable all the way from the configured value.
-      for (double f = 0.05; f < 1.0; f += 0.05) EXPECT_TRUE(check(b.configured + f * (stable - b.configured)));
+      for (double f = 0.05; f < 1.0; f += 0.05) EXPECT_TRUE(check(b.start + f * (stable - b.start)));
     }
   }
 }

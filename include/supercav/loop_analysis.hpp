@@ -205,22 +205,23 @@ struct LoopSettings {
 
 /// The search of a LoopBoundary towards one end of its range.
 struct StabilitySearch {
-  double to = 0.0;                      ///< the end searched towards (the configured value starts it)
+  double to = 0.0;                      ///< the end searched towards from LoopBoundary::start
   std::optional<double> value;          ///< the stable end of the final bracket of the nearest change
   std::optional<double> unstable_side;  ///< its unstable end
   std::string reason;                   ///< when value is empty
 };
 
 /// The stability changes nearest the configured value of one setting, the
-/// others as configured, on both sides: `down` towards the range's lower end
+/// others as configured, on both sides (for "bandwidth", both channels at the
+/// slower configured one, which is the configured loop only when they are alike): `down` towards the range's lower end
 /// (bandwidth_from, sample_time_from), `up` towards its upper end. For a stable
 /// loop, down.value of a bandwidth is the slowest stable actuator and up.value
 /// the fastest; up.value of the sample time is the longest stable sample.
 /// ("bandwidth" moves both channels together, from the slower of the two.)
 struct LoopBoundary {
   std::string parameter;   ///< "bandwidth", "fin_bandwidth", "cavitator_bandwidth", "sample_time"
-  double configured = 0.0;
-  bool configured_stable = false;
+  double start = 0.0;        ///< the value both searches start from
+  bool start_stable = false;  ///< whether the loop is stable there
   StabilitySearch down, up;
 };
 
