@@ -94,9 +94,10 @@ std::vector<std::string> common_flight_warnings(const Scenario& scenario, bool g
 
 }  // namespace
 
-std::vector<std::string> closest(std::string_view name, const std::vector<std::string>& candidates) {
+std::vector<std::string> closest(std::string_view name, const std::vector<std::string>& candidates,
+                                 std::size_t within) {
   std::vector<std::string> close;
-  std::size_t best = std::max<std::size_t>(2, name.size() / 4);
+  std::size_t best = within ? within : std::max<std::size_t>(2, name.size() / 4);
   for (const std::string& candidate : candidates) {
     const std::size_t distance = edit_distance(name, candidate);
     if (distance < best) close.clear(), best = distance;

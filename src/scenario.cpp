@@ -35,6 +35,15 @@ constexpr std::string_view embedded_paper_toml =
 template <class T>
 constexpr bool is_one_of_doubles = std::is_same_v<T, double> || std::is_same_v<T, std::optional<double>>;
 
+// "unset", "none" or "null" in any case: what a user writes for an optional key without a value.
+bool is_unset_word(const FieldValue& value) {
+  const auto* text = std::get_if<std::string>(&value);
+  if (!text) return false;
+  std::string lower(*text);
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  return lower == "unset" || lower == "none" || lower == "null";
+}
+
 template <class Field>
 void assign(Field& field, const FieldValue& value, std::string_view source, std::string_view key) {
   const auto fail = [&](std::string reason) {
@@ -44,10 +53,10 @@ void assign(Field& field, const FieldValue& value, std::string_view source, std:
     double number = 0.0;
     if (const auto* d = std::get_if<double>(&value)) number = *d;
     else if (const auto* i = std::get_if<std::int64_t>(&value)) number = static_cast<double>(*i);
-    else if (std::is_same_v<Field, std::optional<double>> && std::holds_alternative<std::string>(value)) {
-      // "unset", as `keys` and scenario.toml show an optional key without a value.
-      fail(fmt::format("expected a number, got {}: a key that a file or its base sets cannot be unset; start from "
-                       "a base that leaves it unset, or give a value no run reaches",
+    else if (std::is_same_v<Field, std::optional<double>> && is_unset_word(value)) {
+      // As `keys` and scenario.toml show an optional key without a value.
+      fail(fmt::format("expected a number, got {}: leave the key out to keep it unset; one that a file or its "
+                       "base sets cannot be unset, so start from a base that leaves it unset",
                        value_text(value)));
     } else {
       fail("expected a number, got " + value_text(value));
@@ -76,20 +85,26 @@ void assign(Field& field, const FieldValue& value, std::string_view source, std:
   }
 }
 
-// "20%" and "15deg": a number with a unit the scenario does not take, and what it is in the scenario's units.
-std::string unit_suffix_hint(std::string_view literal) {
+// "20%" and "15deg": a number with a unit the scenario does not take, and, where
+// the key's unit allows, what it is in that unit.
+std::string unit_suffix_hint(std::string_view literal, std::string_view key) {
+  constexpr double per_degree = std::numbers::pi / 180.0;
   constexpr std::array<std::pair<std::string_view, double>, 4> suffixes{
-      {{"%", 0.01}, {"deg", std::numbers::pi / 180.0}, {"\u00b0", std::numbers::pi / 180.0}, {"rad", 1.0}}};
+      {{"%", 0.01}, {"deg", per_degree}, {"\u00b0", per_degree}, {"rad", 1.0}}};
+  const Quantity* quantity = find_quantity(scenario_key_quantities, key);
+  if (!quantity) return {};
+  const std::string_view unit = quantity->unit;
   for (const auto& [suffix, factor] : suffixes) {
     if (!literal.ends_with(suffix)) continue;
     std::string_view number = literal.substr(0, literal.size() - suffix.size());
     while (number.ends_with(' ')) number.remove_suffix(1);
     double value = 0.0;
     const auto [end, error] = std::from_chars(number.data(), number.data() + number.size(), value);
-    if (error != std::errc() || end != number.data() + number.size()) return {};
-    if (factor == 1.0) return fmt::format(": give the number alone ({})", number);
-    return fmt::format(": give the number alone, in the key's unit ({}{} would be {:.4g}{})", number, suffix,
-                       value * factor, suffix == "%" ? " as a fraction" : " rad");
+    if (error != std::errc() || end != number.data() + number.size() || !std::isfinite(value)) return {};
+    const bool converts = suffix == "%" ? unit == "1" : unit == "rad" && factor != 1.0;
+    const std::string unit_text = unit == "1" ? "without a unit" : fmt::format("in {}", unit);
+    if (!converts) return fmt::format(": give the number alone, {}", unit_text);
+    return fmt::format(": give the number alone, {} ({} would be {:.4g})", unit_text, literal, value * factor);
   }
   return {};
 }
@@ -234,7 +249,7 @@ FieldValue parse_value(std::string_view literal, std::string_view source, std::s
     // A long literal is cut: the message stays one readable line.
     const std::string shown = literal.size() <= 40 ? std::string(literal) : fmt::format("{}...", literal.substr(0, 40));
     throw InputError(std::string(source), std::string(key),
-                     fmt::format("'{}' is not a number, boolean or name{}", shown, unit_suffix_hint(literal)));
+                     fmt::format("'{}' is not a number, boolean or name{}", shown, unit_suffix_hint(literal, key)));
   };
   // One line, one value: "2\nvehicle.V=3" would otherwise set a second key unseen.
   if (literal.find_first_of("\n\r") != std::string_view::npos) {
@@ -520,7 +535,9 @@ Scenario base_layer(std::string_view base, const std::filesystem::path& base_dir
     // "Paper", "default" and "paper.toml" (where no such file is) are the built-in bases misspelt.
     std::string lower = std::filesystem::path(base).stem().string();
     std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
-    const std::vector<std::string> builtin = closest(lower, {"paper", "defaults"});
+    const std::vector<std::string> builtin =
+        e.reason().find("did you mean") == std::string::npos ? closest(lower, {"paper", "defaults"}, 1)
+                                                             : std::vector<std::string>{};
     throw InputError(std::string(source), "base",
                      fmt::format("{}: {}{}", file.string(), e.reason(),
                                  builtin.size() == 1 ? fmt::format("; did you mean \"{}\"?", builtin.front())

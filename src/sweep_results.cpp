@@ -193,21 +193,29 @@ SweepOutcome run_sweep(const SweepPlan& plan, const fs::path& out, const SweepOp
   // Every refusal comes before the first write of a sweep's files.
   ExistingRows existing;
   if (fs::exists(results_path)) {
-    const bool same_plan = fs::exists(plan_path) && read_file(plan_path) == resolved;
+    const bool has_plan = fs::exists(plan_path);
+    const bool same_plan = has_plan && read_file(plan_path) == resolved;
     if (!options.resume) {
-      // Only this sweep's own rows are counted: another sweep's need not parse as this one's.
-      const std::size_t done = same_plan ? read_existing_rows(plan, read_file(results_path), results_path.string())
-                                               .lines.size()
-                                         : 0;
+      // Only this sweep's own rows are counted, and a damaged file is --resume's to describe.
+      std::optional<std::size_t> done;
+      if (same_plan) {
+        try {
+          done = read_existing_rows(plan, read_file(results_path), results_path.string()).lines.size();
+        } catch (const InputError&) {
+        }
+      }
+      const std::string_view start_again = "remove the folder to start again, or choose another --out";
       fail("--out", results_path.string(),
-           !same_plan      ? "holds another sweep (its sweep.toml differs); remove the folder to start again, or "
-                             "choose another --out"
-           : done == total ? fmt::format("holds this sweep, finished ({} runs); remove the folder to run it again, "
-                                         "or choose another --out",
-                                         total)
-                           : fmt::format("holds this sweep, {} of {} runs done; pass --resume to finish it, or "
-                                         "choose another --out",
-                                         done, total));
+           !has_plan         ? fmt::format("holds a sweep without its sweep.toml; {}", start_again)
+           : !same_plan      ? fmt::format("holds another sweep (its sweep.toml differs); {}", start_again)
+           : done == total   ? fmt::format("holds this sweep, finished ({} runs); remove the folder to run it "
+                                           "again, or choose another --out",
+                                           total)
+           : done.has_value() ? fmt::format("holds this sweep, {} of {} runs done; pass --resume to finish it, or "
+                                            "choose another --out",
+                                            *done, total)
+                              : std::string("holds this sweep, unfinished; pass --resume to finish it, or choose "
+                                            "another --out"));
     }
     if (!fs::exists(plan_path)) {
       fail("--resume", plan_path.string(), "is missing, so results.csv cannot be checked against this sweep; cannot "

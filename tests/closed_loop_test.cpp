@@ -26,7 +26,7 @@ class FixedCommand final : public Controller {
     references.emplace_back(t, reference);
     return Deflection(0.1, 0.03);
   }
-  void reset() override { calls = 0; }
+  void reset() override { calls = 0, references.clear(); }
   double sample_time;
   const Vehicle* vehicle;
   double last_t = -1.0;
@@ -73,6 +73,14 @@ TEST(ClosedLoop, TheControllerIsGivenTheManeuverAtEachSample) {
     rising += given.z_ddot != 0.0;
   }
   EXPECT_GT(rising, 300);
+  // A second run of the same simulator hands over the same points from its start.
+  const auto first = built->references;
+  loop.simulator().run();
+  ASSERT_EQ(built->references.size(), first.size());
+  for (std::size_t i = 0; i < first.size(); ++i) {
+    ASSERT_EQ(built->references[i].first, first[i].first);
+    ASSERT_TRUE(built->references[i].second == first[i].second) << "sample " << i;
+  }
 }
 
 TEST(ClosedLoop, ByDefaultTheScenarioChoosesThePapersController) {

@@ -97,9 +97,16 @@ TEST_F(IoTest, AnythingButAnOutputFolderIsRefusedAndKept) {
   EXPECT_EQ(refusal("/dev/null"),
             "--out: /dev/null: exists and is not a folder; supercav replaces only its own folders");
   EXPECT_EQ(read_file(dir / "d/thesis.tex"), "x\n");
+  // The other command's folder is named for what it is.
+  fs::create_directory(dir / "sweep");
+  write(dir / "sweep" / std::string(output_marker), std::string(sweep_folder_kind().marker_text));
+  EXPECT_EQ(refusal(dir / "sweep"), "--out: " + (dir / "sweep").string() +
+                                        ": is a supercav sweep folder (supercav sweep), not a supercav run folder "
+                                        "(supercav simulate); choose another --out");
   EXPECT_EQ(read_file(dir / "notes.txt"), "notes\n");
   EXPECT_TRUE(fs::is_symlink(dir / "link"));
-  EXPECT_EQ(entries(dir), (std::vector<std::string>{"d", "link", "notes.txt"}));
+  EXPECT_EQ(entries(dir), (std::vector<std::string>{"d", "link", "notes.txt", "sweep"}));
+  EXPECT_EQ(entries(dir / "sweep"), (std::vector<std::string>{std::string(output_marker)}));
 }
 
 TEST_F(IoTest, AnEarlierRunIsReplacedOnlyWhenAskedAndOnlyWhenItHoldsOnlyItsOwnFiles) {

@@ -227,21 +227,26 @@ TEST(BadInput, WrongTypes) {
   EXPECT_EQ(error_of("[output]\ndecimate = 2.5\n"), "case.toml: output.decimate: expected an integer, got 2.5");
   EXPECT_EQ(error_of("[cavity.noise]\nseed = -1\n"), "case.toml: cavity.noise.seed: must be >= 0, got -1");
   EXPECT_EQ(error_of("", {"vehicle.V=fast"}), "--set: vehicle.V: expected a number, got \"fast\"");
-  // A number with a unit the scenario does not take says what it would be.
+  // A number with a unit the scenario does not take says what to give, in the key's unit.
   EXPECT_EQ(error_of("", {"controller.delay_error=20%"}),
-            "--set: controller.delay_error: '20%' is not a number, boolean or name: give the number alone, in the "
-            "key's unit (20% would be 0.2 as a fraction)");
+            "--set: controller.delay_error: '20%' is not a number, boolean or name: give the number alone, without "
+            "a unit (20% would be 0.2)");
   EXPECT_EQ(error_of("", {"actuator.max_deflection=15deg"}),
             "--set: actuator.max_deflection: '15deg' is not a number, boolean or name: give the number alone, in "
-            "the key's unit (15deg would be 0.2618 rad)");
+            "rad (15deg would be 0.2618)");
   EXPECT_EQ(error_of("", {"actuator.max_deflection=0.3 rad"}),
-            "--set: actuator.max_deflection: '0.3 rad' is not a number, boolean or name: give the number alone "
-            "(0.3)");
+            "--set: actuator.max_deflection: '0.3 rad' is not a number, boolean or name: give the number alone, in "
+            "rad");
+  EXPECT_EQ(error_of("", {"maneuver.amplitude=15deg"}),
+            "--set: maneuver.amplitude: '15deg' is not a number, boolean or name: give the number alone, in m");
   EXPECT_EQ(error_of("", {"vehicle.V=fast%"}), "--set: vehicle.V: 'fast%' is not a number, boolean or name");
-  // An optional key's "unset", as `supercav keys` shows it, says why it cannot be given.
+  EXPECT_EQ(error_of("", {"vehicle.V=nan%"}), "--set: vehicle.V: 'nan%' is not a number, boolean or name");
+  // An optional key's "unset", as `supercav keys` shows it, says why it cannot be given; other text does not.
   EXPECT_EQ(error_of("", {"actuator.max_deflection=unset"}),
-            "--set: actuator.max_deflection: expected a number, got \"unset\": a key that a file or its base sets "
-            "cannot be unset; start from a base that leaves it unset, or give a value no run reaches");
+            "--set: actuator.max_deflection: expected a number, got \"unset\": leave the key out to keep it "
+            "unset; one that a file or its base sets cannot be unset, so start from a base that leaves it unset");
+  EXPECT_EQ(error_of("", {"controller.sample_time=abc"}),
+            "--set: controller.sample_time: expected a number, got \"abc\"");
   EXPECT_EQ(error_of("", {"vehicle.V=[1]"}), "--set: vehicle.V: expected a number, boolean or name, got an array");
   EXPECT_EQ(error_of("", {"vehicle.V=1 2"}), "--set: vehicle.V: '1 2' is not a number, boolean or name");
   EXPECT_EQ(error_of("", {"cavity.noise.seed=9223372036854775808"}),

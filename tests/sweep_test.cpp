@@ -491,6 +491,15 @@ TEST(RunSweep, RefusesAnEarlierSweepWithoutResume) {
                                          ": holds another sweep (its sweep.toml differs); remove the folder to "
                                          "start again, or choose another --out");
   }
+  fs::remove(dir / "sweep.toml");
+  try {
+    run_sweep(plan, dir, {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "--out: " + (dir / "results.csv").string() +
+                                         ": holds a sweep without its sweep.toml; remove the folder to start "
+                                         "again, or choose another --out");
+  }
   fs::remove_all(dir);
 }
 

@@ -25,9 +25,10 @@ std::size_t edit_distance(std::string_view a, std::string_view b);
 /// you mean cavity.noise.amplitude, ...?"); `section_words`, the words of the
 /// file section the key is in (runs, seed in [monte_carlo]), come first.
 std::string key_suggestion(std::string_view key, const std::vector<std::string>& section_words = {});
-/// The candidates nearest to `name` within two edits (or a quarter of its
-/// length): the guesses of a "did you mean" hint, empty when none is close.
-std::vector<std::string> closest(std::string_view name, const std::vector<std::string>& candidates);
+/// The candidates nearest to `name` within `within` edits (0: two, or a quarter
+/// of its length): the guesses of a "did you mean" hint, empty when none is close.
+std::vector<std::string> closest(std::string_view name, const std::vector<std::string>& candidates,
+                                 std::size_t within = 0);
 /// The same for an unknown table name: "did you mean [actuator]?" among the
 /// tables that hold scenario keys, else key_suggestion(table).
 std::string table_suggestion(std::string_view table);
