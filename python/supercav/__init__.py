@@ -14,7 +14,7 @@ manoeuvre a run tracks (for one's own tracking law), and ``supercav.plot``
 draws the figures; ``quantities`` has the label, symbol and unit of every key,
 metric and trajectory column from the engine. Bad input raises
 ``supercav.InputError``, a ValueError, with the command line's message, naming
-the argument.
+the argument (an argument of the wrong Python type raises TypeError).
 """
 
 from . import quantities

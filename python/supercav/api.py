@@ -91,7 +91,7 @@ def _overrides(overrides: Mapping, function: str) -> list[tuple[str, str, str]]:
     pairs = _dotted_items(overrides, source)
     for key, value in pairs:
         if value is None:
-            raise ValueError(f"{source}: {key}: None cannot be set; leave the key out to keep the base's value")
+            raise _supercav.InputError(f"{source}: {key}: None cannot be set; leave the key out to keep the base's value")
         if callable(value):
             raise TypeError(f"{source}: {key}: a function is not a scenario value (a Python controller is "
                             "supercav.simulate's controller argument)")
@@ -299,7 +299,7 @@ def tracks(runs, max_z_error: float = _supercav.default_tracking_limit, allow_in
         names = set().union(*metrics)
         for i, m in enumerate(metrics):
             if missing := sorted(names - m.keys()):
-                raise ValueError(f"tracks: run {i} has no metric {missing[0]!r}")
+                raise _supercav.InputError(f"tracks: run {i} has no metric {missing[0]!r}")
         # None only for the time of an event that did not happen (metrics dicts spell it so).
         runs = {name: [math.nan if m[name] is None else m[name] for m in metrics] for name in names}
     elif not hasattr(runs, "keys"):
@@ -337,7 +337,7 @@ def reference(t, scenario=None, **overrides) -> dict:
     """
     given = np.asarray(t)
     if given.dtype.kind not in "iuf" or given.ndim > 1 or not np.all(np.isfinite(given)):
-        raise ValueError(f"supercav.reference: t must be a finite time in s or a 1-D array of them, not {t!r}")
+        raise _supercav.InputError(f"supercav.reference: t must be a finite time in s or a 1-D array of them, not {t!r}")
     times = given.astype(float)
     text, file, source = _source(scenario, "reference")
     columns = _supercav.reference(text, file, source, _overrides(overrides, "reference"), np.atleast_1d(times))

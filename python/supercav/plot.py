@@ -331,8 +331,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     csv = args.folder / "trajectory.csv"
     if not args.folder.is_dir():
-        what = ("is a file: give the run folder that holds it" if args.folder.exists()
-                else "no such folder")
+        what = ("is a file; this command takes a run folder, as supercav simulate writes it"
+                if args.folder.exists() else "no such folder")
         parser.exit(2, f"supercav.plot: error: {args.folder}: {what}\n")
     if (args.folder / "results.csv").is_file():
         parser.exit(2, f"supercav.plot: error: {args.folder}: is a sweep folder; this command draws a run folder "

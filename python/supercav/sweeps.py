@@ -43,7 +43,7 @@ def _read_spec(spec) -> tuple[str, str, str]:
     try:
         text = path.read_text()
     except OSError as error:
-        raise ValueError(f"{spec}: file: cannot be opened for reading ({error.strerror})") from None
+        raise _supercav.InputError(f"{spec}: file: cannot be opened for reading ({error.strerror})") from None
     return text, str(spec), str(path.parent)
 
 
@@ -76,9 +76,9 @@ def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, pr
         raise TypeError(f"supercav.sweep: client must be a dask.distributed.Client, not {type(client).__name__} "
                         "(the number of threads is jobs=)")
     if not isinstance(jobs, Integral) or jobs < 0:
-        raise ValueError(f"supercav.sweep: jobs must be a whole number of threads, 0 for all cores, not {jobs!r}")
+        raise _supercav.InputError(f"supercav.sweep: jobs must be a whole number of threads, 0 for all cores, not {jobs!r}")
     if chunk_size is not None and (not isinstance(chunk_size, Integral) or chunk_size < 1):
-        raise ValueError(f"supercav.sweep: chunk_size must be a whole number of runs, at least 1, not {chunk_size!r}")
+        raise _supercav.InputError(f"supercav.sweep: chunk_size must be a whole number of runs, at least 1, not {chunk_size!r}")
     text, source, base_dir = _read_spec(spec)
     sets = _overrides(overrides, "sweep")
     columns, total, plan_warnings = _supercav.sweep_plan(text, source, base_dir, sets)

@@ -194,8 +194,8 @@ def test_plot_module_help_and_bad_arguments(tmp_path, python_env):
     given_the_file = subprocess.run([*run, str(tmp_path / "trajectory.csv")], capture_output=True, text=True,
                                     env=python_env)
     assert given_the_file.returncode == 2
-    assert given_the_file.stderr == (f"supercav.plot: error: {tmp_path}/trajectory.csv: is a file: give the run "
-                                     "folder that holds it\n")
+    assert given_the_file.stderr == (f"supercav.plot: error: {tmp_path}/trajectory.csv: is a file; this command "
+                                     "takes a run folder, as supercav simulate writes it\n")
     (tmp_path / "trajectory.csv").unlink()
     nowhere = subprocess.run([*run, str(tmp_path / "none")], capture_output=True, text=True, env=python_env)
     assert nowhere.returncode == 2 and nowhere.stderr == f"supercav.plot: error: {tmp_path}/none: no such folder\n"
