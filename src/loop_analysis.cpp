@@ -365,7 +365,7 @@ LoopAnalysis analyze_loop(const LinearModel& linear, const TrackingGains& gains,
   }
 
   // From the configured value towards both ends of the range: a faster actuator
-  // is not always safer (the two channels' lags must stay matched to the law).
+  // is not always safer (a faster cavitator alone loses the paper's loop).
   const auto boundary = [&](std::string parameter, double configured, double low, double high,
                             const std::function<bool(double)>& stable) {
     LoopBoundary b{std::move(parameter), configured, stable(configured), {}, {}};
