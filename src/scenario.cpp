@@ -35,12 +35,17 @@ constexpr std::string_view embedded_paper_toml =
 template <class T>
 constexpr bool is_one_of_doubles = std::is_same_v<T, double> || std::is_same_v<T, std::optional<double>>;
 
+// ASCII letters in lower case, for hints that ignore case.
+std::string lower_case(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
+  return text;
+}
+
 // "unset", "none" or "null" in any case: what a user writes for an optional key without a value.
 bool is_unset_word(const FieldValue& value) {
   const auto* text = std::get_if<std::string>(&value);
   if (!text) return false;
-  std::string lower(*text);
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  const std::string lower = lower_case(*text);
   return lower == "unset" || lower == "none" || lower == "null";
 }
 
@@ -533,8 +538,7 @@ Scenario base_layer(std::string_view base, const std::filesystem::path& base_dir
     // A base that cannot be read is an error of the file that names it.
     if (e.source() != file.string() || e.key() != "file") throw;
     // "Paper", "default" and "paper.toml" (where no such file is) are the built-in bases misspelt.
-    std::string lower = std::filesystem::path(base).stem().string();
-    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+    const std::string lower = lower_case(std::filesystem::path(base).stem().string());
     const std::vector<std::string> builtin =
         e.reason().find("did you mean") == std::string::npos ? closest(lower, {"paper", "defaults"}, 1)
                                                              : std::vector<std::string>{};
