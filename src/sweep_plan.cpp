@@ -278,8 +278,7 @@ SweepPlan parse_sweep(std::string_view toml_text, std::string_view source, const
   for (const auto& [name, node] : table) {
     const std::string_view key = name.str();
     if (key != "base" && key != "set" && key != "grid" && key != "monte_carlo") {
-      const std::vector<std::string> tables = scenario_tables();
-      if (std::find(tables.begin(), tables.end(), key) != tables.end()) {
+      if (is_scenario_table(key)) {
         fail(source, key,
              fmt::format("[{}] belongs to a scenario file, not a sweep: run a scenario with `supercav simulate`, or "
                          "name it as the sweep's base and put changed keys under [set]",

@@ -234,14 +234,10 @@ FieldValue scalar_value(const toml::node& node, std::string_view source, std::st
                    fmt::format("expected a number, boolean or name, got {}", kind));
 }
 
-namespace {
-
-bool is_scenario_table(const std::string& name) {
+bool is_scenario_table(std::string_view name) {
   const std::vector<std::string> tables = scenario_tables();
   return std::binary_search(tables.begin(), tables.end(), name);
 }
-
-}  // namespace
 
 std::vector<TomlEntry> dotted_entries(const toml::table& table, std::string_view source,
                                       std::initializer_list<std::string_view> value_words) {

@@ -43,6 +43,9 @@ struct TomlEntry {
   toml::source_position position;
 };
 
+/// Whether `name` is a table that holds scenario keys ("actuator", "cavity.noise").
+bool is_scenario_table(std::string_view name);
+
 /// The leaves of `table` as dotted keys, in document order. A sub-table is
 /// walked into, unless it is empty and inline (`{}`) or holds one of
 /// `value_words` (a sweep's { from, to, count }): then it is itself a value.
