@@ -153,6 +153,11 @@ void DiskFile::append(std::string_view text) {
   }
 }
 
+void DiskFile::start_sync() {
+  // Only a hint (a pipe or device may refuse it); sync() reports what fails.
+  ::sync_file_range(fd_, 0, 0, SYNC_FILE_RANGE_WRITE);
+}
+
 void DiskFile::sync() {
   if (::fsync(fd_) != 0) fail("fsync failed", errno);
 }
@@ -361,7 +366,7 @@ StagedFolder::StagedFolder(const fs::path& dir, const OutputFolderKind& kind, bo
   // Locked before the marker exists, so that no other run takes it for abandoned.
   staging_lock_ = ::open(staging_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (staging_lock_ >= 0) ::flock(staging_lock_, LOCK_EX);
-  create(output_marker).commit(kind.marker_text);
+  create(output_marker).append(kind.marker_text);
 }
 
 StagedFolder::~StagedFolder() {
@@ -372,9 +377,14 @@ StagedFolder::~StagedFolder() {
   if (staging_lock_ >= 0) ::close(staging_lock_);
 }
 
-DiskFile StagedFolder::create(std::string_view name) { return DiskFile(staging_ / name, 0); }
+DiskFile& StagedFolder::create(std::string_view name) { return files_.emplace_back(staging_ / name, 0); }
 
 void StagedFolder::commit() {
+  // Every file's writing set going before waiting for any, so that the disk
+  // takes them together rather than one wait after another (docs/speed.md).
+  for (DiskFile& file : files_) file.start_sync();
+  for (DiskFile& file : files_) file.sync();
+  files_.clear();
   sync_folder(staging_);
   const OutputState state = check_output_folder(target_, kind_);
   if (state == OutputState::ours) {

@@ -87,7 +87,7 @@ void write_run(const fs::path& dir, const Scenario& scenario, const SimulationRe
     // allocator's heap: a fresh megabyte costs more in page faults than its
     // numbers take to spell.
     constexpr std::size_t rows_per_block = 256;
-    DiskFile csv = folder.create("trajectory.csv");
+    DiskFile& csv = folder.create("trajectory.csv");
     std::string block = trajectory_csv_header();
     const std::size_t rows = result.trajectory.rows();
     for (std::size_t first = 0; first < rows; first += rows_per_block) {
@@ -96,9 +96,8 @@ void write_run(const fs::path& dir, const Scenario& scenario, const SimulationRe
       block.clear();
     }
     csv.append(block);  // the header alone when there are no rows
-    csv.sync();
   }
-  for (const auto& [name, contents] : run_files(scenario, result, format)) folder.create(name).commit(contents);
+  for (const auto& [name, contents] : run_files(scenario, result, format)) folder.create(name).append(contents);
   folder.commit();
 }
 

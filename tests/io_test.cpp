@@ -42,7 +42,7 @@ class IoTest : public ::testing::Test {
   }
   void stage_run(const fs::path& target, const std::string& text, bool replace) {
     StagedFolder folder(target, run_folder_kind(), replace);
-    folder.create("metrics.json").commit(text);
+    folder.create("metrics.json").append(text);
     folder.commit();
   }
 };

@@ -7,6 +7,7 @@
 /// the ones supercav writes there) may be replaced or resumed.
 
 #include <cstddef>
+#include <deque>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -26,8 +27,9 @@ std::string read_input_file(const std::filesystem::path& file);
 /// std::runtime_error "path: reason" with the system's reason.
 std::string read_file(const std::filesystem::path& path);
 
-/// A file opened for appending. append() writes through to the kernel; sync()
-/// waits until everything appended is on disk. Errors throw std::runtime_error
+/// A file opened for appending. append() writes through to the kernel;
+/// start_sync() sets the disk writing it without waiting, and sync() waits until
+/// everything appended is on disk. Errors throw std::runtime_error
 /// "path: what: the system's reason" ("No space left on device").
 class DiskFile {
  public:
@@ -41,6 +43,7 @@ class DiskFile {
   ~DiskFile();
 
   void append(std::string_view text);
+  void start_sync();
   void sync();
   /// append(text), then sync(): a killed (or powered-off) process keeps every
   /// commit that returned.
@@ -114,7 +117,7 @@ std::filesystem::path checked_output_path(const std::filesystem::path& dir, cons
                                           bool replace);
 
 /// A new output folder built beside its target and moved into place whole:
-/// files are written into a hidden staging folder, synced, and commit()
+/// files are written into a hidden staging folder, and commit() syncs them and
 /// renames the staging folder onto the target (exchanging it with an earlier
 /// run folder, which is then removed). Without commit() the staging folder is
 /// removed and the target is untouched.
@@ -128,9 +131,10 @@ class StagedFolder {
   StagedFolder& operator=(const StagedFolder&) = delete;
   ~StagedFolder();
 
-  /// A new file `name` (one of kind.files) in the staging folder, to append to.
-  DiskFile create(std::string_view name);
-  /// Syncs the staging folder and moves it onto the target.
+  /// A new file `name` (one of kind.files) in the staging folder, to append to;
+  /// the folder keeps it open until commit().
+  DiskFile& create(std::string_view name);
+  /// Syncs the files and the staging folder and moves it onto the target.
   void commit();
   /// The target folder.
   const std::filesystem::path& path() const { return target_; }
@@ -138,6 +142,7 @@ class StagedFolder {
  private:
   std::filesystem::path target_, staging_;
   const OutputFolderKind& kind_;
+  std::deque<DiskFile> files_;  // a deque: create() hands out references that must stay valid
   bool committed_ = false;
   int staging_lock_ = -1;  // flock on the staging folder while this run owns it
 };
