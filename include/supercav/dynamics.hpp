@@ -20,8 +20,10 @@ PlantState plant_derivative(const Vehicle& vehicle, const PlantState& x,
 /// Same, for a planing force already evaluated (per unit rho pi R^2 L); per lane
 /// for a Batch. Both rows of [w', q'] at once, by columns (one SSE2 register for
 /// double), each row in the order Eigen evaluates a * wq + b * delta + gv + pv F_p.
+/// Inline: each RK4 stage of the step calls it.
 template <class T>
-Vec4<T> plant_derivative(const LinearModel& linear, const Vec4<T>& x, const Vec2<T>& delta, const T& planing_force) {
+[[gnu::always_inline]] inline Vec4<T> plant_derivative(const LinearModel& linear, const Vec4<T>& x,
+                                                       const Vec2<T>& delta, const T& planing_force) {
   const T &w = x[2], &q = x[3];
   const Vec2<T> wq_rate = linear.a.col(0).template cast<T>() * w + linear.a.col(1).template cast<T>() * q +
                           (linear.b.col(0).template cast<T>() * delta[0] + linear.b.col(1).template cast<T>() * delta[1]) +
