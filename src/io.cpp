@@ -154,7 +154,8 @@ void DiskFile::append(std::string_view text) {
 }
 
 void DiskFile::start_sync() {
-  // Only a hint (a pipe or device may refuse it); sync() reports what fails.
+  // Only a hint (a pipe or device may refuse it), and without a wait, whose
+  // error would be consumed here: sync() reports what fails.
   ::sync_file_range(fd_, 0, 0, SYNC_FILE_RANGE_WRITE);
 }
 
@@ -235,6 +236,17 @@ std::string first_line_of(const fs::path& path) {
   return line.size() > 4096 ? std::string() : line;
 }
 
+// Whether a staging folder that no process holds carries the marker of `kind`,
+// or an empty marker: a run writes its marker only once it holds the lock, and
+// syncs it with its other files, so an empty one is a run's whose machine went
+// down first. A folder without a marker may be a run's between mkdir and lock.
+bool marks_abandoned_staging(const fs::path& dir, const OutputFolderKind& kind) {
+  struct stat info {};
+  const fs::path marker = dir / output_marker;
+  if (::lstat(marker.c_str(), &info) == 0 && S_ISREG(info.st_mode) && info.st_size == 0) return true;
+  return marker_of(dir) == kind.marker_text;
+}
+
 // Removes the staging folders of `target` that killed runs left beside it
 // (".NAME.tmp-PID" with the marker of `kind`) when no process holds their lock
 // (a run holds its own until it ends, on any host that shares the folder) and
@@ -256,7 +268,7 @@ void remove_abandoned_staging(const fs::path& parent, const fs::path& target, co
   for (const fs::path& dir : candidates) {
     const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
     if (fd < 0) continue;
-    if (::flock(fd, LOCK_EX | LOCK_NB) == 0 && marker_of(dir) == kind.marker_text) {
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0 && marks_abandoned_staging(dir, kind)) {
       std::vector<fs::path> files;
       bool only_ours = true;
       std::error_code listing;
@@ -370,6 +382,7 @@ StagedFolder::StagedFolder(const fs::path& dir, const OutputFolderKind& kind, bo
 }
 
 StagedFolder::~StagedFolder() {
+  files_.clear();  // closed before their folder goes: some network file systems keep an open file that is unlinked
   if (!committed_) {
     std::error_code ignored;
     fs::remove_all(staging_, ignored);

@@ -76,13 +76,16 @@ expect_refusal "earlier run" "--out: run: holds an earlier run; pass --force to 
 [ "$(cat run/metrics.json)" != "$before" ] || fail "--force did not replace the run"
 ls -A | grep -q tmp && fail "a temporary folder was left behind"
 # The staging folder a killed simulate left beside its target is removed by the next run of
-# that folder; one that holds another file, or that a run still holds locked (on another
-# host, say), is kept.
-for leftover in .run.tmp-11 .run.tmp-12 .run.tmp-13; do
+# that folder, and so is one whose marker is empty (its machine lost power before the marker
+# reached the disk); one that holds another file, one without a marker (a run between mkdir and
+# lock), or one that a run still holds locked (on another host, say), is kept.
+for leftover in .run.tmp-11 .run.tmp-12 .run.tmp-13 .run.tmp-14 .run.tmp-15; do
   mkdir "$leftover"
   printf 'supercav run folder (supercav simulate)\n' >"$leftover/.supercav"
   echo "t,z" >"$leftover/trajectory.csv"
 done
+: >.run.tmp-14/.supercav
+rm .run.tmp-15/.supercav
 echo mine >.run.tmp-12/notes.txt
 flock .run.tmp-13 sleep 3 &
 holder=$!
@@ -91,8 +94,10 @@ for _ in $(seq 1 150); do flock -n .run.tmp-13 true || break; sleep 0.02; done
 [ -e .run.tmp-11 ] && fail "the killed run's staging folder was left"
 [ -f .run.tmp-12/notes.txt ] || fail "a staging folder with a file supercav did not write was removed"
 [ -f .run.tmp-13/trajectory.csv ] || fail "a staging folder that a run holds was removed"
+[ -e .run.tmp-14 ] && fail "the staging folder with an empty marker was left"
+[ -f .run.tmp-15/trajectory.csv ] || fail "a staging folder without a marker was removed"
 wait "$holder"
-rm -r .run.tmp-12 .run.tmp-13
+rm -r .run.tmp-12 .run.tmp-13 .run.tmp-15
 # A run folder the user has added files to is not replaced, even with --force.
 echo mine >run/notes.md
 expect_refusal "run folder with a user's file" "holds files supercav did not write (notes.md)" \

@@ -132,7 +132,7 @@ class StagedFolder {
   ~StagedFolder();
 
   /// A new file `name` (one of kind.files) in the staging folder, to append to;
-  /// the folder keeps it open until commit().
+  /// the folder keeps it open, and the reference valid, until commit().
   DiskFile& create(std::string_view name);
   /// Syncs the files and the staging folder and moves it onto the target.
   void commit();
