@@ -47,7 +47,8 @@ void add_boundary_command(CLI::App& app, Action& action) {
                       "with --seeds: share of runs that must track (default 1)")
       ->needs(seeds);
   command->add_option("--max-z-error", args->search.criterion.max_z_error,
-                      "a run tracks when it does not diverge and max |z - z_ref| stays below this, m (default 0.05)");
+                      "a run tracks when it does not diverge, stays inside the validity envelope and max |z - z_ref| "
+                      "stays below this, m (default 0.05)");
   command->add_flag("--allow-invalid", args->search.criterion.allow_invalid,
                     "count runs that leave the validity envelope as tracking (default: they do not track)");
   command->add_option("--jobs,-j", args->search.threads, "parallel runs per value with --seeds (0 or default: all cores)")
@@ -64,6 +65,11 @@ void add_boundary_command(CLI::App& app, Action& action) {
       const std::array flown = {scenario.controller.type};
       if (std::optional<std::string> warning = unread_key_warning(args->search.key, flown)) {
         print_warnings({std::move(*warning)});
+      }
+      if (args->search.seeds > 1 && scenario.noise.amplitude == 0.0 && args->search.key != "cavity.noise.amplitude") {
+        print_warnings({fmt::format("cavity.noise.amplitude = 0, so every noise seed flies the same run: "
+                                    "--seeds {} repeats each value's run {} times",
+                                    args->search.seeds, args->search.seeds)});
       }
       const std::string source = args->scenario.file.value_or("<paper scenario>");
       args->search.tolerance = args->tolerance;

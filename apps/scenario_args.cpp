@@ -16,7 +16,10 @@ void add_scenario_options(CLI::App* command, ScenarioArgs& args) {
 }
 
 CLI::Option* add_set_option(CLI::App* command, std::vector<std::string>& sets, const std::string& help) {
-  return command->add_option("--set", sets, help)->type_name("KEY=VALUE")->allow_extra_args(false);
+  // The help shows one KEY=VALUE, not CLI11's "KEY=VALUE ...", which reads as a list after one --set.
+  return command->add_option("--set", sets, help + " (one key per --set; repeat it for more)")
+      ->option_text("KEY=VALUE")
+      ->allow_extra_args(false);
 }
 
 std::filesystem::path output_folder(const std::optional<std::string>& out, const std::string& name,
@@ -60,6 +63,12 @@ Scenario load_scenario(const ScenarioArgs& args, ScenarioUse use) {
   for (const auto& text : args.sets) overrides.push_back(parse_override(text));
   std::optional<std::filesystem::path> file;
   if (args.file) file = *args.file;
+  // "--set a=1 b=2" makes b=2 the scenario file.
+  if (std::error_code ignored; file && args.file->find('=') != std::string::npos &&
+                               !std::filesystem::exists(*file, ignored)) {
+    throw InputError(*args.file, "file",
+                     fmt::format("no such file; an override needs a --set of its own: --set {}", *args.file));
+  }
   Scenario scenario = supercav::load_scenario(file, overrides);
   print_warnings(use == ScenarioUse::flown ? flight_warnings(scenario) : unit_warnings(scenario, true));
   return scenario;

@@ -76,6 +76,11 @@ BoundaryResult bisect_boundary(double from, double to, double tolerance,
   }
   if (from == to) fail(source, key, fmt::format("--from and --to must differ, got {} twice", from));
   if (!(tolerance > 0.0)) fail("boundary", "--tol", fmt::format("must be > 0, got {}", tolerance));
+  // Else the answer would be the bracket's middle, a value no run was flown at.
+  if (tolerance >= std::abs(to - from)) {
+    fail("boundary", "--tol",
+         fmt::format("must be narrower than the bracket, |to - from| = {}, got {}", std::abs(to - from), tolerance));
+  }
 
   BoundaryResult result;
   result.evaluations.push_back(evaluate(from));

@@ -80,6 +80,8 @@ TEST(Bisection, RejectsBadOptions) {
   EXPECT_EQ(message_of({0.5, true}, 0.0, HUGE_VAL, 1e-3),
             "test: x: --from and --to must be finite numbers, got 0 and inf");
   EXPECT_EQ(message_of({0.5, true}, 0.0, 1.0, 0.0), "boundary: --tol: must be > 0, got 0");
+  EXPECT_EQ(message_of({0.5, true}, 1.0, 0.0, 1.0),
+            "boundary: --tol: must be narrower than the bracket, |to - from| = 1, got 1");
 }
 
 TEST(Tracks, NeedsNoDivergenceAndAnErrorBelowTheLimit) {

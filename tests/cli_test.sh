@@ -59,6 +59,9 @@ check "diverged metrics" grep -q '"diverged": true' diverged/metrics.json
 rm -rf diverged
 
 expect_bad_input "missing file" "no/such.toml: file: cannot be opened for reading" no/such.toml
+expect_bad_input "two overrides after one --set" \
+  "supercav: error: controller.delay_error=0.1: file: no such file; an override needs a --set of its own: --set controller.delay_error=0.1" \
+  --set simulation.duration=0.1 controller.delay_error=0.1
 
 # A file called "..toml" names no folder under out/: --out is asked for, and nothing is written.
 mkdir -p dots && printf '[maneuver]\namplitude = 12.0\n' > dots/..toml
@@ -145,6 +148,11 @@ printf '[set]\n"simulation.duration" = 0.02\n[grid]\n"controller.gains.k110" = [
 check "a swept key no run reads warns" grep -qxF 'supercav: warning: controller.gains.k110: has no effect: only controller.type = "feedback_linearizing" reads it' err.txt
 "$SUPERCAV" boundary --key controller.receding_horizon.horizon --from 0.1 --to 0.2 --set simulation.duration=0.02 >/dev/null 2>err.txt || true
 check "a searched key the controller does not read warns" grep -qxF 'supercav: warning: controller.receding_horizon.horizon: has no effect: only controller.type = "receding_horizon" reads it' err.txt
+"$SUPERCAV" boundary --key actuator.bandwidth --from 40 --to 400 --seeds 2 --set cavity.noise.amplitude=0 --set simulation.duration=0.02 >/dev/null 2>err.txt || true
+check "seeds without noise warn" grep -qxF "supercav: warning: cavity.noise.amplitude = 0, so every noise seed flies the same run: --seeds 2 repeats each value's run 2 times" err.txt
+"$SUPERCAV" boundary "$SOURCE_DIR/scenarios/no_noise.toml" --key cavity.noise.amplitude --from 0 --to 0.2 --seeds 2 --set simulation.duration=0.02 >/dev/null 2>err.txt || true
+check "seeds over a searched noise amplitude do not warn" test "$(grep -c 'every noise seed' err.txt)" -eq 0
+check "the search over the noise amplitude ran" grep -qF "both stable" err.txt
 "$SUPERCAV" analyze --set controller.type=receding_horizon --set controller.gains.k110=1e5 >/dev/null 2>err.txt
 check "analyze reads the gains under any type: no warning" test ! -s err.txt
 rm -rf unread unread_sweep unread.toml
