@@ -3,7 +3,6 @@
 #include "supercav/controller_factory.hpp"
 
 #include <fmt/format.h>
-#include <fmt/ranges.h>
 
 namespace supercav {
 
@@ -12,26 +11,13 @@ namespace {
 // In exact arithmetic M^-1 B_wq is invertible for every valid vehicle (its
 // determinant is -n C^2 V^4 / (L det M)); it turns singular numerically when a
 // parameter far out of range overflows, underflows or leaves the fins without
-// effect (vehicle.n = 1e-12). The blamed
-// key is the one whose default (the paper's value) alone restores the inversion;
-// failing that, every vehicle key that differs from its default, together.
+// effect (vehicle.n = 1e-12).
 InputError singular_decoupling(const Scenario& scenario) {
-  constexpr std::string_view consequence =
-      "the decoupling matrix M^-1 B_wq singular, so the inversion controller is undefined";
-  const Scenario defaults;
-  std::vector<std::string> changed;
-  for (const std::string& key : scenario_keys()) {
-    const std::optional<FieldValue> value = get_field(scenario, key), default_value = get_field(defaults, key);
-    if (!key.starts_with("vehicle.") || value == default_value) continue;
-    Scenario trial = scenario;
-    set_field(trial, key, *default_value, "default");
-    if (has_invertible_decoupling(linear_model(trial.vehicle))) {
-      return InputError(scenario.name, key, fmt::format("{} makes {}", value_text(*value), consequence));
-    }
-    changed.push_back(fmt::format("{} = {}", key, value_text(*value)));
-  }
-  return InputError(scenario.name, "vehicle",
-                    fmt::format("{} together make {}", fmt::join(changed, ", "), consequence));
+  const auto [key, values] = blame_vehicle_keys(scenario, has_invertible_decoupling);
+  return InputError(scenario.name, key,
+                    fmt::format("{} {} the decoupling matrix M^-1 B_wq singular, so the inversion controller is "
+                                "undefined",
+                                values, key == "vehicle" ? "together make" : "makes"));
 }
 
 // The analysis can describe a vehicle whose inputs cannot be decoupled; the

@@ -11,6 +11,7 @@
 #include "toml_input.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <array>
@@ -348,10 +349,30 @@ std::optional<FieldProblem> AnalysisParams::validate(double body_radius) const {
   return std::nullopt;
 }
 
+VehicleBlame blame_vehicle_keys(const Scenario& scenario, bool (*holds)(const LinearModel&)) {
+  const Scenario defaults;
+  std::vector<std::string> changed;
+  for (const std::string& key : scenario_keys()) {
+    const std::optional<FieldValue> value = get_field(scenario, key), default_value = get_field(defaults, key);
+    if (!key.starts_with("vehicle.") || value == default_value) continue;
+    Scenario trial = scenario;
+    set_field(trial, key, *default_value, "default");
+    if (holds(linear_model(trial.vehicle))) return {key, value_text(*value)};
+    changed.push_back(fmt::format("{} = {}", key, value_text(*value)));
+  }
+  return {"vehicle", fmt::format("{}", fmt::join(changed, ", "))};
+}
+
 std::optional<FieldProblem> find_problem(const Scenario& s) {
   for (auto problem : {s.vehicle.validate(), s.noise.validate(), s.actuator.validate(), s.controller.validate(),
                        s.maneuver.validate(), s.simulation.validate()}) {
     if (problem) return problem;
+  }
+  if (!is_finite(linear_model(s.vehicle))) {
+    const auto [key, values] = blame_vehicle_keys(s, is_finite);
+    return FieldProblem{key, fmt::format("{} {} the vehicle's linear model overflow (A, B or the gravity and planing "
+                                         "terms not finite)",
+                                         values, key == "vehicle" ? "together make" : "makes")};
   }
   const std::vector<std::string> profile_keys = {"vehicle.sigma", "vehicle.Cx0", "vehicle.Rn", "vehicle.L",
                                                  "vehicle.R"};

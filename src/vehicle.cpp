@@ -71,6 +71,10 @@ Vehicle make_vehicle(const VehicleParams& p, std::optional<double> transom_radiu
   return Vehicle{p, cavity_geometry(p, transom_radius_override), linear_model(p), cavity_delay(p)};
 }
 
+bool is_finite(const LinearModel& model) {
+  return model.A.allFinite() && model.B.allFinite() && model.gv.allFinite() && model.pv.allFinite();
+}
+
 bool has_invertible_decoupling(const LinearModel& model) {
   return std::abs(model.b.determinant()) > 1e-12 * model.b.squaredNorm();
 }

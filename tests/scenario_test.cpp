@@ -372,6 +372,14 @@ TEST(BadInput, UndecoupledVehicleCannotBeFlown) {
   }
 }
 
+TEST(BadInput, AVehicleWhoseLinearModelOverflowsIsRefusedWhereTheValueWasSet) {
+  const std::string consequence =
+      "makes the vehicle's linear model overflow (A, B or the gravity and planing terms not finite)";
+  EXPECT_EQ(error_of("", {"vehicle.m=1e300"}), "--set: vehicle.m: 1e+300 " + consequence);
+  EXPECT_EQ(error_of("[vehicle]\nm = 1e300\n"), "case.toml: vehicle.m: 1e+300 " + consequence);
+  EXPECT_EQ(error_of("[vehicle]\nm = 1e150\n"), "no error");
+}
+
 TEST(BadInput, StepLongerThanTheCavityDelay) {
   EXPECT_EQ(error_of("[simulation]\ndt = 0.03\n"),
             "case.toml: simulation.dt: must not exceed the cavity delay tau = L/V = 0.024 s, got 0.03");

@@ -214,6 +214,16 @@ Override parse_override(std::string_view text);
 /// then the checks that combine sections; nullopt when it is valid.
 std::optional<FieldProblem> find_problem(const Scenario& scenario);
 
+/// What breaks a property of the linear model that the defaults (the paper's
+/// vehicle) have: the vehicle key whose default alone restores it, with its
+/// value; failing that, "vehicle" and every vehicle key that differs from its
+/// default ("vehicle.m = 1e+308, vehicle.n = 0").
+struct VehicleBlame {
+  std::string key;
+  std::string values;
+};
+VehicleBlame blame_vehicle_keys(const Scenario& scenario, bool (*holds)(const LinearModel&));
+
 /// Throws InputError for the first failing check, naming the key to change and
 /// where it was set. That is the checked key, unless a combined check fails and
 /// a related key was set by one of `overrides` (or only a related key was set at

@@ -98,6 +98,10 @@ struct Vehicle {
 /// Builds the vehicle model; `transom_radius_override` as in cavity_geometry.
 Vehicle make_vehicle(const VehicleParams& p, std::optional<double> transom_radius_override = std::nullopt);
 
+/// Whether the system and input matrices and the gravity and planing terms are
+/// all finite: a parameter far out of range can overflow them.
+bool is_finite(const LinearModel& model);
+
 /// Whether the decoupling matrix b = M^-1 B_wq can be inverted: |det b| must not
 /// be negligible against b's entries (it is singular when the fins have no
 /// effect, n = 0). The inversion controller and the trim need it.
