@@ -91,25 +91,39 @@ void assign(Field& field, const FieldValue& value, std::string_view source, std:
   }
 }
 
-// "20%" and "15deg": a number with a unit the scenario does not take, and, where
-// the key's unit allows, what it is in that unit.
+// "20%", "15deg", "30Hz": a number with a unit the scenario does not take, and,
+// where the suffix is of the key's unit, what it is in that unit.
 std::string unit_suffix_hint(std::string_view literal, std::string_view key) {
+  struct UnitSuffix {
+    std::string_view suffix, unit;
+    double factor;  // to the unit
+  };
   constexpr double per_degree = std::numbers::pi / 180.0;
-  constexpr std::array<std::pair<std::string_view, double>, 4> suffixes{
-      {{"%", 0.01}, {"deg", per_degree}, {"\u00b0", per_degree}, {"rad", 1.0}}};
+  // Longer suffixes first: "ms" is not metres, "rad/s" not seconds.
+  constexpr std::array<UnitSuffix, 12> suffixes{{{"rad/s", "rad/s", 1.0},
+                                                 {"Hz", "rad/s", 2.0 * std::numbers::pi},
+                                                 {"m/s", "m/s", 1.0},
+                                                 {"deg", "rad", per_degree},
+                                                 {"\u00b0", "rad", per_degree},
+                                                 {"rad", "rad", 1.0},
+                                                 {"%", "1", 0.01},
+                                                 {"ms", "s", 1e-3},
+                                                 {"mm", "m", 1e-3},
+                                                 {"cm", "m", 0.01},
+                                                 {"s", "s", 1.0},
+                                                 {"m", "m", 1.0}}};
   const Quantity* quantity = find_quantity(scenario_key_quantities, key);
   if (!quantity) return {};
   const std::string_view unit = quantity->unit;
-  for (const auto& [suffix, factor] : suffixes) {
+  for (const auto& [suffix, suffix_unit, factor] : suffixes) {
     if (!literal.ends_with(suffix)) continue;
     std::string_view number = literal.substr(0, literal.size() - suffix.size());
     while (number.ends_with(' ')) number.remove_suffix(1);
     double value = 0.0;
     const auto [end, error] = std::from_chars(number.data(), number.data() + number.size(), value);
-    if (error != std::errc() || end != number.data() + number.size() || !std::isfinite(value)) return {};
-    const bool converts = suffix == "%" ? unit == "1" : unit == "rad" && factor != 1.0;
+    if (error != std::errc() || end != number.data() + number.size() || !std::isfinite(value)) continue;
     const std::string unit_text = unit == "1" ? "without a unit" : fmt::format("in {}", unit);
-    if (!converts) return fmt::format(": give the number alone, {}", unit_text);
+    if (suffix_unit != unit || factor == 1.0) return fmt::format(": give the number alone, {}", unit_text);
     return fmt::format(": give the number alone, {} ({} would be {:.4g})", unit_text, literal, value * factor);
   }
   return {};

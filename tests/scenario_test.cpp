@@ -239,6 +239,18 @@ TEST(BadInput, WrongTypes) {
             "rad");
   EXPECT_EQ(error_of("", {"maneuver.amplitude=15deg"}),
             "--set: maneuver.amplitude: '15deg' is not a number, boolean or name: give the number alone, in m");
+  EXPECT_EQ(error_of("", {"actuator.bandwidth=30Hz"}),
+            "--set: actuator.bandwidth: '30Hz' is not a number, boolean or name: give the number alone, in rad/s "
+            "(30Hz would be 188.5)");
+  EXPECT_EQ(error_of("", {"actuator.bandwidth=200 rad/s"}),
+            "--set: actuator.bandwidth: '200 rad/s' is not a number, boolean or name: give the number alone, in "
+            "rad/s");
+  EXPECT_EQ(error_of("", {"simulation.dt=0.1ms"}),
+            "--set: simulation.dt: '0.1ms' is not a number, boolean or name: give the number alone, in s (0.1ms "
+            "would be 0.0001)");
+  EXPECT_EQ(error_of("", {"maneuver.amplitude=150cm"}),
+            "--set: maneuver.amplitude: '150cm' is not a number, boolean or name: give the number alone, in m "
+            "(150cm would be 1.5)");
   EXPECT_EQ(error_of("", {"vehicle.V=fast%"}), "--set: vehicle.V: 'fast%' is not a number, boolean or name");
   EXPECT_EQ(error_of("", {"vehicle.V=nan%"}), "--set: vehicle.V: 'nan%' is not a number, boolean or name");
   // An optional key's "unset", as `supercav keys` shows it, says why it cannot be given; other text does not.
