@@ -71,6 +71,9 @@ bool is_known_file(const OutputFolderKind& kind, std::string_view name) {
   });
 }
 
+// The file replace_file writes before it renames it onto `path`.
+fs::path staging_name(const fs::path& path) { return fs::path(path).concat(fmt::format(".tmp-{}", ::getpid())); }
+
 std::string marker_of(const fs::path& dir) {
   const fs::path marker = dir / output_marker;
   struct stat info {};
@@ -170,7 +173,7 @@ void DiskFile::fail(std::string_view what, int error) {
 }
 
 void replace_file(const fs::path& path, std::string_view text) {
-  const fs::path staging = fs::path(path).concat(fmt::format(".tmp-{}", ::getpid()));
+  const fs::path staging = staging_name(path);
   ::unlink(staging.c_str());  // whatever holds the name (a planted link, say) is not written through
   try {
     DiskFile(staging, 0).commit(text);
@@ -335,6 +338,16 @@ void check_output_file(const fs::path& path, std::string_view option, bool repla
   std::error_code error;
   if (!fs::is_directory(folder, error)) refuse(fmt::format("its folder {} does not exist", folder.string()));
   require_writable(path, folder, option);
+  // access() says yes to root everywhere and nothing of /proc or a read-only
+  // mount: the staging file replace_file will write is tried, and removed.
+  const fs::path staging = staging_name(path);
+  ::unlink(staging.c_str());
+  if (const int fd = ::open(staging.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644); fd >= 0) {
+    ::close(fd);
+    ::unlink(staging.c_str());
+  } else {
+    refuse(fmt::format("cannot be written: {}", system_reason(errno)));
+  }
   struct stat info {};
   if (::lstat(path.c_str(), &info) != 0) return;
   if (S_ISLNK(info.st_mode)) refuse("is a symbolic link; supercav writes only files it creates");

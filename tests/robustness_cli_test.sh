@@ -57,6 +57,10 @@ expect_refusal "unwritable --out" "--out: /proc/supercav_run: cannot be written:
   "$supercav" simulate "${short[@]}" --out /proc/supercav_run
 expect_refusal "unwritable sweep --out" "--out: /proc/supercav_sweep: cannot be " \
   "$supercav" sweep "$source_dir/studies/actuator_bandwidth.toml" --out /proc/supercav_sweep
+# Before the analysis, which takes a second or two, not after it (access() passes for root).
+expect_refusal "unwritable --bode" "--bode: /proc/supercav_bode.csv: cannot be written: " \
+  "$supercav" analyze --no-planing-chart --bode /proc/supercav_bode.csv
+grep -q 'tmp-' "$work/err" && fail "unwritable --bode: refused only when the staging file was written"
 if [ "$(id -u)" -ne 0 ] && mkdir locked_parent && chmod 555 locked_parent; then
   expect_refusal "read-only parent" "--out: locked_parent/x: cannot be written: locked_parent: Permission denied" \
     "$supercav" simulate --set simulation.duration=3000 --out locked_parent/x
