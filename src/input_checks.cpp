@@ -107,6 +107,9 @@ std::vector<std::string> closest(std::string_view name, const std::vector<std::s
 }
 
 std::optional<std::string> unread_key_warning(std::string_view key, std::span<const std::string> flown) {
+  if (key.starts_with("analysis.") || key == "discrete.T") {
+    return fmt::format("{}: has no effect on a run: only supercav analyze reads it", key);
+  }
   const std::string_view reader = controller_type_reading(key);
   if (reader.empty() || std::ranges::find(flown, reader) != flown.end()) return std::nullopt;
   return fmt::format("{}: has no effect: only controller.type = \"{}\" reads it", key, reader);

@@ -148,6 +148,11 @@ printf '[set]\n"simulation.duration" = 0.02\n[grid]\n"controller.gains.k110" = [
 check "a swept key no run reads warns" grep -qxF 'supercav: warning: controller.gains.k110: has no effect: only controller.type = "feedback_linearizing" reads it' err.txt
 "$SUPERCAV" boundary --key controller.receding_horizon.horizon --from 0.1 --to 0.2 --set simulation.duration=0.02 >/dev/null 2>err.txt || true
 check "a searched key the controller does not read warns" grep -qxF 'supercav: warning: controller.receding_horizon.horizon: has no effect: only controller.type = "receding_horizon" reads it' err.txt
+"$SUPERCAV" boundary --key discrete.T --from 0.001 --to 0.1 --set simulation.duration=0.02 >/dev/null 2>err.txt || true
+check "a searched key only analyze reads warns" grep -qxF 'supercav: warning: discrete.T: has no effect on a run: only supercav analyze reads it' err.txt
+"$SUPERCAV" simulate --set analysis.bandwidth_from=10 --set simulation.duration=0.02 --out unread >/dev/null 2>err.txt
+check "a set key only analyze reads warns" grep -qxF 'supercav: warning: analysis.bandwidth_from: has no effect on a run: only supercav analyze reads it' err.txt
+rm -rf unread
 "$SUPERCAV" boundary --key actuator.bandwidth --from 40 --to 400 --seeds 2 --set cavity.noise.amplitude=0 --set simulation.duration=0.02 >/dev/null 2>err.txt || true
 check "seeds without noise warn" grep -qxF "supercav: warning: cavity.noise.amplitude = 0, so every noise seed flies the same run: --seeds 2 repeats each value's run 2 times" err.txt
 "$SUPERCAV" boundary "$SOURCE_DIR/scenarios/no_noise.toml" --key cavity.noise.amplitude --from 0 --to 0.2 --seeds 2 --set simulation.duration=0.02 >/dev/null 2>err.txt || true
