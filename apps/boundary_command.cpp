@@ -63,7 +63,7 @@ void add_boundary_command(CLI::App& app, Action& action) {
       }
       const Scenario scenario = load_scenario(args->scenario, ScenarioUse::flown);
       const std::array flown = {scenario.controller.type};
-      if (std::optional<std::string> warning = unread_key_warning(args->search.key, flown)) {
+      if (std::optional<std::string> warning = unread_key_warning(scenario, args->search.key, flown)) {
         print_warnings({std::move(*warning)});
       }
       if (args->search.seeds > 1 && scenario.noise.amplitude == 0.0 && args->search.key != "cavity.noise.amplitude") {

@@ -106,9 +106,19 @@ std::vector<std::string> closest(std::string_view name, const std::vector<std::s
   return close;
 }
 
-std::optional<std::string> unread_key_warning(std::string_view key, std::span<const std::string> flown) {
+std::optional<std::string> unread_key_warning(const Scenario& scenario, std::string_view key,
+                                              std::span<const std::string> flown) {
   if (key.starts_with("analysis.") || key == "discrete.T") {
     return fmt::format("{}: has no effect on a run: only supercav analyze reads it", key);
+  }
+  // A shared actuator setting serves only the channels that do not set their own.
+  for (const std::string_view setting : {"bandwidth", "max_deflection", "max_rate"}) {
+    if (key != fmt::format("actuator.{}", setting)) continue;
+    const std::string fin = fmt::format("actuator.fin.{}", setting);
+    const std::string cavitator = fmt::format("actuator.cavitator.{}", setting);
+    if (get_field(scenario, fin) && get_field(scenario, cavitator)) {
+      return fmt::format("{}: has no effect: {} and {} are both set", key, fin, cavitator);
+    }
   }
   const std::string_view reader = controller_type_reading(key);
   if (reader.empty() || std::ranges::find(flown, reader) != flown.end()) return std::nullopt;
@@ -192,7 +202,9 @@ std::vector<std::string> flight_warnings(const Scenario& scenario) {
   const Scenario defaults;
   for (const std::string& key : scenario_keys()) {
     if (get_field(scenario, key) == get_field(defaults, key)) continue;
-    if (std::optional<std::string> warning = unread_key_warning(key, flown)) warnings.push_back(std::move(*warning));
+    if (std::optional<std::string> warning = unread_key_warning(scenario, key, flown)) {
+      warnings.push_back(std::move(*warning));
+    }
   }
   return warnings;
 }

@@ -418,7 +418,7 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
     }
   }
   for (const std::string& key : plan.parameter_keys) {
-    std::optional<std::string> warning = unread_key_warning(key, flown);
+    std::optional<std::string> warning = unread_key_warning(plan.base, key, flown);
     if (warning && std::ranges::find(warnings, *warning) == warnings.end()) warnings.push_back(std::move(*warning));
   }
   return warnings;

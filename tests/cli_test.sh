@@ -150,6 +150,10 @@ check "a swept key no run reads warns" grep -qxF 'supercav: warning: controller.
 check "a searched key the controller does not read warns" grep -qxF 'supercav: warning: controller.receding_horizon.horizon: has no effect: only controller.type = "receding_horizon" reads it' err.txt
 "$SUPERCAV" boundary --key discrete.T --from 0.001 --to 0.1 --set simulation.duration=0.02 >/dev/null 2>err.txt || true
 check "a searched key only analyze reads warns" grep -qxF 'supercav: warning: discrete.T: has no effect on a run: only supercav analyze reads it' err.txt
+"$SUPERCAV" boundary --key actuator.bandwidth --from 40 --to 400 --set actuator.fin.bandwidth=300 --set actuator.cavitator.bandwidth=300 --set simulation.duration=0.02 >/dev/null 2>err.txt || true
+check "a shared actuator key both channels set for themselves warns" grep -qxF 'supercav: warning: actuator.bandwidth: has no effect: actuator.fin.bandwidth and actuator.cavitator.bandwidth are both set' err.txt
+"$SUPERCAV" boundary --key actuator.bandwidth --from 40 --to 400 --set actuator.fin.bandwidth=300 --set simulation.duration=0.02 >/dev/null 2>err.txt || true
+check "a shared actuator key one channel reads does not warn" test "$(grep -c 'has no effect' err.txt)" -eq 0
 "$SUPERCAV" simulate --set analysis.bandwidth_from=10 --set simulation.duration=0.02 --out unread >/dev/null 2>err.txt
 check "a set key only analyze reads warns" grep -qxF 'supercav: warning: analysis.bandwidth_from: has no effect on a run: only supercav analyze reads it' err.txt
 rm -rf unread

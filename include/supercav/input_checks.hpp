@@ -64,8 +64,10 @@ std::vector<std::string> custom_controller_warnings(const Scenario& scenario);
 
 /// "key: has no effect: only controller.type = "X" reads it" when the one
 /// controller type that reads the key is none of the types flown, and the
-/// like for a key only supercav analyze reads (analysis.*, discrete.T);
-/// nullopt when every type reads it or one flown does.
-std::optional<std::string> unread_key_warning(std::string_view key, std::span<const std::string> flown);
+/// like for a key only supercav analyze reads (analysis.*, discrete.T) and
+/// for a shared actuator setting that both channels of `scenario` set for
+/// themselves; nullopt when the runs read the key.
+std::optional<std::string> unread_key_warning(const Scenario& scenario, std::string_view key,
+                                              std::span<const std::string> flown);
 
 }  // namespace supercav
