@@ -324,7 +324,7 @@ OutputState check_output_folder(const fs::path& dir, const OutputFolderKind& kin
   }
   if (!foreign.empty()) {
     std::sort(foreign.begin(), foreign.end());
-    refuse_output(dir, fmt::format("holds files supercav did not write ({}); move them or choose another --out",
+    refuse_output(dir, fmt::format("holds files that do not belong in it ({}); move them or choose another --out",
                                    fmt::join(foreign, ", ")));
   }
   return OutputState::ours;

@@ -123,7 +123,7 @@ TEST_F(IoTest, AnEarlierRunIsReplacedOnlyWhenAskedAndOnlyWhenItHoldsOnlyItsOwnFi
   write(dir / "run/thesis.tex", "x\n");
   EXPECT_EQ(input_error_of([&] { stage_run(dir / "run", "three", true); }),
             "--out: " + (dir / "run").string() +
-                ": holds files supercav did not write (thesis.tex); move them or choose another --out");
+                ": holds files that do not belong in it (thesis.tex); move them or choose another --out");
   EXPECT_EQ(read_file(dir / "run/thesis.tex"), "x\n");
 }
 

@@ -104,7 +104,7 @@ wait "$holder"
 rm -r .run.tmp-12 .run.tmp-13 .run.tmp-15
 # A run folder the user has added files to is not replaced, even with --force.
 echo mine >run/notes.md
-expect_refusal "run folder with a user's file" "holds files supercav did not write (notes.md)" \
+expect_refusal "run folder with a user's file" "holds files that do not belong in it (notes.md)" \
   "$supercav" simulate "${short[@]}" --out run --force
 [ -f run/notes.md ] || fail "the user's file in a run folder was removed"
 
