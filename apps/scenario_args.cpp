@@ -57,6 +57,18 @@ void print_warnings(const std::vector<std::string>& warnings) {
   for (const std::string& warning : warnings) fmt::print(stderr, "supercav: warning: {}\n", warning);
 }
 
+namespace {
+
+// "key=value" whose key is a scenario key.
+bool looks_like_override(std::string_view text) {
+  const std::size_t equals = text.find('=');
+  if (equals == std::string_view::npos) return false;
+  const std::vector<std::string> keys = scenario_keys();
+  return std::ranges::find(keys, text.substr(0, equals)) != keys.end();
+}
+
+}  // namespace
+
 Scenario load_scenario(const ScenarioArgs& args, ScenarioUse use) {
   std::vector<Override> overrides;
   overrides.reserve(args.sets.size());
@@ -64,8 +76,7 @@ Scenario load_scenario(const ScenarioArgs& args, ScenarioUse use) {
   std::optional<std::filesystem::path> file;
   if (args.file) file = *args.file;
   // "--set a=1 b=2" makes b=2 the scenario file.
-  if (std::error_code ignored; file && args.file->find('=') != std::string::npos &&
-                               !std::filesystem::exists(*file, ignored)) {
+  if (std::error_code ignored; file && looks_like_override(*args.file) && !std::filesystem::exists(*file, ignored)) {
     throw InputError(*args.file, "file",
                      fmt::format("no such file; an override needs a --set of its own: --set {}", *args.file));
   }

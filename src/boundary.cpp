@@ -75,8 +75,11 @@ BoundaryResult bisect_boundary(double from, double to, double tolerance,
     fail(source, key, fmt::format("--from and --to must be finite numbers, got {} and {}", from, to));
   }
   if (from == to) fail(source, key, fmt::format("--from and --to must differ, got {} twice", from));
+  if (!std::isfinite(to - from)) {
+    fail(source, key, fmt::format("--from {} and --to {} are too far apart: their difference overflows", from, to));
+  }
   if (!(tolerance > 0.0)) fail("boundary", "--tol", fmt::format("must be > 0, got {}", tolerance));
-  // Else the answer would be the bracket's middle, a value no run was flown at.
+  // Else the search would stop after the two ends, and report the middle of --from and --to.
   if (tolerance >= std::abs(to - from)) {
     fail("boundary", "--tol",
          fmt::format("must be narrower than the bracket, |to - from| = {}, got {}", std::abs(to - from), tolerance));

@@ -13,11 +13,10 @@ namespace {
 // parameter far out of range overflows, underflows or leaves the fins without
 // effect (vehicle.n = 1e-12).
 InputError singular_decoupling(const Scenario& scenario) {
-  const auto [key, values] = blame_vehicle_keys(scenario, has_invertible_decoupling);
-  return InputError(scenario.name, key,
-                    fmt::format("{} {} the decoupling matrix M^-1 B_wq singular, so the inversion controller is "
-                                "undefined",
-                                values, key == "vehicle" ? "together make" : "makes"));
+  const VehicleBlame blame = blame_vehicle_keys(scenario, has_invertible_decoupling);
+  return InputError(scenario.name, blame.key,
+                    fmt::format("{} the decoupling matrix M^-1 B_wq singular, so the inversion controller is undefined",
+                                blame.cause));
 }
 
 // The analysis can describe a vehicle whose inputs cannot be decoupled; the

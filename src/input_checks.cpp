@@ -45,6 +45,17 @@ std::string one_of(const std::vector<std::string>& keys) {
 
 // An actuator bandwidth that reads as hertz against the tracking poles of
 // controller.gains.
+// For a shared actuator setting (actuator.bandwidth, say) that serves only the
+// channels without their own: the two channel keys when both set theirs.
+std::optional<std::pair<std::string, std::string>> channels_overriding(const Scenario& scenario, std::string_view key) {
+  for (const std::string_view setting : {"bandwidth", "max_deflection", "max_rate"}) {
+    if (key != fmt::format("actuator.{}", setting)) continue;
+    std::string fin = fmt::format("actuator.fin.{}", setting), cavitator = fmt::format("actuator.cavitator.{}", setting);
+    if (get_field(scenario, fin) && get_field(scenario, cavitator)) return std::pair{std::move(fin), std::move(cavitator)};
+  }
+  return std::nullopt;
+}
+
 std::vector<std::string> bandwidth_warnings(const Scenario& scenario) {
   std::vector<std::string> warnings;
   const std::vector<std::complex<double>> poles = tracking_poles(scenario.controller.gains);
@@ -53,6 +64,7 @@ std::vector<std::string> bandwidth_warnings(const Scenario& scenario) {
   for (const auto& p : poles) slowest = std::min(slowest, std::abs(p.real()));
   for (const Quantity& q : scenario_key_quantities) {
     if (!q.name.starts_with("actuator.") || !q.name.ends_with("bandwidth")) continue;
+    if (channels_overriding(scenario, q.name)) continue;  // no run reads it
     const std::optional<FieldValue> value = get_field(scenario, q.name);
     const double* bandwidth = value ? std::get_if<double>(&*value) : nullptr;
     if (!bandwidth) continue;
@@ -108,17 +120,15 @@ std::vector<std::string> closest(std::string_view name, const std::vector<std::s
 
 std::optional<std::string> unread_key_warning(const Scenario& scenario, std::string_view key,
                                               std::span<const std::string> flown) {
+  // An unknown key is refused elsewhere, with a "did you mean".
+  if (const std::vector<std::string> keys = scenario_keys(); std::ranges::find(keys, key) == keys.end()) {
+    return std::nullopt;
+  }
   if (key.starts_with("analysis.") || key == "discrete.T") {
     return fmt::format("{}: has no effect on a run: only supercav analyze reads it", key);
   }
-  // A shared actuator setting serves only the channels that do not set their own.
-  for (const std::string_view setting : {"bandwidth", "max_deflection", "max_rate"}) {
-    if (key != fmt::format("actuator.{}", setting)) continue;
-    const std::string fin = fmt::format("actuator.fin.{}", setting);
-    const std::string cavitator = fmt::format("actuator.cavitator.{}", setting);
-    if (get_field(scenario, fin) && get_field(scenario, cavitator)) {
-      return fmt::format("{}: has no effect: {} and {} are both set", key, fin, cavitator);
-    }
+  if (const auto channels = channels_overriding(scenario, key)) {
+    return fmt::format("{}: has no effect: {} and {} are both set", key, channels->first, channels->second);
   }
   const std::string_view reader = controller_type_reading(key);
   if (reader.empty() || std::ranges::find(flown, reader) != flown.end()) return std::nullopt;

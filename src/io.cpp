@@ -251,7 +251,7 @@ bool marks_abandoned_staging(const fs::path& dir, const OutputFolderKind& kind) 
 }
 
 // Removes the staging folders of `target` that killed runs left beside it
-// (".NAME.tmp-PID" with the marker of `kind`) when no process holds their lock
+// (".NAME.tmp-PID" with the marker of `kind`, or an empty one) when no process holds their lock
 // (a run holds its own until it ends, on any host that shares the folder) and
 // they hold only files of `kind`. A folder whose lock cannot be taken is kept.
 void remove_abandoned_staging(const fs::path& parent, const fs::path& target, const OutputFolderKind& kind) {
@@ -338,22 +338,24 @@ void check_output_file(const fs::path& path, std::string_view option, bool repla
   std::error_code error;
   if (!fs::is_directory(folder, error)) refuse(fmt::format("its folder {} does not exist", folder.string()));
   require_writable(path, folder, option);
-  // access() says yes to root everywhere and nothing of /proc or a read-only
-  // mount: the staging file replace_file will write is tried, and removed.
+  struct stat info {};
+  if (::lstat(path.c_str(), &info) == 0) {
+    if (S_ISLNK(info.st_mode)) refuse("is a symbolic link; supercav writes only files it creates");
+    if (!S_ISREG(info.st_mode)) refuse("exists and is not a regular file");
+    if (!replace) refuse("exists; pass --force to replace it, or choose another file");
+    if (first_line_of(path) != first_line) {
+      refuse(fmt::format("is not {} written by supercav; choose another file", what));
+    }
+  }
+  // access() says yes to root for any folder, /proc's included: the staging
+  // file that replace_file will write is tried, and removed.
   const fs::path staging = staging_name(path);
   ::unlink(staging.c_str());
-  if (const int fd = ::open(staging.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644); fd >= 0) {
-    ::close(fd);
-    ::unlink(staging.c_str());
-  } else {
-    refuse(fmt::format("cannot be written: {}", system_reason(errno)));
-  }
-  struct stat info {};
-  if (::lstat(path.c_str(), &info) != 0) return;
-  if (S_ISLNK(info.st_mode)) refuse("is a symbolic link; supercav writes only files it creates");
-  if (!S_ISREG(info.st_mode)) refuse("exists and is not a regular file");
-  if (!replace) refuse("exists; pass --force to replace it, or choose another file");
-  if (first_line_of(path) != first_line) refuse(fmt::format("is not {} written by supercav; choose another file", what));
+  const int fd = ::open(staging.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0 && errno == EEXIST) refuse(fmt::format("cannot be written: {} is in the way", staging.string()));
+  if (fd < 0) refuse(fmt::format("cannot be written: {}", system_reason(errno)));
+  ::close(fd);
+  ::unlink(staging.c_str());
 }
 
 fs::path checked_output_path(const fs::path& dir, const OutputFolderKind& kind, bool replace) {

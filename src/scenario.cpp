@@ -99,7 +99,6 @@ std::string unit_suffix_hint(std::string_view literal, std::string_view key) {
     double factor;  // to the unit
   };
   constexpr double per_degree = std::numbers::pi / 180.0;
-  // Longer suffixes first: "ms" is not metres, "rad/s" not seconds.
   constexpr std::array<UnitSuffix, 12> suffixes{{{"rad/s", "rad/s", 1.0},
                                                  {"Hz", "rad/s", 2.0 * std::numbers::pi},
                                                  {"m/s", "m/s", 1.0},
@@ -113,8 +112,10 @@ std::string unit_suffix_hint(std::string_view literal, std::string_view key) {
                                                  {"s", "s", 1.0},
                                                  {"m", "m", 1.0}}};
   const Quantity* quantity = find_quantity(scenario_key_quantities, key);
-  if (!quantity) return {};
+  if (!quantity || quantity->unit == "-") return {};  // a name or a count, not a quantity
   const std::string_view unit = quantity->unit;
+  // A suffix matches only when what is left parses as a number, so "5ms" is
+  // not read as metres, whatever the order.
   for (const auto& [suffix, suffix_unit, factor] : suffixes) {
     if (!literal.ends_with(suffix)) continue;
     std::string_view number = literal.substr(0, literal.size() - suffix.size());
@@ -371,10 +372,12 @@ VehicleBlame blame_vehicle_keys(const Scenario& scenario, bool (*holds)(const Li
     if (!key.starts_with("vehicle.") || value == default_value) continue;
     Scenario trial = scenario;
     set_field(trial, key, *default_value, "default");
-    if (holds(linear_model(trial.vehicle))) return {key, value_text(*value)};
-    changed.push_back(fmt::format("{} = {}", key, value_text(*value)));
+    if (holds(linear_model(trial.vehicle))) return {key, value_text(*value) + " makes", {}};
+    changed.push_back(key);
   }
-  return {"vehicle", fmt::format("{}", fmt::join(changed, ", "))};
+  std::vector<std::string> values;
+  for (const std::string& key : changed) values.push_back(fmt::format("{} = {}", key, value_text(*get_field(scenario, key))));
+  return {"vehicle", fmt::format("{} together make", fmt::join(values, ", ")), changed};
 }
 
 std::optional<FieldProblem> find_problem(const Scenario& s) {
@@ -382,11 +385,15 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
                        s.maneuver.validate(), s.simulation.validate()}) {
     if (problem) return problem;
   }
-  if (!is_finite(linear_model(s.vehicle))) {
-    const auto [key, values] = blame_vehicle_keys(s, is_finite);
-    return FieldProblem{key, fmt::format("{} {} the vehicle's linear model overflow (A, B or the gravity and planing "
-                                         "terms not finite)",
-                                         values, key == "vehicle" ? "together make" : "makes")};
+  if (!is_finite_model(linear_model(s.vehicle))) {
+    VehicleBlame blame = blame_vehicle_keys(s, is_finite_model);
+    std::string reason =
+        fmt::format("{} the vehicle's linear model not finite (A, B, gravity or planing terms)", blame.cause);
+    if (blame.changed.empty()) return FieldProblem{blame.key, std::move(reason)};
+    // Several keys together: one of them, so that the message names where it was given.
+    std::string first = blame.changed.front();
+    blame.changed.erase(blame.changed.begin());
+    return FieldProblem{std::move(first), std::move(reason), std::move(blame.changed)};
   }
   const std::vector<std::string> profile_keys = {"vehicle.sigma", "vehicle.Cx0", "vehicle.Rn", "vehicle.L",
                                                  "vehicle.R"};

@@ -71,7 +71,7 @@ Vehicle make_vehicle(const VehicleParams& p, std::optional<double> transom_radiu
   return Vehicle{p, cavity_geometry(p, transom_radius_override), linear_model(p), cavity_delay(p)};
 }
 
-bool is_finite(const LinearModel& model) {
+bool is_finite_model(const LinearModel& model) {
   return model.A.allFinite() && model.B.allFinite() && model.gv.allFinite() && model.pv.allFinite();
 }
 

@@ -82,6 +82,8 @@ TEST(Bisection, RejectsBadOptions) {
   EXPECT_EQ(message_of({0.5, true}, 0.0, 1.0, 0.0), "boundary: --tol: must be > 0, got 0");
   EXPECT_EQ(message_of({0.5, true}, 1.0, 0.0, 1.0),
             "boundary: --tol: must be narrower than the bracket, |to - from| = 1, got 1");
+  EXPECT_EQ(message_of({0.5, true}, -1e308, 1e308, HUGE_VAL),
+            "test: x: --from -1e+308 and --to 1e+308 are too far apart: their difference overflows");
 }
 
 TEST(Tracks, NeedsNoDivergenceAndAnErrorBelowTheLimit) {

@@ -62,6 +62,7 @@ expect_bad_input "missing file" "no/such.toml: file: cannot be opened for readin
 expect_bad_input "two overrides after one --set" \
   "supercav: error: controller.delay_error=0.1: file: no such file; an override needs a --set of its own: --set controller.delay_error=0.1" \
   --set simulation.duration=0.1 controller.delay_error=0.1
+expect_bad_input "a missing file with = in its name" "a=b/c.toml: file: cannot be opened for reading" a=b/c.toml
 
 # A file called "..toml" names no folder under out/: --out is asked for, and nothing is written.
 mkdir -p dots && printf '[maneuver]\namplitude = 12.0\n' > dots/..toml
@@ -154,6 +155,7 @@ check "a searched key only analyze reads warns" grep -qxF 'supercav: warning: di
 check "a shared actuator key both channels set for themselves warns" grep -qxF 'supercav: warning: actuator.bandwidth: has no effect: actuator.fin.bandwidth and actuator.cavitator.bandwidth are both set' err.txt
 "$SUPERCAV" boundary --key actuator.bandwidth --from 40 --to 400 --set actuator.fin.bandwidth=300 --set simulation.duration=0.02 >/dev/null 2>err.txt || true
 check "a shared actuator key one channel reads does not warn" test "$(grep -c 'has no effect' err.txt)" -eq 0
+check "the search over the shared key ran" grep -qF "both stable" err.txt
 "$SUPERCAV" simulate --set analysis.bandwidth_from=10 --set simulation.duration=0.02 --out unread >/dev/null 2>err.txt
 check "a set key only analyze reads warns" grep -qxF 'supercav: warning: analysis.bandwidth_from: has no effect on a run: only supercav analyze reads it' err.txt
 rm -rf unread

@@ -156,10 +156,12 @@ expect_refusal "inline table" "--set: vehicle.m: expected a number, boolean or n
 printf '[vehicle]\nm = [2]\n' >array.toml
 expect_refusal "array" "array.toml: vehicle.m: expected a number, boolean or name, got an array" "$supercav" simulate array.toml
 # Values far out of range: the key that causes the problem is named, not a bystander.
-expect_refusal "huge mass" "--set: vehicle.m: 1e+308 makes the vehicle's linear model overflow" \
+expect_refusal "huge mass" "--set: vehicle.m: 1e+308 makes the vehicle's linear model not finite" \
   "$supercav" simulate --set vehicle.m=1e308
-expect_refusal "huge mass, analysed" "--set: vehicle.m: 1e+308 makes the vehicle's linear model overflow" \
+expect_refusal "huge mass, analysed" "--set: vehicle.m: 1e+308 makes the vehicle's linear model not finite" \
   "$supercav" analyze --set vehicle.m=1e308
+expect_refusal "fins without effect" "vehicle.n: 1e-12 makes the decoupling matrix M^-1 B_wq singular" \
+  "$supercav" simulate --set vehicle.n=1e-12
 expect_refusal "tiny speed" "--set: vehicle.V: conflicts with simulation.dt: gives inf steps of the cavity delay" \
   "$supercav" simulate --set vehicle.V=1e-308
 

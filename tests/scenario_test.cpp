@@ -386,7 +386,7 @@ TEST(BadInput, UndecoupledVehicleCannotBeFlown) {
 
 TEST(BadInput, AVehicleWhoseLinearModelOverflowsIsRefusedWhereTheValueWasSet) {
   const std::string consequence =
-      "makes the vehicle's linear model overflow (A, B or the gravity and planing terms not finite)";
+      "makes the vehicle's linear model not finite (A, B, gravity or planing terms)";
   EXPECT_EQ(error_of("", {"vehicle.m=1e300"}), "--set: vehicle.m: 1e+300 " + consequence);
   EXPECT_EQ(error_of("[vehicle]\nm = 1e300\n"), "case.toml: vehicle.m: 1e+300 " + consequence);
   EXPECT_EQ(error_of("[vehicle]\nm = 1e150\n"), "no error");

@@ -105,7 +105,9 @@ OutputState check_output_folder(const std::filesystem::path& dir, const OutputFo
 /// Checks the one file an `option` such as --bode names, before any work: its
 /// folder exists and can be written, and at `path` there is nothing or, with
 /// `replace`, a regular file whose first line is `first_line` (`what`, a file
-/// supercav wrote). Throws InputError(option, path, reason). Never writes.
+/// supercav wrote). Throws InputError(option, path, reason). Once those pass,
+/// it creates and removes the staging file that replace_file writes beside
+/// `path` (access() lets root pass anywhere); it writes nothing else.
 void check_output_file(const std::filesystem::path& path, std::string_view option, bool replace,
                        std::string_view first_line, std::string_view what);
 

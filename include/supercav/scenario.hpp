@@ -215,12 +215,14 @@ Override parse_override(std::string_view text);
 std::optional<FieldProblem> find_problem(const Scenario& scenario);
 
 /// What breaks a property of the linear model that the defaults (the paper's
-/// vehicle) have: the vehicle key whose default alone restores it, with its
-/// value; failing that, "vehicle" and every vehicle key that differs from its
-/// default ("vehicle.m = 1e+308, vehicle.n = 0").
+/// vehicle) have: the vehicle key whose default alone restores it; failing
+/// that, "vehicle", with every vehicle key that differs from its default in
+/// `changed`. `cause` begins the sentence: "1e+308 makes" or
+/// "vehicle.m = 1e-300, vehicle.n = 1e-300 together make".
 struct VehicleBlame {
   std::string key;
-  std::string values;
+  std::string cause;
+  std::vector<std::string> changed;
 };
 VehicleBlame blame_vehicle_keys(const Scenario& scenario, bool (*holds)(const LinearModel&));
 

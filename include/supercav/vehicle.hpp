@@ -100,7 +100,7 @@ Vehicle make_vehicle(const VehicleParams& p, std::optional<double> transom_radiu
 
 /// Whether the system and input matrices and the gravity and planing terms are
 /// all finite: a parameter far out of range can overflow them.
-bool is_finite(const LinearModel& model);
+bool is_finite_model(const LinearModel& model);
 
 /// Whether the decoupling matrix b = M^-1 B_wq can be inverted: |det b| must not
 /// be negligible against b's entries (it is singular when the fins have no
