@@ -43,19 +43,23 @@ std::string one_of(const std::vector<std::string>& keys) {
 }
 
 
-// An actuator bandwidth that reads as hertz against the tracking poles of
-// controller.gains.
 // For a shared actuator setting (actuator.bandwidth, say) that serves only the
 // channels without their own: the two channel keys when both set theirs.
-std::optional<std::pair<std::string, std::string>> channels_overriding(const Scenario& scenario, std::string_view key) {
+std::optional<std::pair<std::string, std::string>> channels_overriding(const Scenario& scenario,
+                                                                       std::string_view key) {
   for (const std::string_view setting : {"bandwidth", "max_deflection", "max_rate"}) {
     if (key != fmt::format("actuator.{}", setting)) continue;
-    std::string fin = fmt::format("actuator.fin.{}", setting), cavitator = fmt::format("actuator.cavitator.{}", setting);
-    if (get_field(scenario, fin) && get_field(scenario, cavitator)) return std::pair{std::move(fin), std::move(cavitator)};
+    std::string fin = fmt::format("actuator.fin.{}", setting);
+    std::string cavitator = fmt::format("actuator.cavitator.{}", setting);
+    if (get_field(scenario, fin) && get_field(scenario, cavitator)) {
+      return std::pair{std::move(fin), std::move(cavitator)};
+    }
   }
   return std::nullopt;
 }
 
+// An actuator bandwidth that reads as hertz against the tracking poles of
+// controller.gains.
 std::vector<std::string> bandwidth_warnings(const Scenario& scenario) {
   std::vector<std::string> warnings;
   const std::vector<std::complex<double>> poles = tracking_poles(scenario.controller.gains);

@@ -376,7 +376,9 @@ VehicleBlame blame_vehicle_keys(const Scenario& scenario, bool (*holds)(const Li
     changed.push_back(key);
   }
   std::vector<std::string> values;
-  for (const std::string& key : changed) values.push_back(fmt::format("{} = {}", key, value_text(*get_field(scenario, key))));
+  for (const std::string& key : changed) {
+    values.push_back(fmt::format("{} = {}", key, value_text(*get_field(scenario, key))));
+  }
   return {"vehicle", fmt::format("{} together make", fmt::join(values, ", ")), changed};
 }
 
