@@ -62,9 +62,7 @@ namespace {
 // "key=value" whose key is a scenario key.
 bool looks_like_override(std::string_view text) {
   const std::size_t equals = text.find('=');
-  if (equals == std::string_view::npos) return false;
-  const std::vector<std::string> keys = scenario_keys();
-  return std::ranges::find(keys, text.substr(0, equals)) != keys.end();
+  return equals != std::string_view::npos && is_scenario_key(text.substr(0, equals));
 }
 
 }  // namespace

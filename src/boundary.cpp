@@ -42,8 +42,7 @@ SweepPlan evaluation_plan(const Scenario& scenario, std::string_view source, con
 }
 
 void check_search(const Scenario& scenario, const BoundarySearch& search) {
-  const std::vector<std::string> keys = scenario_keys();
-  if (std::find(keys.begin(), keys.end(), search.key) == keys.end()) {
+  if (!is_scenario_key(search.key)) {
     fail("--key", search.key, "not a scenario key; " + key_suggestion(search.key));
   }
   if (const auto value = get_field(scenario, search.key); value && !std::holds_alternative<double>(*value)) {

@@ -125,9 +125,7 @@ std::vector<std::string> closest(std::string_view name, const std::vector<std::s
 std::optional<std::string> unread_key_warning(const Scenario& scenario, std::string_view key,
                                               std::span<const std::string> flown) {
   // An unknown key is refused elsewhere, with a "did you mean".
-  if (const std::vector<std::string> keys = scenario_keys(); std::ranges::find(keys, key) == keys.end()) {
-    return std::nullopt;
-  }
+  if (!is_scenario_key(key)) return std::nullopt;
   if (key.starts_with("analysis.") || key == "discrete.T") {
     return fmt::format("{}: has no effect on a run: only supercav analyze reads it", key);
   }

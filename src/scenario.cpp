@@ -235,6 +235,13 @@ std::vector<std::string> scenario_keys() {
   return keys;
 }
 
+bool is_scenario_key(std::string_view key) {
+  bool found = false;
+  Scenario s;
+  for_each_field(s, [&](std::string_view name, auto&) { found = found || name == key; });
+  return found;
+}
+
 void set_field(Scenario& scenario, std::string_view key, const FieldValue& value, std::string_view source) {
   bool found = false;
   for_each_field(scenario, [&](std::string_view name, auto& field) {
@@ -366,7 +373,7 @@ std::optional<FieldProblem> AnalysisParams::validate(double body_radius) const {
 
 VehicleBlame blame_vehicle_keys(const Scenario& scenario, bool (*holds)(const LinearModel&)) {
   const Scenario defaults;
-  std::vector<std::string> changed;
+  std::vector<std::string> changed, values;
   for (const std::string& key : scenario_keys()) {
     const std::optional<FieldValue> value = get_field(scenario, key), default_value = get_field(defaults, key);
     if (!key.starts_with("vehicle.") || value == default_value) continue;
@@ -374,10 +381,7 @@ VehicleBlame blame_vehicle_keys(const Scenario& scenario, bool (*holds)(const Li
     set_field(trial, key, *default_value, "default");
     if (holds(linear_model(trial.vehicle))) return {key, value_text(*value) + " makes", {}};
     changed.push_back(key);
-  }
-  std::vector<std::string> values;
-  for (const std::string& key : changed) {
-    values.push_back(fmt::format("{} = {}", key, value_text(*get_field(scenario, key))));
+    values.push_back(fmt::format("{} = {}", key, value_text(*value)));
   }
   return {"vehicle", fmt::format("{} together make", fmt::join(values, ", ")), changed};
 }

@@ -104,13 +104,12 @@ std::string_view expected_value(std::string_view section) {
 }
 
 void require_scenario_key(std::string_view source, std::string_view section, const std::string& key) {
-  const std::vector<std::string> keys = scenario_keys();
-  if (std::find(keys.begin(), keys.end(), key) != keys.end()) return;
+  if (is_scenario_key(key)) return;
   // A table under a scenario key whose words the section does not know, e.g.
   // { gaussian = [0.1, 0.02] }, arrives as the dotted key "...amplitude.gaussian".
   for (auto dot = key.rfind('.'); dot != std::string::npos; dot = key.rfind('.', dot - 1)) {
     const std::string parent = key.substr(0, dot);
-    if (std::find(keys.begin(), keys.end(), parent) != keys.end()) {
+    if (is_scenario_key(parent)) {
       fail(source, parent, fmt::format("unknown '{}' in [{}]: expected {}", key.substr(dot + 1), section,
                                        expected_value(section)));
     }

@@ -160,6 +160,8 @@ void for_each_field(S& s, F&& f) {
 
 /// All scenario keys, in file order.
 std::vector<std::string> scenario_keys();
+/// Whether `key` is one of them.
+bool is_scenario_key(std::string_view key);
 /// The tables that hold scenario keys, sorted: "actuator", "actuator.fin",
 /// "cavity", "cavity.noise", ... (every prefix of a key up to a dot).
 std::vector<std::string> scenario_tables();
