@@ -228,29 +228,32 @@ TEST(BadInput, WrongTypes) {
   EXPECT_EQ(error_of("[cavity.noise]\nseed = -1\n"), "case.toml: cavity.noise.seed: must be >= 0, got -1");
   EXPECT_EQ(error_of("", {"vehicle.V=fast"}), "--set: vehicle.V: expected a number, got \"fast\"");
   // A number with a unit the scenario does not take says what to give, in the key's unit.
-  EXPECT_EQ(error_of("", {"controller.delay_error=20%"}),
-            "--set: controller.delay_error: '20%' is not a number, boolean or name: give the number alone, without "
-            "a unit (20% would be 0.2)");
-  EXPECT_EQ(error_of("", {"actuator.max_deflection=15deg"}),
-            "--set: actuator.max_deflection: '15deg' is not a number, boolean or name: give the number alone, in "
-            "rad (15deg would be 0.2618)");
-  EXPECT_EQ(error_of("", {"actuator.max_deflection=0.3 rad"}),
-            "--set: actuator.max_deflection: '0.3 rad' is not a number, boolean or name: give the number alone, in "
-            "rad");
-  EXPECT_EQ(error_of("", {"maneuver.amplitude=15deg"}),
-            "--set: maneuver.amplitude: '15deg' is not a number, boolean or name: give the number alone, in m");
-  EXPECT_EQ(error_of("", {"actuator.bandwidth=30Hz"}),
-            "--set: actuator.bandwidth: '30Hz' is not a number, boolean or name: give the number alone, in rad/s "
-            "(30Hz would be 188.5)");
-  EXPECT_EQ(error_of("", {"actuator.bandwidth=200 rad/s"}),
-            "--set: actuator.bandwidth: '200 rad/s' is not a number, boolean or name: give the number alone, in "
-            "rad/s");
-  EXPECT_EQ(error_of("", {"simulation.dt=0.1ms"}),
-            "--set: simulation.dt: '0.1ms' is not a number, boolean or name: give the number alone, in s (0.1ms "
-            "would be 0.0001)");
-  EXPECT_EQ(error_of("", {"maneuver.amplitude=150cm"}),
-            "--set: maneuver.amplitude: '150cm' is not a number, boolean or name: give the number alone, in m "
-            "(150cm would be 1.5)");
+  const std::pair<std::string, std::string> unit_hints[] = {
+      {"controller.delay_error=20%",
+       "--set: controller.delay_error: '20%' is not a number, boolean or name: give the number alone, without "
+       "a unit (20% would be 0.2)"},
+      {"actuator.max_deflection=15deg",
+       "--set: actuator.max_deflection: '15deg' is not a number, boolean or name: give the number alone, in "
+       "rad (15deg would be 0.2618)"},
+      {"actuator.max_deflection=0.3 rad",
+       "--set: actuator.max_deflection: '0.3 rad' is not a number, boolean or name: give the number alone, in "
+       "rad"},
+      {"maneuver.amplitude=15deg",
+       "--set: maneuver.amplitude: '15deg' is not a number, boolean or name: give the number alone, in m"},
+      {"actuator.bandwidth=30Hz",
+       "--set: actuator.bandwidth: '30Hz' is not a number, boolean or name: give the number alone, in rad/s "
+       "(30Hz would be 188.5)"},
+      {"actuator.bandwidth=200 rad/s",
+       "--set: actuator.bandwidth: '200 rad/s' is not a number, boolean or name: give the number alone, in "
+       "rad/s"},
+      {"simulation.dt=0.1ms",
+       "--set: simulation.dt: '0.1ms' is not a number, boolean or name: give the number alone, in s (0.1ms "
+       "would be 0.0001)"},
+      {"maneuver.amplitude=150cm",
+       "--set: maneuver.amplitude: '150cm' is not a number, boolean or name: give the number alone, in m "
+       "(150cm would be 1.5)"},
+  };
+  for (const auto& [set, expected] : unit_hints) EXPECT_EQ(error_of("", {set}), expected) << set;
   EXPECT_EQ(error_of("", {"vehicle.V=fast%"}), "--set: vehicle.V: 'fast%' is not a number, boolean or name");
   EXPECT_EQ(error_of("", {"vehicle.V=nan%"}), "--set: vehicle.V: 'nan%' is not a number, boolean or name");
   // An optional key's "unset", as `supercav keys` shows it, says why it cannot be given; other text does not.
