@@ -44,10 +44,10 @@ void add_analyze_command(CLI::App& app, Action& action) {
                       "relative tolerance of the finite-difference Lie derivatives")
       ->check(small_positive)
       ->capture_default_str();
-  command->add_option("--bode", args->bode,
-                      "also write the broken-loop frequency responses of both inputs to this CSV file")
-      ->type_name("FILE.csv");
-  command->add_flag("--force", args->force, "replace the --bode file of an earlier analyze");
+  CLI::Option* bode = command->add_option("--bode", args->bode,
+                                          "also write the broken-loop frequency responses of both inputs to this CSV file")
+                          ->type_name("FILE.csv");
+  command->add_flag("--force", args->force, "replace the --bode file of an earlier analyze")->needs(bode);
   command->add_flag("--no-planing-chart", [args](std::int64_t) { args->options.planing_chart = false; },
                     "skip the planing loop's stability chart (delay error x actuator bandwidth)");
   command->callback([&action, args] {

@@ -52,7 +52,8 @@ void add_boundary_command(CLI::App& app, Action& action) {
   command->add_flag("--allow-invalid", args->search.criterion.allow_invalid,
                     "count runs that leave the validity envelope as tracking (default: they do not track)");
   command->add_option("--jobs,-j", args->search.threads, "parallel runs per value with --seeds (0 or default: all cores)")
-      ->check(count_in_range(0, max_jobs));
+      ->check(count_in_range(0, max_jobs))
+      ->needs(seeds);
   command->add_flag("--json", args->json, "print one JSON object instead of the summary");
   command->callback([&action, args] {
     action = [args] {

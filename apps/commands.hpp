@@ -30,7 +30,7 @@ void add_scenario_options(CLI::App* command, ScenarioArgs& args);
 /// What a subcommand does with its scenario, which decides its warnings.
 enum class ScenarioUse {
   flown,     ///< runs it with its own controller: flight_warnings
-  analysed,  ///< analyses the paper's law on it, whatever the type: unit_warnings
+  analysed,  ///< analyses the paper's law on it, whatever the type: analysis_warnings
 };
 
 /// Loads and validates the scenario named by `args` (throws InputError) and

@@ -79,7 +79,13 @@ Scenario load_scenario(const ScenarioArgs& args, ScenarioUse use) {
                      fmt::format("no such file; an override needs a --set of its own: --set {}", *args.file));
   }
   Scenario scenario = supercav::load_scenario(file, overrides);
-  print_warnings(use == ScenarioUse::flown ? flight_warnings(scenario) : unit_warnings(scenario, true));
+  if (use == ScenarioUse::flown) {
+    print_warnings(flight_warnings(scenario));
+  } else {
+    std::vector<std::string> set_keys;
+    for (const Override& o : overrides) set_keys.push_back(o.key);
+    print_warnings(analysis_warnings(scenario, set_keys));
+  }
   return scenario;
 }
 

@@ -47,6 +47,13 @@ std::vector<Override> to_overrides(const OverrideTriples& triples) {
   return overrides;
 }
 
+// The keys the caller's keyword arguments set (analysis_warnings names those the analysis does not read).
+std::vector<std::string> override_keys(const OverrideTriples& triples) {
+  std::vector<std::string> keys;
+  for (const auto& triple : triples) keys.push_back(std::get<0>(triple));
+  return keys;
+}
+
 // A numpy array that owns `values` without copying them.
 py::array_t<double> adopt(std::vector<double>&& values) {
   auto* owned = new std::vector<double>(std::move(values));
@@ -326,11 +333,11 @@ PYBIND11_MODULE(_supercav, m) {
           py::gil_scoped_release release;
           typed = to_typed_json(analyze(scenario, {.planing_chart = true}));
         }
-        return python_value(typed);
+        return py::make_tuple(python_value(typed), analysis_warnings(scenario, override_keys(sets)));
       },
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
       "What `supercav analyze --json` prints for the scenario, as dicts and lists with every matrix a 2-D float "
-      "array and every eigenvalue list a complex array.");
+      "array and every eigenvalue list a complex array, and the input warnings of `supercav analyze`.");
 
   m.def(
       "reference",
@@ -373,10 +380,11 @@ PYBIND11_MODULE(_supercav, m) {
         for (std::size_t c = 0; c < columns.columns.size(); ++c) {
           out[py::str(std::string(BodeColumns::names[c]))] = adopt(std::move(columns.columns[c]));
         }
-        return out;
+        return py::make_tuple(out, analysis_warnings(scenario, override_keys(sets)));
       },
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"),
-      "The columns of what `supercav analyze --bode FILE` writes, at full precision, as float arrays.");
+      "The columns of what `supercav analyze --bode FILE` writes, at full precision, as float arrays, and the "
+      "input warnings of `supercav analyze`.");
 
   m.def(
       "sweep_plan",

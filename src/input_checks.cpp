@@ -58,6 +58,13 @@ std::optional<std::pair<std::string, std::string>> channels_overriding(const Sce
   return std::nullopt;
 }
 
+// A shared actuator setting that neither channel reads, as a warning.
+std::optional<std::string> overridden_shared_key_warning(const Scenario& scenario, std::string_view key) {
+  const auto channels = channels_overriding(scenario, key);
+  if (!channels) return std::nullopt;
+  return fmt::format("{}: has no effect: {} and {} are both set", key, channels->first, channels->second);
+}
+
 // An actuator bandwidth that reads as hertz against the tracking poles of
 // controller.gains.
 std::vector<std::string> bandwidth_warnings(const Scenario& scenario) {
@@ -129,12 +136,35 @@ std::optional<std::string> unread_key_warning(const Scenario& scenario, std::str
   if (key.starts_with("analysis.") || key == "discrete.T") {
     return fmt::format("{}: has no effect on a run: only supercav analyze reads it", key);
   }
-  if (const auto channels = channels_overriding(scenario, key)) {
-    return fmt::format("{}: has no effect: {} and {} are both set", key, channels->first, channels->second);
-  }
+  if (std::optional<std::string> warning = overridden_shared_key_warning(scenario, key)) return warning;
   const std::string_view reader = controller_type_reading(key);
   if (reader.empty() || std::ranges::find(flown, reader) != flown.end()) return std::nullopt;
   return fmt::format("{}: has no effect: only controller.type = \"{}\" reads it", key, reader);
+}
+
+std::optional<std::string> unanalysed_key_warning(const Scenario& scenario, std::string_view key) {
+  if (std::optional<std::string> warning = overridden_shared_key_warning(scenario, key)) return warning;
+  constexpr std::array run_only = {"cavity.noise.", "controller.receding_horizon.", "maneuver.", "validity.",
+                                   "simulation.duration", "simulation.max_depth_error", "output.decimate"};
+  const bool read_by_runs_only =
+      std::ranges::any_of(run_only, [&](std::string_view prefix) { return key.starts_with(prefix); });
+  if (read_by_runs_only) return fmt::format("{}: has no effect on supercav analyze: only a run reads it", key);
+  // The step is the controller's sample time unless the scenario gives one.
+  if (key == "simulation.dt" && scenario.controller.sample_time) {
+    return "simulation.dt: has no effect on supercav analyze: the controller samples at controller.sample_time, "
+           "and only a run reads the step";
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string> analysis_warnings(const Scenario& scenario, std::span<const std::string> set_keys) {
+  std::vector<std::string> warnings = unit_warnings(scenario, true);
+  for (const std::string& key : set_keys) {
+    if (std::optional<std::string> warning = unanalysed_key_warning(scenario, key)) {
+      warnings.push_back(std::move(*warning));
+    }
+  }
+  return warnings;
 }
 
 std::string key_suggestion(std::string_view key, const std::vector<std::string>& section_words) {

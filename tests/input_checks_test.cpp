@@ -4,6 +4,7 @@
 
 #include "supercav/controller_factory.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 namespace supercav {
@@ -153,6 +154,41 @@ TEST(PaperLawFlies, WhenTheTypeThatReadsTheGainsIsFlown) {
   const std::vector<std::string> both = {"receding_horizon", "feedback_linearizing"};
   EXPECT_TRUE(paper_law_flies(both));
   EXPECT_FALSE(paper_law_flies(std::span(both).first(1)));
+}
+
+TEST(AnalysisWarnings, AnOverrideTheAnalysisDoesNotRead) {
+  Scenario s = paper_scenario();
+  for (const char* key : {"maneuver.amplitude", "cavity.noise.seed", "validity.max_pitch", "simulation.duration",
+                          "simulation.max_depth_error", "output.decimate", "controller.receding_horizon.horizon"}) {
+    EXPECT_EQ(unanalysed_key_warning(s, key),
+              fmt::format("{}: has no effect on supercav analyze: only a run reads it", key));
+  }
+  for (const char* key : {"vehicle.V", "cavity.Rc", "actuator.bandwidth", "controller.type", "controller.gains.k110",
+                          "controller.delay_error", "discrete.T", "analysis.planing_angle", "simulation.dt"}) {
+    EXPECT_EQ(unanalysed_key_warning(s, key), std::nullopt) << key;
+  }
+  // The step is the controller's sample time only while no sample time is set.
+  s.controller.sample_time = 2e-4;
+  EXPECT_EQ(unanalysed_key_warning(s, "simulation.dt"),
+            "simulation.dt: has no effect on supercav analyze: the controller samples at controller.sample_time, and "
+            "only a run reads the step");
+  s.actuator.fin.bandwidth = 300.0;
+  EXPECT_EQ(unanalysed_key_warning(s, "actuator.bandwidth"), std::nullopt);
+  s.actuator.cavitator.bandwidth = 300.0;
+  EXPECT_EQ(unanalysed_key_warning(s, "actuator.bandwidth"),
+            "actuator.bandwidth: has no effect: actuator.fin.bandwidth and actuator.cavitator.bandwidth are both set");
+}
+
+TEST(AnalysisWarnings, UnitWarningsAndOnlyTheKeysTheUserSet) {
+  Scenario s = paper_scenario();
+  s.controller.delay_error = 20.0;
+  // The file's own manoeuvre is expected; only the keys set say anything.
+  const std::vector<std::string> none, set = {"maneuver.rise", "controller.gains.k110"};
+  ASSERT_EQ(analysis_warnings(s, none).size(), 1u);
+  EXPECT_TRUE(analysis_warnings(s, none)[0].starts_with("controller.delay_error: 20 makes"));
+  const std::vector<std::string> warnings = analysis_warnings(s, set);
+  ASSERT_EQ(warnings.size(), 2u);
+  EXPECT_EQ(warnings[1], "maneuver.rise: has no effect on supercav analyze: only a run reads it");
 }
 
 }  // namespace

@@ -168,6 +168,12 @@ expect_bad_input no_bracket "$supercav" boundary --set simulation.duration=0.5 -
 grep -q "do not bracket a boundary" "$work/no_bracket.err" || fail "no_bracket: $(cat "$work/no_bracket.err")"
 expect_bad_input fraction_without_seeds "$supercav" boundary --key actuator.bandwidth --from 40 --to 200 \
   --stable-fraction 0.5
+expect_bad_input jobs_without_seeds "$supercav" boundary --key actuator.bandwidth --from 40 --to 200 --jobs 2
+grep -qxF "supercav: error: --jobs requires --seeds" "$work/jobs_without_seeds.err" ||
+  fail "jobs_without_seeds: $(cat "$work/jobs_without_seeds.err")"
+expect_bad_input force_without_bode "$supercav" analyze --force
+grep -qxF "supercav: error: --force requires --bode" "$work/force_without_bode.err" ||
+  fail "force_without_bode: $(cat "$work/force_without_bode.err")"
 expect_bad_input boundary_unknown_key "$supercav" boundary --key actuator.speed --from 1 --to 2
 expect_bad_input boundary_misspelt_key "$supercav" boundary --key actuator.bandwith --from 40 --to 200
 grep -qxF "supercav: error: --key: actuator.bandwith: not a scenario key; did you mean actuator.bandwidth?" \

@@ -70,4 +70,15 @@ std::vector<std::string> custom_controller_warnings(const Scenario& scenario);
 std::optional<std::string> unread_key_warning(const Scenario& scenario, std::string_view key,
                                               std::span<const std::string> flown);
 
+/// "key: has no effect on supercav analyze: only a run reads it" for a key the
+/// analysis does not read (the manoeuvre, the wall noise, the validity
+/// envelope, the receding-horizon settings, the run's length and output; the
+/// step when controller.sample_time is set), and the shared-actuator warning
+/// of unread_key_warning; nullopt for a key the analysis reads.
+std::optional<std::string> unanalysed_key_warning(const Scenario& scenario, std::string_view key);
+
+/// The warnings of supercav analyze: unit_warnings and, for each key the user
+/// overrode (`set_keys`: a file's own run settings are expected), unanalysed_key_warning.
+std::vector<std::string> analysis_warnings(const Scenario& scenario, std::span<const std::string> set_keys);
+
 }  // namespace supercav

@@ -351,10 +351,14 @@ def analyze(scenario=None, **overrides) -> dict:
     sample time of the discrete system). The engine hands over every matrix as a
     2-D float array and every eigenvalue list as a complex array, bit for bit
     (the JSON spells them as lists of rows and [re, im] pairs); a step that is
-    undefined for this vehicle is None.
+    undefined for this vehicle is None. Warns (UserWarning) as ``supercav
+    analyze`` does, also for an override the analysis does not read
+    (``maneuver.amplitude``, say).
     """
     text, file, source = _source(scenario, "analyze")
-    return _supercav.analyze(text, file, source, _overrides(overrides, "analyze"))
+    analysis, input_warnings = _supercav.analyze(text, file, source, _overrides(overrides, "analyze"))
+    _warn(input_warnings)
+    return analysis
 
 
 def bode(scenario=None, **overrides) -> dict[str, np.ndarray]:
@@ -363,9 +367,12 @@ def bode(scenario=None, **overrides) -> dict[str, np.ndarray]:
     Arguments as in `resolve_scenario`. Columns: ``frequency_rad_s`` and, for
     ``fin`` and ``cavitator`` (each broken at its actuator input, the other
     closed), ``*_magnitude_db`` and ``*_phase_deg`` (unwrapped), as float
-    arrays at full precision (the file has 9 significant digits).
+    arrays at full precision (the file has 9 significant digits). Warns as
+    `analyze` does.
     """
     text, file, source = _source(scenario, "bode")
-    return _supercav.bode(text, file, source, _overrides(overrides, "bode"))
+    columns, input_warnings = _supercav.bode(text, file, source, _overrides(overrides, "bode"))
+    _warn(input_warnings)
+    return columns
 
 

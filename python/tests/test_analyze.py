@@ -25,6 +25,16 @@ def same(python_value, json_value):
     return python_value == json_value
 
 
+def equal(a, b):
+    if isinstance(a, np.ndarray):
+        return np.array_equal(a, b)
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(equal(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return len(a) == len(b) and all(map(equal, a, b))
+    return a == b
+
+
 def test_analyze_equals_the_cli_json(cli):
     report = supercav.analyze(**{"discrete.T": 0.01})
     assert same(report, cli_json(cli, "--set", "discrete.T=0.01"))
@@ -47,6 +57,12 @@ def test_matrices_are_arrays_and_the_paper_claims_come_out():
 def test_bad_input_raises_value_error():
     with pytest.raises(ValueError, match=r"^supercav\.analyze keyword argument: discrete\.T: must be > 0, got 0$"):
         supercav.analyze(**{"discrete.T": 0})
+
+
+def test_an_override_the_analysis_does_not_read_warns():
+    with pytest.warns(UserWarning, match=r"^maneuver.amplitude: has no effect on supercav analyze: only a run reads it$"):
+        with_amplitude = supercav.analyze(**{"maneuver.amplitude": 30.0})
+    assert equal(with_amplitude, supercav.analyze())
 
 
 def test_loop_and_planing_loop_come_with_complex_roots():
