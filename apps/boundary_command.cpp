@@ -1,13 +1,11 @@
 #include "commands.hpp"
 
 #include "supercav/boundary.hpp"
-#include "supercav/input_checks.hpp"
 #include "supercav/number_text.hpp"
 
 #include <fmt/core.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -63,15 +61,7 @@ void add_boundary_command(CLI::App& app, Action& action) {
         }
       }
       const Scenario scenario = load_scenario(args->scenario, ScenarioUse::flown);
-      const std::array flown = {scenario.controller.type};
-      if (std::optional<std::string> warning = unread_key_warning(scenario, args->search.key, flown)) {
-        print_warnings({std::move(*warning)});
-      }
-      if (args->search.seeds > 1 && scenario.noise.amplitude == 0.0 && args->search.key != "cavity.noise.amplitude") {
-        print_warnings({fmt::format("cavity.noise.amplitude = 0, so every noise seed flies the same run: "
-                                    "--seeds {} repeats each value's run {} times",
-                                    args->search.seeds, args->search.seeds)});
-      }
+      print_warnings(boundary_warnings(scenario, args->search));
       const std::string source = args->scenario.file.value_or("<paper scenario>");
       args->search.tolerance = args->tolerance;
       // Both ends, then one value per halving of the bracket down to the tolerance.

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace supercav {
@@ -17,6 +18,7 @@ namespace {
 }
 
 constexpr std::string_view noise_seed_key = "cavity.noise.seed";
+constexpr std::string_view noise_amplitude_key = "cavity.noise.amplitude";
 
 // The runs of one value as a sweep: a one-value grid over the noise seed without
 // seeds, a per-run noise seed with them; either way parameters[0] is the noise seed.
@@ -107,6 +109,20 @@ BoundaryResult bisect_boundary(double from, double to, double tolerance,
   result.stable = stable;
   result.unstable = unstable;
   return result;
+}
+
+std::vector<std::string> boundary_warnings(const Scenario& scenario, const BoundarySearch& search) {
+  std::vector<std::string> warnings;
+  const std::array flown = {scenario.controller.type};
+  if (std::optional<std::string> warning = unread_key_warning(scenario, search.key, flown)) {
+    warnings.push_back(std::move(*warning));
+  }
+  if (search.seeds > 1 && scenario.noise.amplitude == 0.0 && search.key != noise_amplitude_key) {
+    warnings.push_back(fmt::format("{} = 0, so every noise seed flies the same run: --seeds {} repeats each value's "
+                                   "run {} times",
+                                   noise_amplitude_key, search.seeds, search.seeds));
+  }
+  return warnings;
 }
 
 BoundaryResult find_tracking_boundary(const Scenario& scenario, std::string_view source,

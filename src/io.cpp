@@ -11,6 +11,7 @@
 #include <cstring>
 #include <fcntl.h>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 #include <sys/file.h>
 #include <sys/stat.h>
@@ -74,14 +75,15 @@ bool is_known_file(const OutputFolderKind& kind, std::string_view name) {
 // The file replace_file writes before it renames it onto `path`.
 fs::path staging_name(const fs::path& path) { return fs::path(path).concat(fmt::format(".tmp-{}", ::getpid())); }
 
-std::string marker_of(const fs::path& dir) {
+// The text of the folder's marker; nullopt without a readable marker file.
+std::optional<std::string> marker_of(const fs::path& dir) {
   const fs::path marker = dir / output_marker;
   struct stat info {};
-  if (::lstat(marker.c_str(), &info) != 0 || !S_ISREG(info.st_mode) || info.st_size > 4096) return {};
+  if (::lstat(marker.c_str(), &info) != 0 || !S_ISREG(info.st_mode) || info.st_size > 4096) return std::nullopt;
   try {
     return read_file(marker);
   } catch (const std::runtime_error&) {
-    return {};
+    return std::nullopt;
   }
 }
 
@@ -244,10 +246,8 @@ std::string first_line_of(const fs::path& path) {
 // syncs it with its other files, so an empty one is a run's whose machine went
 // down first. A folder without a marker may be a run's between mkdir and lock.
 bool marks_abandoned_staging(const fs::path& dir, const OutputFolderKind& kind) {
-  struct stat info {};
-  const fs::path marker = dir / output_marker;
-  if (::lstat(marker.c_str(), &info) == 0 && S_ISREG(info.st_mode) && info.st_size == 0) return true;
-  return marker_of(dir) == kind.marker_text;
+  const std::optional<std::string> marker = marker_of(dir);
+  return marker && (marker->empty() || *marker == kind.marker_text);
 }
 
 // Removes the staging folders of `target` that killed runs left beside it
@@ -307,7 +307,7 @@ OutputState check_output_folder(const fs::path& dir, const OutputFolderKind& kin
   for (const auto& entry : fs::directory_iterator(dir, error)) names.push_back(entry.path().filename().string());
   if (error) refuse_output(dir, fmt::format("cannot be listed: {}", error.message()));
   if (names.empty()) return OutputState::empty;
-  if (const std::string marker = marker_of(dir); marker != kind.marker_text) {
+  if (const std::string marker = marker_of(dir).value_or(""); marker != kind.marker_text) {
     // A folder of the other command says which it is: "is a supercav run folder (supercav simulate), not ...".
     const auto named = [](std::string_view text) { return text.substr(0, text.find('\n')); };
     for (const OutputFolderKind* other : {&run_folder_kind(), &sweep_folder_kind()}) {

@@ -183,4 +183,24 @@ TEST(TrackingBoundary, RejectsKeysThatCannotBeSearched) {
             "paper.toml: actuator.bandwidth: must be > 0, got 0 (at actuator.bandwidth = 0)");
 }
 
+TEST(TrackingBoundary, WarnsForSeedsWithoutNoiseAndAKeyTheRunsDoNotRead) {
+  Scenario quiet = paper_scenario();
+  quiet.noise.amplitude = 0.0;
+  BoundarySearch search;
+  search.key = "actuator.bandwidth";
+  search.seeds = 3;
+  EXPECT_EQ(boundary_warnings(quiet, search),
+            std::vector<std::string>{"cavity.noise.amplitude = 0, so every noise seed flies the same run: --seeds 3 "
+                                     "repeats each value's run 3 times"});
+  search.seeds = 0;
+  EXPECT_TRUE(boundary_warnings(quiet, search).empty());
+  // Searching the amplitude itself puts noise back into the runs.
+  search.seeds = 3;
+  search.key = "cavity.noise.amplitude";
+  EXPECT_TRUE(boundary_warnings(quiet, search).empty());
+  search.key = "discrete.T";
+  EXPECT_EQ(boundary_warnings(paper_scenario(), search),
+            std::vector<std::string>{"discrete.T: has no effect on a run: only supercav analyze reads it"});
+}
+
 }  // namespace

@@ -71,6 +71,11 @@ struct BoundarySearch {
   std::function<void(const BoundaryEvaluation&)> on_evaluation;
 };
 
+/// What a search of `scenario` may not do as the user meant, as warnings: a
+/// searched key the runs do not read (unread_key_warning), and --seeds on a
+/// scenario without wall noise, where every seed flies the same run.
+std::vector<std::string> boundary_warnings(const Scenario& scenario, const BoundarySearch& search);
+
 /// Finds where runs of `scenario` stop tracking as `search.key` goes from
 /// `from` to `to`. With seeds, each value runs N times with noise seeds
 /// run_seed(scenario.noise.seed, k), k = 0..N-1, and is stable when at least
