@@ -108,8 +108,18 @@ std::string read_input_file(const fs::path& file) {
   std::string problem;
   if (::fstat(fd, &info) != 0) {
     problem = fmt::format("cannot be read: {}", system_reason(errno));
+  } else if (S_ISDIR(info.st_mode)) {
+    // A run or sweep folder keeps the file it ran.
+    problem = "is a folder, not a TOML file";
+    for (const char* kept : {"scenario.toml", "sweep.toml"}) {
+      std::error_code ignored;
+      if (fs::is_regular_file(file / kept, ignored)) {
+        problem += fmt::format("; did you mean {}?", (file / kept).string());
+        break;
+      }
+    }
   } else if (!S_ISREG(info.st_mode)) {
-    problem = S_ISDIR(info.st_mode) ? "is a folder, not a TOML file" : "is not a regular file";
+    problem = "is not a regular file";
   } else if (static_cast<std::size_t>(info.st_size) > max_input_bytes || !read_all(fd, text, max_input_bytes)) {
     problem = errno == EFBIG || static_cast<std::size_t>(info.st_size) > max_input_bytes
                   ? fmt::format("is larger than {} bytes, the limit for an input file", max_input_bytes)

@@ -59,6 +59,19 @@ TEST_F(IoTest, InputFilesMustBeRegularAndSmall) {
   EXPECT_EQ(read_input_file(dir / "ok.toml").size(), max_input_bytes);
 }
 
+TEST_F(IoTest, AFolderThatKeepsAScenarioOrSweepFileSuggestsIt) {
+  stage_run(dir / "run", "{}", false);
+  write(dir / "run" / "scenario.toml", "");
+  EXPECT_EQ(input_error_of([&] { read_input_file(dir / "run"); }),
+            (dir / "run").string() + ": file: is a folder, not a TOML file; did you mean " +
+                (dir / "run" / "scenario.toml").string() + "?");
+  fs::create_directory(dir / "sweep");
+  write(dir / "sweep" / "sweep.toml", "");
+  EXPECT_EQ(input_error_of([&] { read_input_file(dir / "sweep"); }),
+            (dir / "sweep").string() + ": file: is a folder, not a TOML file; did you mean " +
+                (dir / "sweep" / "sweep.toml").string() + "?");
+}
+
 TEST_F(IoTest, WriteErrorsCarryTheSystemsReason) {
   DiskFile full("/dev/full", 0);
   try {
