@@ -169,8 +169,8 @@ std::vector<std::string> analysis_warnings(const Scenario& scenario, std::span<c
 
 std::string key_suggestion(std::string_view key, const std::vector<std::string>& section_words) {
   if (key == "name" || key == "base") {
-    return "name and base go at the top of a scenario file or dict, not among its settings (--out chooses the "
-           "output folder)";
+    return "name and base go at the top of a scenario file or dict, not among its settings (the output folder of "
+           "simulate and sweep is their --out)";
   }
   if (const std::vector<std::string> word = closest(key, section_words); !word.empty()) {
     return fmt::format("did you mean {}?", one_of(word));

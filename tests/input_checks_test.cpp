@@ -27,7 +27,8 @@ TEST(KeySuggestion, SpellingSectionAndLeaf) {
   EXPECT_EQ(key_suggestion("controller"),
             "controller is a table: did you mean controller.type, controller.delay_error, controller.sample_time or "
             "one of its 15 other keys (`supercav keys` lists them)?");
-  EXPECT_TRUE(key_suggestion("name").starts_with("name and base go at the top of a scenario file or dict"));
+  EXPECT_EQ(key_suggestion("name"), "name and base go at the top of a scenario file or dict, not among its settings "
+                                    "(the output folder of simulate and sweep is their --out)");
   EXPECT_EQ(key_suggestion("run", {"runs", "seed"}), "did you mean runs?");
   EXPECT_EQ(key_suggestion("actuator.bandwith", {"runs", "seed"}), "did you mean actuator.bandwidth?");
 }
