@@ -37,8 +37,11 @@ cmp -s "$work/j1/summary.json" "$work/j2/summary.json" || fail "summary.json dif
 cmp -s "$work/j1/results.csv" "$work/j0/results.csv" || fail "results.csv differs between --jobs 1 and 0"
 "$supercav" sweep "$work/small.toml" --out "$work/jdefault" 2>"$work/jdefault.err" || fail "sweep without --jobs failed"
 threads_of() { grep -o 'on [0-9]* thread' "$1"; }
-[ -n "$(threads_of "$work/j0.err")" ] && [ "$(threads_of "$work/j0.err")" = "$(threads_of "$work/jdefault.err")" ] ||
-  fail "--jobs 0 should use as many threads as no --jobs: $(cat "$work/j0.err" "$work/jdefault.err")"
+# All cores are the online processors (std::thread::hardware_concurrency); on
+# one core this cannot tell 0 from 1.
+cores=$(getconf _NPROCESSORS_ONLN)
+[ "$(threads_of "$work/j0.err")" = "on $cores thread" ] && [ "$(threads_of "$work/jdefault.err")" = "on $cores thread" ] ||
+  fail "--jobs 0 and no --jobs should use all $cores cores: $(cat "$work/j0.err" "$work/jdefault.err")"
 rows=$(($(wc -l <"$work/j1/results.csv") - 1))
 [ "$rows" -eq 24 ] || fail "expected 24 rows, got $rows"
 
