@@ -467,11 +467,27 @@ SweepRun sweep_run(const SweepPlan& plan, std::size_t index) {
   return run;
 }
 
+namespace {
+
+// Where a resolved sweep file's runs begin, after its header comment.
+constexpr std::string_view resolved_runs_start = "\n\n[set]\n";
+
+std::string_view resolved_runs(std::string_view resolved) {
+  const std::size_t start = resolved.find(resolved_runs_start);
+  return start == std::string_view::npos ? resolved : resolved.substr(start);
+}
+
+}  // namespace
+
+bool same_sweep_runs(std::string_view resolved, std::string_view other) {
+  return resolved_runs(resolved) == resolved_runs(other);
+}
+
 std::string resolved_sweep_toml(const SweepPlan& plan) {
   std::string out = fmt::format(
       "# supercav sweep {} ({}), fully resolved: every scenario key of the base is\n"
-      "# listed in [set]; sweeping this file gives the same runs and rows.\n\n[set]\n",
-      toml_string(plan.name), toml_string(plan.source));
+      "# listed in [set]; sweeping this file gives the same runs and rows.{}",
+      toml_string(plan.name), toml_string(plan.source), resolved_runs_start);
   for (const std::string& key : scenario_keys()) {
     if (const std::optional<FieldValue> value = get_field(plan.base, key)) {
       out += fmt::format("\"{}\" = {}\n", key, toml_value_text(*value));

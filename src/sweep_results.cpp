@@ -194,7 +194,7 @@ SweepOutcome run_sweep(const SweepPlan& plan, const fs::path& out, const SweepOp
   ExistingRows existing;
   if (fs::exists(results_path)) {
     const bool has_plan = fs::exists(plan_path);
-    const bool same_plan = has_plan && read_file(plan_path) == resolved;
+    const bool same_plan = has_plan && same_sweep_runs(read_file(plan_path), resolved);
     if (!options.resume) {
       // Only this sweep's own rows are counted, and a damaged file is --resume's to describe.
       std::optional<std::size_t> done;

@@ -75,6 +75,13 @@ before=$(cat "$work/j1/results.csv")
 [ $? -eq 2 ] || fail "rerunning into a finished sweep without --resume should exit 2"
 "$supercav" sweep "$work/small.toml" --out "$work/j1" --resume 2>/dev/null || fail "--resume of a finished sweep failed"
 [ "$(cat "$work/j1/results.csv")" = "$before" ] || fail "--resume changed a finished sweep"
+# The same sweep under another spelling of its file, or from the folder's own
+# sweep.toml, is this sweep: finished, and --resume finds nothing to do.
+(cd "$work" && "$supercav" sweep ./small.toml --out j1 2>"$work/spelt.err")
+grep -qF "holds this sweep, finished (24 runs)" "$work/spelt.err" || fail "./small.toml is another sweep: $(cat "$work/spelt.err")"
+"$supercav" sweep "$work/j1/sweep.toml" --out "$work/j1" --resume 2>"$work/own.err" ||
+  fail "--resume from the folder's own sweep.toml failed: $(cat "$work/own.err")"
+[ "$(cat "$work/j1/results.csv")" = "$before" ] || fail "--resume from the folder's sweep.toml changed the sweep"
 # So does a finished sweep with its HDF5 export, whose results.h5 is the sweep's own.
 "$supercav" sweep "$work/small.toml" --out "$work/h1" --format hdf5 2>/dev/null || fail "the hdf5 sweep failed"
 "$supercav" sweep "$work/small.toml" --out "$work/h1" --format hdf5 --resume 2>"$work/h1.err" ||
