@@ -26,7 +26,9 @@ std::vector<std::string> run_warnings(std::string_view name, const Metrics& metr
     out.push_back(fmt::format("run '{}' leaves the model's validity envelope at t = {:.4f} s: {}", name,
                               metrics.invalid_at, metrics.invalid_reason));
   }
-  if (metrics.diverged) out.push_back(fmt::format("run '{}' diverged at t = {:.4f} s", name, metrics.diverged_at));
+  if (metrics.diverged) {
+    out.push_back(fmt::format("run '{}' diverged at t = {:.4f} s: {}", name, metrics.diverged_at, metrics.stop_reason));
+  }
   return out;
 }
 

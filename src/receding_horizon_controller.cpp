@@ -61,6 +61,13 @@ std::optional<FieldProblem> RecedingHorizonParams::validate(double assumed_delay
                                     sample_time, solve_interval),
                         {"controller.sample_time", "simulation.dt"}};
   }
+  // Past the horizon the plan has no moves: the controller would hold its last one, open loop.
+  if (solve_interval > horizon * (1.0 + 1e-9)) {
+    return FieldProblem{key("solve_interval"),
+                        fmt::format("must not exceed the horizon {} s, past which the plan has no moves, got {}",
+                                    horizon, solve_interval),
+                        {key("horizon")}};
+  }
   if (horizon / prediction_step > 2000.0) {
     return FieldProblem{key("horizon"),
                         fmt::format("gives {:.0f} prediction steps; at most 2000 are allowed", horizon / prediction_step),
@@ -379,8 +386,15 @@ void RecedingHorizonController::plan(double t, const Vector6& y0) {
   p.G = p.G * variable_scale_.asDiagonal();
   const QpSolution& solution = solver_.solve(p);
   if (solution.status != QpStatus::optimal) {
+    // The prediction's sensitivities grow with the vehicle's unstable pitch mode, and H holds their squares.
+    const std::string why = solution.status == QpStatus::not_convex
+                                ? fmt::format(": its Hessian is numerically indefinite, as a long horizon ({} s) "
+                                              "makes it for this open-loop unstable vehicle; shorten "
+                                              "controller.receding_horizon.horizon",
+                                              params_.horizon)
+                                : std::string();
     throw ControllerFailure(
-        fmt::format("receding horizon: the QP at t = {:.4f} s ended {}", t, to_string(solution.status)));
+        fmt::format("receding horizon: the QP at t = {:.4f} s ended {}{}", t, to_string(solution.status), why));
   }
   plan_ = variable_scale_.head(nu).cwiseProduct(solution.x.head(nu));
   plan_time_ = t;

@@ -54,7 +54,7 @@ rm -rf out
 # A diverged run is a result: exit 0, a warning, and metrics that say so.
 "$SUPERCAV" simulate --set actuator.bandwidth=20 --out diverged >/dev/null 2>err.txt
 check "diverged run exits 0" test $? -eq 0
-check "diverged run warns" grep -q "warning: run 'paper' diverged at t = " err.txt
+check "diverged run warns with the reason" grep -qE "warning: run 'paper' diverged at t = [0-9.]+ s: \|theta\| = [0-9.]+ rad exceeds 1 rad$" err.txt
 check "diverged metrics" grep -q '"diverged": true' diverged/metrics.json
 rm -rf diverged
 

@@ -147,4 +147,21 @@ TEST(RecedingHorizonRun, AnInfeasibleQpEndsTheRunAsDivergedWithTheReason) {
   EXPECT_EQ(m.stop_reason, "controller: receding horizon: the QP at t = 0.0000 s ended infeasible");
 }
 
+TEST(RecedingHorizonRun, AHorizonTooLongForDoublePrecisionSaysToShortenIt) {
+  Scenario s = paper_scenario();
+  s.noise.amplitude = 0.0;
+  s.simulation.duration = 0.01;
+  s.controller.type = "receding_horizon";
+  s.controller.receding_horizon.horizon = 0.6;
+  EXPECT_FALSE(simulate(s).metrics.diverged);
+  // The unstable pitch mode grows by e^(15.5 * 1.5) over this horizon.
+  s.controller.receding_horizon.horizon = 1.5;
+  const Metrics m = simulate(s).metrics;
+  EXPECT_TRUE(m.diverged);
+  EXPECT_EQ(m.stop_reason,
+            "controller: receding horizon: the QP at t = 0.0000 s ended not_convex: its Hessian is numerically "
+            "indefinite, as a long horizon (1.5 s) makes it for this open-loop unstable vehicle; shorten "
+            "controller.receding_horizon.horizon");
+}
+
 }  // namespace

@@ -281,6 +281,9 @@ TEST(BadInput, ARecedingHorizonLawWithoutTerminalCostIsRefusedBeforeItRuns) {
       << refused;
   EXPECT_TRUE(error_of(receding, {"controller.receding_horizon.rate_weight=1e9"})
                   .starts_with("--set: controller.receding_horizon.rate_weight: conflicts with"));
+  EXPECT_EQ(error_of(receding, {"controller.receding_horizon.solve_interval=0.2"}),
+            "--set: controller.receding_horizon.solve_interval: must not exceed the horizon 0.12 s, past which the "
+            "plan has no moves, got 0.2");
   // The prediction model is the vehicle's: a vehicle key the user set is the one named.
   EXPECT_TRUE(error_of(receding, {"vehicle.V=300"}).starts_with("--set: vehicle.V: conflicts with"));
   // The check is the controller's own construction: what it refuses cannot be built.

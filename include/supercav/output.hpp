@@ -22,7 +22,7 @@ namespace supercav {
 nlohmann::ordered_json metrics_json(const Metrics& metrics);
 
 /// What a user of run `name` must be told: that it left the validity envelope
-/// (when, and the check that failed), that it diverged (when). Empty for a run
+/// (when, and the check that failed), that it diverged (when, and why). Empty for a run
 /// that did neither. The command prints them, Python warns with them.
 std::vector<std::string> run_warnings(std::string_view name, const Metrics& metrics);
 
