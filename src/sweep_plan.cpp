@@ -72,7 +72,8 @@ double require_number(const toml::node& node, std::string_view source, std::stri
 // The value converted to the key's type, so that rows, summary and the
 // resolved file spell it the same way whichever literal the file used.
 FieldValue normalise(const FieldValue& value, KeyKind kind, std::string_view source, std::string_view key) {
-  const std::string text = csv_value(value);
+  // As the file spells it: "100" in quotes is text, not the number it reads as.
+  const std::string text = toml_value_text(value);
   if (kind == KeyKind::boolean) {
     if (!std::holds_alternative<bool>(value)) fail(source, key, fmt::format("expected true or false, got {}", text));
     return value;

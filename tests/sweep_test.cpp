@@ -706,6 +706,11 @@ TEST(BadInput, MalformedRangesAndDistributions) {
             "study.toml: actuator.bandwidth: unknown range field 'step' (expected from, to, count)");
   EXPECT_EQ(message_of("[grid]\n\"output.decimate\" = { from = 1, to = 2, count = 3 }\n"),
             "study.toml: output.decimate: expected an integer, got 1.5");
+  // A value quoted in the file is text, and the message quotes it as written.
+  EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = [\"100\"]\n"),
+            "study.toml: actuator.bandwidth: expected a number, got \"100\"");
+  EXPECT_EQ(message_of("[grid]\n\"controller.planing_compensation\" = [\"true\"]\n"),
+            "study.toml: controller.planing_compensation: expected true or false, got \"true\"");
   EXPECT_EQ(message_of("[monte_carlo]\n\"cavity.noise.seed\" = \"per-run\"\n"),
             "study.toml: monte_carlo.runs: missing (how many runs per grid point)");
   EXPECT_EQ(message_of("[monte_carlo]\nruns = 2\n\"actuator.bandwidth\" = \"per-run\"\n"),
