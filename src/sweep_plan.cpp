@@ -421,6 +421,17 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
     std::optional<std::string> warning = unread_key_warning(plan.base, key, flown);
     if (warning && std::ranges::find(warnings, *warning) == warnings.end()) warnings.push_back(std::move(*warning));
   }
+  // Repetitions that draw nothing, or only a noise seed without noise, fly one run again and again.
+  const bool noisy = plan.base.noise.amplitude != 0.0 || swept("cavity.noise.amplitude");
+  const bool draws = std::ranges::any_of(plan.sampled, [&](const SampledKey& sampled) {
+    return noisy || sampled.key != "cavity.noise.seed";
+  });
+  if (plan.repetitions > 1 && !draws) {
+    warnings.push_back(fmt::format(
+        "monte_carlo.runs: the {} runs of each grid point are the same run: {}", plan.repetitions,
+        plan.sampled.empty() ? "nothing is drawn (\"cavity.noise.seed\" = \"per-run\" gives each its own wall noise)"
+                             : "cavity.noise.amplitude = 0, so their noise seeds change nothing"));
+  }
   return warnings;
 }
 

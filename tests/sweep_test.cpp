@@ -851,6 +851,24 @@ TEST(SweepTree, TypesEveryColumnOfTheResults) {
   EXPECT_EQ(results.children.size(), result_columns(plan).size());
 }
 
+TEST(SweepWarnings, RepetitionsThatDrawNothingThatChangesARun) {
+  const std::string runs = std::string(short_runs) + "[monte_carlo]\nruns = 3\nseed = 5\n";
+  EXPECT_EQ(sweep_warnings(plan_of(runs)),
+            std::vector<std::string>{"monte_carlo.runs: the 3 runs of each grid point are the same run: nothing is "
+                                     "drawn (\"cavity.noise.seed\" = \"per-run\" gives each its own wall noise)"});
+  const std::string seeds = runs + "\"cavity.noise.seed\" = \"per-run\"\n";
+  EXPECT_TRUE(sweep_warnings(plan_of(seeds)).empty());
+  const std::string quiet = std::string(short_runs) + "\"cavity.noise.amplitude\" = 0.0\n[monte_carlo]\nruns = 3\n"
+                            "\"cavity.noise.seed\" = \"per-run\"\n";
+  EXPECT_EQ(sweep_warnings(plan_of(quiet)),
+            std::vector<std::string>{"monte_carlo.runs: the 3 runs of each grid point are the same run: "
+                                     "cavity.noise.amplitude = 0, so their noise seeds change nothing"});
+  // Noise that a grid or a draw brings, or another drawn key, makes the runs differ.
+  EXPECT_TRUE(sweep_warnings(plan_of(quiet + "\"actuator.bandwidth\" = { uniform = [150.0, 250.0] }\n")).empty());
+  EXPECT_TRUE(sweep_warnings(plan_of(quiet + "[grid]\n\"cavity.noise.amplitude\" = [0.0, 0.1]\n")).empty());
+  EXPECT_TRUE(sweep_warnings(plan_of(std::string(short_runs))).empty());
+}
+
 TEST(SweepWarnings, ASweptKeyThatNoRunsControllerReads) {
   const std::string horizon = "controller.receding_horizon.horizon: has no effect: only controller.type = "
                               "\"receding_horizon\" reads it";

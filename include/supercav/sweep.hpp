@@ -81,7 +81,8 @@ std::size_t run_count(const SweepPlan& plan);
 /// unit_warnings of each [grid] axis' largest value, of each [monte_carlo]
 /// uniform range's upper end and of each normal draw's mean plus two standard
 /// deviations (a bandwidth typed in hertz); and the swept or sampled keys
-/// that only a type no run flies reads.
+/// that only a type no run flies reads; and [monte_carlo] repetitions that
+/// draw nothing that changes a run (no key, or a noise seed without noise).
 std::vector<std::string> sweep_warnings(const SweepPlan& plan);
 
 /// Seed of run `index`: the (index+1)-th output of splitmix64 started at
