@@ -198,7 +198,12 @@ Scenario read_scenario(const std::optional<std::string>& toml_text, const std::o
 
 PYBIND11_MODULE(_supercav, m) {
   m.doc() = "C++ engine of supercav (use the supercav package, not this module)";
-  py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+  const py::exception<InputError>& input_error = py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+  // Bad input that has no key of a scenario to name, raised as supercav.InputError all the same.
+  const auto refuse = [&input_error](const std::string& message) {
+    PyErr_SetString(input_error.ptr(), message.c_str());
+    throw py::error_already_set();
+  };
 
   m.def("trajectory_columns", [] {
     std::vector<std::string> names(trajectory_columns.begin(), trajectory_columns.end());
@@ -220,20 +225,23 @@ PYBIND11_MODULE(_supercav, m) {
   m.attr("default_tracking_limit") = TrackingCriterion{}.max_z_error;
   m.def(
       "tracks",
-      [](const py::dict& columns, double max_z_error, bool allow_invalid) {
+      [refuse](const py::dict& columns, double max_z_error, bool allow_invalid) {
+        if (!(max_z_error > 0.0 && std::isfinite(max_z_error))) {
+          refuse(fmt::format("tracks: max_z_error must be a finite number of metres > 0, got {}", max_z_error));
+        }
         // Every numeric metric the criterion might read, by name; text metrics are not criteria.
         std::vector<std::pair<std::string, py::array_t<double, py::array::forcecast>>> metric_columns;
         for_each_metric(Metrics{}, [&](std::string_view name, const auto& value) {
           if constexpr (std::is_arithmetic_v<std::decay_t<decltype(value)>>) {
             const py::str key{std::string(name)};
-            if (!columns.contains(key)) throw py::value_error("tracks: no column '" + std::string(name) + "'");
+            if (!columns.contains(key)) refuse("tracks: no column '" + std::string(name) + "'");
             metric_columns.emplace_back(std::string(name), py::array_t<double, py::array::forcecast>(columns[key]));
           }
         });
         const py::ssize_t rows = metric_columns.front().second.size();
         for (const auto& [name, column] : metric_columns) {
           if (column.ndim() != 1 || column.size() != rows) {
-            throw py::value_error("tracks: column '" + name + "' is not a list of " + std::to_string(rows) + " values");
+            refuse("tracks: column '" + name + "' is not a list of " + std::to_string(rows) + " values");
           }
         }
         const TrackingCriterion criterion{max_z_error, allow_invalid};

@@ -213,7 +213,8 @@ class Result:
 
         tree = self.export_tree()
         tree["metrics"] = {k: np.bool_(v) if isinstance(v, bool) else v for k, v in tree["metrics"].items()}
-        savemat(path, tree, oned_as="column")
+        # As named: savemat would otherwise append .mat to a path it cannot open.
+        savemat(path, tree, oned_as="column", appendmat=False)
         return Path(path)
 
     def to_hdf5(self, path: str | PathLike) -> Path:
@@ -286,8 +287,13 @@ def tracks(runs, max_z_error: float = _supercav.default_tracking_limit, allow_in
     list of Results or of metrics dicts. Every numeric metric must be there;
     other columns are ignored. A run tracks when it did not diverge,
     max |z - z_ref| < `max_z_error` (m) and it stayed inside the validity
-    envelope (unless `allow_invalid`). Raises ValueError for a missing metric.
+    envelope (unless `allow_invalid`). Raises InputError for a missing metric
+    or a `max_z_error` that is not a finite number > 0, TypeError for a wrong type.
     """
+    if isinstance(max_z_error, bool) or not isinstance(max_z_error, Real):
+        raise TypeError(f"tracks: max_z_error must be a number of metres, not {type(max_z_error).__name__}")
+    if not isinstance(allow_invalid, (bool, np.bool_)):
+        raise TypeError(f"tracks: allow_invalid must be True or False, not {allow_invalid!r}")
     if isinstance(runs, Result):
         runs = runs.metrics
     elif isinstance(runs, (list, tuple)):

@@ -57,6 +57,16 @@ def test_to_mat_writes_the_same_tree(tmp_path, run):
     check_mat(loadmat(run.to_mat(tmp_path / "python.mat")), run)
 
 
+def test_to_mat_writes_the_path_it_is_given_or_nothing(tmp_path, run):
+    assert run.to_mat(tmp_path / "run") == tmp_path / "run"
+    check_mat(scipy.io.loadmat(tmp_path / "run", appendmat=False, simplify_cells=True), run)
+    folder = tmp_path / "folder"
+    folder.mkdir()
+    with pytest.raises(IsADirectoryError):
+        run.to_mat(str(folder))
+    assert not (tmp_path / "folder.mat").exists()
+
+
 def read_h5(path):
     def read(node):
         if isinstance(node, h5py.Group):

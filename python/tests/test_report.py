@@ -1,6 +1,7 @@
 """supercav.report: the verdict rule, the tracking criterion and findings on small data folders."""
 
 import json
+import math
 import subprocess
 
 import numpy as np
@@ -96,8 +97,15 @@ def test_tracks_of_one_run_and_a_missing_metric():
         with pytest.raises(ValueError, match="tracks: run [01] has no metric 'valid'"):
             supercav.tracks(runs)
     assert supercav.tracks([]).shape == (0,)
-    with pytest.raises(ValueError, match="tracks: no column 'max_abs_z_error'"):
+    with pytest.raises(supercav.InputError, match="tracks: no column 'max_abs_z_error'"):
         supercav.tracks(metric_rows({}).drop(columns="max_abs_z_error"))
+    for limit in (-1.0, 0.0, math.nan, math.inf):
+        with pytest.raises(supercav.InputError, match=r"^tracks: max_z_error must be a finite number of metres > 0"):
+            supercav.tracks(run, limit)
+    with pytest.raises(TypeError, match=r"^tracks: max_z_error must be a number of metres, not str$"):
+        supercav.tracks(run, "0.05")
+    with pytest.raises(TypeError, match=r"^tracks: allow_invalid must be True or False, not 'no'$"):
+        supercav.tracks(run, allow_invalid="no")
 
 
 def test_tracking_equals_the_engines_verdicts_in_a_boundary_search(cli):
