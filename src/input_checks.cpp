@@ -148,10 +148,10 @@ std::optional<std::string> unanalysed_key_warning(const Scenario& scenario, std:
                                    "simulation.duration", "simulation.max_depth_error", "output.decimate"};
   const bool read_by_runs_only =
       std::ranges::any_of(run_only, [&](std::string_view prefix) { return key.starts_with(prefix); });
-  if (read_by_runs_only) return fmt::format("{}: has no effect on supercav analyze: only a run reads it", key);
+  if (read_by_runs_only) return fmt::format("{}: has no effect on the analysis: only a run reads it", key);
   // The step is the controller's sample time unless the scenario gives one.
   if (key == "simulation.dt" && scenario.controller.sample_time) {
-    return "simulation.dt: has no effect on supercav analyze: the controller samples at controller.sample_time, "
+    return "simulation.dt: has no effect on the analysis: the controller samples at controller.sample_time, "
            "and only a run reads the step";
   }
   return std::nullopt;

@@ -167,10 +167,10 @@ check "the search over the noise amplitude ran" grep -qF "both stable" err.txt
 "$SUPERCAV" analyze --set controller.type=receding_horizon --set controller.gains.k110=1e5 >/dev/null 2>err.txt
 check "analyze reads the gains under any type: no warning" test ! -s err.txt
 "$SUPERCAV" analyze --no-planing-chart --set maneuver.amplitude=30 --set controller.gains.k110=50000 >/dev/null 2>err.txt
-check "an override analyze does not read warns" grep -qxF 'supercav: warning: maneuver.amplitude: has no effect on supercav analyze: only a run reads it' err.txt
+check "an override analyze does not read warns" grep -qxF 'supercav: warning: maneuver.amplitude: has no effect on the analysis: only a run reads it' err.txt
 check "an override analyze reads does not warn" test "$(grep -c 'has no effect' err.txt)" -eq 1
 "$SUPERCAV" analyze --no-planing-chart --set controller.sample_time=2e-4 --set simulation.dt=1e-4 >/dev/null 2>err.txt
-check "the step under a sample time warns in analyze" grep -qxF 'supercav: warning: simulation.dt: has no effect on supercav analyze: the controller samples at controller.sample_time, and only a run reads the step' err.txt
+check "the step under a sample time warns in analyze" grep -qxF 'supercav: warning: simulation.dt: has no effect on the analysis: the controller samples at controller.sample_time, and only a run reads the step' err.txt
 "$SUPERCAV" analyze --no-planing-chart --set simulation.dt=2e-4 "$SOURCE_DIR/scenarios/paper.toml" >/dev/null 2>err.txt
 check "the step as the sample time and a file's run settings do not warn in analyze" test ! -s err.txt
 rm -rf unread unread_sweep unread.toml

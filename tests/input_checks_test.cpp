@@ -162,7 +162,7 @@ TEST(AnalysisWarnings, AnOverrideTheAnalysisDoesNotRead) {
   for (const char* key : {"maneuver.amplitude", "cavity.noise.seed", "validity.max_pitch", "simulation.duration",
                           "simulation.max_depth_error", "output.decimate", "controller.receding_horizon.horizon"}) {
     EXPECT_EQ(unanalysed_key_warning(s, key),
-              fmt::format("{}: has no effect on supercav analyze: only a run reads it", key));
+              fmt::format("{}: has no effect on the analysis: only a run reads it", key));
   }
   for (const char* key : {"vehicle.V", "cavity.Rc", "actuator.bandwidth", "controller.type", "controller.gains.k110",
                           "controller.delay_error", "discrete.T", "analysis.planing_angle", "simulation.dt"}) {
@@ -171,7 +171,7 @@ TEST(AnalysisWarnings, AnOverrideTheAnalysisDoesNotRead) {
   // The step is the controller's sample time only while no sample time is set.
   s.controller.sample_time = 2e-4;
   EXPECT_EQ(unanalysed_key_warning(s, "simulation.dt"),
-            "simulation.dt: has no effect on supercav analyze: the controller samples at controller.sample_time, and "
+            "simulation.dt: has no effect on the analysis: the controller samples at controller.sample_time, and "
             "only a run reads the step");
   s.actuator.fin.bandwidth = 300.0;
   EXPECT_EQ(unanalysed_key_warning(s, "actuator.bandwidth"), std::nullopt);
@@ -189,7 +189,7 @@ TEST(AnalysisWarnings, UnitWarningsAndOnlyTheKeysTheUserSet) {
   EXPECT_TRUE(analysis_warnings(s, none)[0].starts_with("controller.delay_error: 20 makes"));
   const std::vector<std::string> warnings = analysis_warnings(s, set);
   ASSERT_EQ(warnings.size(), 2u);
-  EXPECT_EQ(warnings[1], "maneuver.rise: has no effect on supercav analyze: only a run reads it");
+  EXPECT_EQ(warnings[1], "maneuver.rise: has no effect on the analysis: only a run reads it");
 }
 
 }  // namespace

@@ -70,7 +70,7 @@ std::vector<std::string> custom_controller_warnings(const Scenario& scenario);
 std::optional<std::string> unread_key_warning(const Scenario& scenario, std::string_view key,
                                               std::span<const std::string> flown);
 
-/// "key: has no effect on supercav analyze: only a run reads it" for a key the
+/// "key: has no effect on the analysis: only a run reads it" for a key the
 /// analysis does not read (the manoeuvre, the wall noise, the validity
 /// envelope, the receding-horizon settings, the run's length and output; the
 /// step when controller.sample_time is set), and the shared-actuator warning

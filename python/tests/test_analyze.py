@@ -60,7 +60,7 @@ def test_bad_input_raises_value_error():
 
 
 def test_an_override_the_analysis_does_not_read_warns():
-    with pytest.warns(UserWarning, match=r"^maneuver.amplitude: has no effect on supercav analyze: only a run reads it$"):
+    with pytest.warns(UserWarning, match=r"^maneuver.amplitude: has no effect on the analysis: only a run reads it$"):
         with_amplitude = supercav.analyze(**{"maneuver.amplitude": 30.0})
     assert equal(with_amplitude, supercav.analyze())
 
