@@ -3,6 +3,7 @@
 import json
 import math
 import subprocess
+import sys
 
 import numpy as np
 import pandas as pd
@@ -290,3 +291,13 @@ def test_constraint_section_reads_seeds_limits_and_duration_from_the_runs(cli, s
                     "--force"], check=True, capture_output=True)
     with pytest.raises(ValueError, match="differ in limits, seed or duration"):
         report_constraints.trajectory_scenario(tmp_path)
+
+
+def test_a_folder_that_is_not_report_data_is_refused_in_one_line(tmp_path):
+    (tmp_path / "studies").mkdir()
+    done = subprocess.run([sys.executable, "-m", "supercav.report", str(tmp_path), "--out", str(tmp_path / "r.md")],
+                          capture_output=True, text=True)
+    assert done.returncode == 2
+    assert done.stderr == f"supercav.report: error: {tmp_path}: has no trajectories/, boundaries/: give the folder " \
+                          "`make report` writes\n"
+    assert not (tmp_path / "r.md").exists()
