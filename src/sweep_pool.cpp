@@ -10,7 +10,11 @@
 #include <exception>
 #include <limits>
 #include <mutex>
+#include <span>
+#include <string>
 #include <thread>
+#include <tuple>
+#include <utility>
 
 // The pool: runs of a plan simulated on worker threads, rows in run order.
 
@@ -25,11 +29,22 @@ std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::s
   std::atomic<std::size_t> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
-  // Workers pull one batch's worth of consecutive runs at a time, so uneven runs (early
-  // divergence) do not leave a thread idle; runs of one batch shape among them
-  // advance together in the lanes of the batch engine, the others one by one
-  // (simulate_batch equals simulate bit for bit). Each row lands in its own slot.
+  // Workers claim consecutive runs: a batch's worth from a run the lanes can fly,
+  // one run from one they cannot (the receding-horizon law's), so that uneven runs
+  // (early divergence) and runs without lanes spread over the threads. Within a
+  // claim, each stretch of runs of one batch shape advances together in the lanes
+  // of the batch engine, any other run alone (simulate_batch equals simulate bit
+  // for bit). Each row lands in its own slot.
   const std::size_t lanes = batch_lanes(widest_batch_instruction_set());
+  const auto claim = [&]() -> std::pair<std::size_t, std::size_t> {
+    std::size_t begin = next.load();
+    for (;;) {
+      if (begin >= count) return {count, count};
+      const std::size_t size = batchable(sweep_run(plan, first + begin).scenario) ? lanes : 1;
+      const std::size_t end = std::min(count, begin + size);
+      if (next.compare_exchange_weak(begin, end)) return {begin, end};
+    }
+  };
   const auto simulate_group = [&](std::size_t begin, std::size_t end) {
     std::vector<SweepRun> runs;
     std::vector<Scenario> scenarios;
@@ -41,21 +56,32 @@ std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::s
       runs.back().scenario.simulation.decimate = std::numeric_limits<int>::max();
       scenarios.push_back(runs.back().scenario);
     }
-    const bool together = scenarios.size() > 1 && one_batch_shape(scenarios);
     std::vector<SimulationResult> results;
-    if (together) {
-      results = simulate_batch(scenarios);
-    } else {
-      for (const Scenario& s : scenarios) results.push_back(simulate(s));
+    for (std::size_t k = 0; k < scenarios.size();) {
+      std::size_t stretch = k + 1;
+      if (batchable(scenarios[k])) {
+        const std::string shape = batch_shape(scenarios[k]);
+        while (stretch < scenarios.size() && batchable(scenarios[stretch]) && batch_shape(scenarios[stretch]) == shape) {
+          ++stretch;
+        }
+      }
+      if (stretch - k > 1) {
+        for (SimulationResult& r : simulate_batch(std::span(scenarios).subspan(k, stretch - k))) {
+          results.push_back(std::move(r));
+        }
+      } else {
+        results.push_back(simulate(scenarios[k]));
+      }
+      k = stretch;
     }
     for (std::size_t k = 0; k < runs.size(); ++k) {
       rows[begin + k] = {runs[k].index, runs[k].seed, std::move(runs[k].parameters), results[k].metrics};
     }
   };
   const auto work = [&] {
-    for (std::size_t i = next.fetch_add(lanes); i < count; i = next.fetch_add(lanes)) {
+    for (auto [begin, end] = claim(); begin < count; std::tie(begin, end) = claim()) {
       try {
-        simulate_group(i, std::min(count, i + lanes));
+        simulate_group(begin, end);
       } catch (...) {
         const std::lock_guard lock(error_mutex);
         if (!error) error = std::current_exception();
@@ -63,7 +89,7 @@ std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::s
       }
     }
   };
-  const unsigned workers = static_cast<unsigned>(std::min<std::size_t>(sweep_detail::thread_count(threads), (count + lanes - 1) / lanes));
+  const unsigned workers = static_cast<unsigned>(std::min<std::size_t>(sweep_detail::thread_count(threads), count));
   if (workers <= 1) {
     work();
   } else {

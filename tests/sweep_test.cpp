@@ -261,6 +261,30 @@ TEST(RunBatch, RowsMatchAnIndependentSimulation) {
   EXPECT_EQ(rows[1].metrics.planing_episodes, direct.planing_episodes);
 }
 
+TEST(RunBatch, MixedClaimsEqualTheSingleRuns) {
+  // Grid points of three runs each: a batch-wide claim straddles points of
+  // different shapes, and receding-horizon runs sit between the law's.
+  const SweepPlan plan = plan_of(std::string("[set]\n\"simulation.duration\" = 0.05\n") + R"(
+[grid]
+"actuator.bandwidth" = [150, 200, 250]
+"controller.type" = ["feedback_linearizing", "receding_horizon"]
+[monte_carlo]
+runs = 3
+seed = 2
+"cavity.noise.seed" = "per-run"
+)");
+  const std::size_t n = run_count(plan);
+  const std::vector<SweepRow> rows = run_batch(plan, 0, n, 2);
+  ASSERT_EQ(rows.size(), n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Metrics direct = simulate(sweep_run(plan, i).scenario).metrics;
+    EXPECT_EQ(rows[i].run, i);
+    EXPECT_EQ(rows[i].metrics.max_abs_z_error, direct.max_abs_z_error) << i;
+    EXPECT_EQ(rows[i].metrics.rms_z_error, direct.rms_z_error) << i;
+    EXPECT_EQ(rows[i].metrics.max_abs_delta_c_rate, direct.max_abs_delta_c_rate) << i;
+  }
+}
+
 TEST(RunBatch, NamesAreSweptAndTextMetricsQuotedInRows) {
   const SweepPlan plan = plan_of(std::string(short_runs) + "[grid]\n\"controller.type\" = [\"feedback_linearizing\"]\n");
   const std::vector<SweepRow> rows = run_batch(plan, 0, 1, 1);
