@@ -98,15 +98,6 @@ std::optional<std::string> delay_error_warning(const Scenario& scenario) {
                      1.0 + error, delay_error_percentage_hint(error));
 }
 
-// A duration between two steps: the run goes on to the next step, past the
-// time asked for.
-std::optional<std::string> duration_warning(const SimulationOptions& simulation) {
-  if (simulation.duration_is_whole_steps()) return std::nullopt;
-  return fmt::format("simulation.duration: {:g} s is not a whole number of steps of simulation.dt = {:g} s; the run "
-                     "ends at the next step, t = {:.10g} s",
-                     simulation.duration, simulation.dt, static_cast<double>(simulation.total_steps()) * simulation.dt);
-}
-
 // What a flown run warns about whoever flies it; the hertz check only where the
 // paper's law does.
 std::vector<std::string> common_flight_warnings(const Scenario& scenario, bool gains_fly) {
@@ -116,6 +107,13 @@ std::vector<std::string> common_flight_warnings(const Scenario& scenario, bool g
 }
 
 }  // namespace
+
+std::optional<std::string> duration_warning(const SimulationOptions& simulation) {
+  if (simulation.duration_is_whole_steps()) return std::nullopt;
+  return fmt::format("simulation.duration: {:g} s is not a whole number of steps of simulation.dt = {:g} s; the run "
+                     "ends at the next step, t = {:.10g} s",
+                     simulation.duration, simulation.dt, static_cast<double>(simulation.total_steps()) * simulation.dt);
+}
 
 std::vector<std::string> closest(std::string_view name, const std::vector<std::string>& candidates,
                                  std::size_t within) {

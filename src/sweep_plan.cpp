@@ -421,6 +421,29 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
     std::optional<std::string> warning = unread_key_warning(plan.base, key, flown);
     if (warning && std::ranges::find(warnings, *warning) == warnings.end()) warnings.push_back(std::move(*warning));
   }
+  // A grid of durations or steps warns for its first point between two steps.
+  const auto grid_values = [&](std::string_view key, double base) {
+    for (const GridAxis& axis : plan.grid) {
+      if (axis.key != key) continue;
+      std::vector<double> values;
+      for (const FieldValue& value : axis.values) values.push_back(std::get<double>(value));
+      return values;
+    }
+    return std::vector<double>{base};
+  };
+  std::optional<std::string> timing;
+  for (const double duration : grid_values("simulation.duration", plan.base.simulation.duration)) {
+    for (const double dt : grid_values("simulation.dt", plan.base.simulation.dt)) {
+      SimulationOptions point = plan.base.simulation;
+      point.duration = duration;
+      point.dt = dt;
+      if (!timing) timing = duration_warning(point);
+    }
+  }
+  const bool timing_gridded = std::ranges::any_of(plan.grid, [](const GridAxis& axis) {
+    return axis.key == "simulation.duration" || axis.key == "simulation.dt";
+  });
+  if (timing && timing_gridded) warnings.push_back(std::move(*timing) + " (a swept point)");
   // Repetitions that draw nothing, or only a noise seed without noise, fly one run again and again.
   const bool noisy = plan.base.noise.amplitude != 0.0 || swept("cavity.noise.amplitude");
   const bool draws = std::ranges::any_of(plan.sampled, [&](const SampledKey& sampled) {

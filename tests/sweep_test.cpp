@@ -875,6 +875,16 @@ TEST(SweepTree, TypesEveryColumnOfTheResults) {
   EXPECT_EQ(results.children.size(), result_columns(plan).size());
 }
 
+TEST(SweepWarnings, ASweptDurationBetweenTwoSteps) {
+  EXPECT_EQ(sweep_warnings(plan_of("[grid]\n\"simulation.duration\" = [0.2, 0.20005, 0.30005]\n")),
+            std::vector<std::string>{"simulation.duration: 0.20005 s is not a whole number of steps of simulation.dt "
+                                     "= 0.0001 s; the run ends at the next step, t = 0.2001 s (a swept point)"});
+  EXPECT_TRUE(sweep_warnings(plan_of("[grid]\n\"simulation.duration\" = [0.2, 0.3]\n")).empty());
+  // A step that does not divide the base's duration.
+  EXPECT_EQ(sweep_warnings(plan_of("[set]\n\"simulation.duration\" = 0.1\n[grid]\n\"simulation.dt\" = [1e-4, 3e-4]\n")).size(),
+            1u);
+}
+
 TEST(SweepWarnings, RepetitionsThatDrawNothingThatChangesARun) {
   const std::string runs = std::string(short_runs) + "[monte_carlo]\nruns = 3\nseed = 5\n";
   EXPECT_EQ(sweep_warnings(plan_of(runs)),

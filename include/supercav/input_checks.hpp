@@ -44,6 +44,11 @@ std::optional<FieldProblem> find_unit_problem(const Scenario& scenario);
 /// flies or is analysed); a delay error that reads as a percentage.
 std::vector<std::string> unit_warnings(const Scenario& scenario, bool gains_fly);
 
+/// "simulation.duration: ... is not a whole number of steps ...; the run ends
+/// at the next step, t = ..." for a duration between two steps, since the run
+/// goes on past the time asked for.
+std::optional<std::string> duration_warning(const SimulationOptions& simulation);
+
 /// Whether the paper's law, which controller.gains describe, is among the
 /// controller types flown.
 bool paper_law_flies(std::span<const std::string> flown);
