@@ -53,6 +53,8 @@ ExportNode leaf(ExportNode::Value value) { return ExportNode{std::move(value), {
 ExportNode run_tree(const Scenario& scenario, const SimulationResult& result) {
   ExportNode root;
   root.child("name") = leaf(scenario.name);
+  // What flew; a Python function's run says so here, where the scenario's type would not.
+  root.child("controller") = leaf(scenario.controller.type);
   ExportNode& trajectory = root.child("trajectory");
   for (std::size_t c = 0; c < trajectory_columns.size(); ++c) {
     trajectory.child(trajectory_columns[c]) = leaf(result.trajectory.columns[c]);

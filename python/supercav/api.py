@@ -184,7 +184,7 @@ class Result:
 
     def export_tree(self) -> dict:
         """The run as the tree of ``supercav simulate --format mat|hdf5``: name,
-        trajectory (columns), planing_episodes (columns start, end, mode), metrics (diverged_at NaN for a run that did not
+        controller (what flew: `controller`), trajectory (columns), planing_episodes (columns start, end, mode), metrics (diverged_at NaN for a run that did not
         diverge, invalid_at NaN for a valid one), scenario (nested, unset keys absent), scenario_toml, units of
         every column and metric, supercav_version."""
         from .quantities import all_quantities
@@ -200,7 +200,8 @@ class Result:
             if q.kind in ("column", "metric"):
                 units["trajectory" if q.kind == "column" else "metrics"][q.name] = q.unit
         episodes = {name: self.planing_episodes[name].astype(np.float64) for name in EPISODE_DTYPE.names}
-        return {"name": self.name, "trajectory": dict(self.trajectory), "planing_episodes": episodes,
+        return {"name": self.name, "controller": self.controller, "trajectory": dict(self.trajectory),
+                "planing_episodes": episodes,
                 "metrics": metrics,
                 "scenario": kept(self.scenario), "scenario_toml": self.scenario_toml, "units": units,
                 "supercav_version": _supercav.version()}

@@ -175,10 +175,15 @@ _TITLE_WIDTH = 95
 
 
 def figure_title(run, what: str) -> str:
-    """'what: name' and, on the lines below, the keys that differ from the paper
-    scenario, wrapped to the figure's width."""
+    """'what: name' (and who flew it, for a Python function's run) and, on the
+    lines below, the keys that differ from the paper scenario, wrapped to the
+    figure's width."""
     name = getattr(run, "name", "") or ""
     title = f"{what}: {name}" if name else what
+    # A Python function's run must not read as the scenario's controller.
+    flown = getattr(run, "controller", "") or ""
+    if flown.startswith("python: "):
+        title += f" (flown by {flown})"
     scenario = _scenario(run)
     if scenario:
         paper = dict(flatten(_paper_scenario()))

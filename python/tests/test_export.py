@@ -10,6 +10,7 @@ import pytest
 import scipy.io
 
 import supercav
+import supercav.plot
 
 SETS = ["--set", "simulation.duration=0.3", "--set", "actuator.max_deflection=0.5"]
 OVERRIDES = {"simulation.duration": 0.3, "actuator.max_deflection": 0.5}
@@ -30,6 +31,7 @@ def check_mat(mat, run):
     for name, column in run.trajectory.items():
         np.testing.assert_array_equal(trajectory[name], column, err_msg=name)
     assert str(mat["name"]) == "paper" and str(mat["scenario_toml"]) == run.scenario_toml
+    assert str(mat["controller"]) == "feedback_linearizing"
     assert bool(metrics["diverged"]) is False and np.isnan(metrics["diverged_at"])
     assert bool(metrics["valid"]) is True and np.isnan(metrics["invalid_at"])  # no event, no time
     assert metrics["max_abs_z_error"] == run.metrics["max_abs_z_error"]
@@ -67,6 +69,17 @@ def test_to_mat_writes_the_path_it_is_given_or_nothing(tmp_path, run):
     assert not (tmp_path / "folder.mat").exists()
 
 
+def test_a_python_controllers_run_says_so_in_its_files_and_figures(tmp_path):
+    def hold_trim(t, x, history):
+        return (0.0989, 0.0)
+
+    flown = supercav.simulate(controller=hold_trim, **{"simulation.duration": 0.01})
+    assert flown.controller == "python: test_a_python_controllers_run_says_so_in_its_files_and_figures.<locals>.hold_trim"
+    assert str(loadmat(flown.to_mat(tmp_path / "run.mat"))["controller"]) == flown.controller
+    assert read_h5(flown.to_hdf5(tmp_path / "run.h5"))["controller"] == flown.controller
+    assert f"(flown by {flown.controller})" in supercav.plot.figure_title(flown, "Trajectory")
+
+
 def read_h5(path):
     def read(node):
         if isinstance(node, h5py.Group):
@@ -82,6 +95,7 @@ def check_h5(tree, run):
     for name, column in run.trajectory.items():
         np.testing.assert_array_equal(tree["trajectory"][name], column, err_msg=name)
     assert tree["name"] == "paper" and tree["scenario_toml"] == run.scenario_toml
+    assert tree["controller"] == "feedback_linearizing"
     assert tree["metrics"]["diverged"] is np.False_ and np.isnan(tree["metrics"]["diverged_at"])
     assert tree["metrics"]["valid"] is np.True_ and np.isnan(tree["metrics"]["invalid_at"])
     assert tree["metrics"]["max_abs_z_error"] == run.metrics["max_abs_z_error"]
