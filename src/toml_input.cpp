@@ -219,8 +219,20 @@ toml::table parse_toml(std::string_view text, std::string_view source) {
   try {
     return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
-    throw InputError(std::string(source), fmt::format("line {}", e.source().begin.line),
-                     std::string(e.description()));
+    const std::size_t line = e.source().begin.line;
+    std::string description(e.description());
+    // toml++ garbles the key in this message ('"sisimulation.duration" '); the line itself names it.
+    if (description.find("cannot redefine existing") != std::string::npos) {
+      std::string_view rest = text;
+      for (std::size_t n = 1; n < line && rest.find('\n') != std::string_view::npos; ++n) {
+        rest.remove_prefix(rest.find('\n') + 1);
+      }
+      std::string_view given = rest.substr(0, std::min(rest.find('\n'), rest.find('=')));
+      while (!given.empty() && std::isspace(static_cast<unsigned char>(given.back()))) given.remove_suffix(1);
+      while (!given.empty() && std::isspace(static_cast<unsigned char>(given.front()))) given.remove_prefix(1);
+      description = fmt::format("{} is given a second time; a key or table may appear only once", given);
+    }
+    throw InputError(std::string(source), fmt::format("line {}", line), std::move(description));
   }
 }
 

@@ -204,6 +204,11 @@ TEST(Scenario, ControllerSampleTimeDefaultsToTheStep) {
 
 TEST(BadInput, MalformedTomlNamesTheLine) {
   EXPECT_EQ(error_of("[vehicle]\nV = 75\nL = = 2\n").substr(0, 18), "case.toml: line 3:");
+  // A key or table given twice is named as the file spells it.
+  EXPECT_EQ(error_of("[vehicle]\n  V = 75\n  V=76 # again\n"),
+            "case.toml: line 3: V is given a second time; a key or table may appear only once");
+  EXPECT_EQ(error_of("[vehicle]\nV = 75\n\n[vehicle]\n"),
+            "case.toml: line 4: [vehicle] is given a second time; a key or table may appear only once");
 }
 
 TEST(BadInput, UnknownKeysInTheFileAndInSet) {
