@@ -106,6 +106,9 @@ def _source(scenario, function: str) -> tuple[str | None, str | None, str]:
     if isinstance(scenario, Mapping):
         source = f"supercav.{function} scenario dict"
         return toml_document(scenario, source), None, source
+    if not isinstance(scenario, (str, PathLike)):
+        raise TypeError(f"supercav.{function}: scenario must be a TOML file's path, a dict or None, "
+                        f"not {type(scenario).__name__}")
     return None, str(Path(scenario)), str(scenario)
 
 

@@ -24,11 +24,14 @@ def sweep_document(spec: Mapping) -> str:
 
     Top-level scalars (``base``) come first; each nested mapping (``set``,
     ``grid``, ``monte_carlo``) becomes a table whose keys are written quoted,
-    so dotted scenario keys stay whole.
+    so dotted scenario keys stay whole. ``None`` leaves a key out, as in a
+    scenario dict (the base's value stands).
     """
-    top = [f"{key} = {toml_literal(value)}" for key, value in spec.items() if not isinstance(value, Mapping)]
+    top = [f"{key} = {toml_literal(value)}" for key, value in spec.items()
+           if value is not None and not isinstance(value, Mapping)]
     tables = [
-        f"\n[{name}]\n" + "\n".join(f"{json.dumps(str(k))} = {toml_literal(v)}" for k, v in table.items())
+        f"\n[{name}]\n" + "\n".join(f"{json.dumps(str(k))} = {toml_literal(v)}" for k, v in table.items()
+                                     if v is not None)
         for name, table in spec.items()
         if isinstance(table, Mapping)
     ]
@@ -39,7 +42,11 @@ def _read_spec(spec) -> tuple[str, str, str]:
     """(TOML text, source name, folder that resolves a relative base)."""
     if isinstance(spec, Mapping):
         return sweep_document(spec), "supercav.sweep spec dict", os.getcwd()
+    if not isinstance(spec, (str, os.PathLike)):
+        raise TypeError(f"supercav.sweep: spec must be a sweep file's path or a dict, not {type(spec).__name__}")
     path = Path(spec)
+    if path.is_dir():
+        raise _supercav.InputError(f"{spec}: file: is a folder, not a TOML file")
     try:
         text = path.read_text()
     except OSError as error:

@@ -144,6 +144,10 @@ def test_bad_files_and_dicts_name_their_source(tmp_path):
     with pytest.raises(ValueError) as error:
         supercav.simulate({"vehicle": {"speed": 1}})
     assert str(error.value) == "supercav.simulate scenario dict: vehicle.speed: unknown key; `supercav keys` lists every key"
+    for wrong in (5, b"scenarios/paper.toml"):
+        with pytest.raises(TypeError, match=r"^supercav\.simulate: scenario must be a TOML file's path, a dict or None, "
+                                            f"not {type(wrong).__name__}$"):
+            supercav.simulate(wrong)
 
 
 def test_a_key_given_nested_and_dotted_is_refused_whichever_comes_first():

@@ -75,6 +75,15 @@ def test_bad_sweep_input_raises_value_error(tmp_path):
         supercav.sweep(SWEEP, chunk_size=0)
     with pytest.raises(TypeError, match=r"controller: a function is not a scenario value"):
         supercav.sweep(SWEEP, controller=lambda t, x, h: (0.1, 0.03))
+    with pytest.raises(TypeError, match=r"^supercav\.sweep: spec must be a sweep file's path or a dict, not int$"):
+        supercav.sweep(5)
+    with pytest.raises(supercav.InputError, match=r": file: is a folder, not a TOML file$"):
+        supercav.sweep(tmp_path)
+
+
+def test_none_in_a_sweep_dict_leaves_the_key_to_the_base():
+    with_none = supercav.sweep(dict(SWEEP, set=dict(SWEEP.get("set", {}), **{"actuator.max_deflection": None})))
+    pd.testing.assert_frame_equal(with_none, supercav.sweep(SWEEP))
 
 
 def test_numpy_arrays_are_grid_axes(sweep_file):
