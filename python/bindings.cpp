@@ -149,14 +149,16 @@ class PythonController final : public Controller {
     const py::object view = history_[py::slice(0, count_, 1)];
     view.attr("flags").attr("writeable") = false;
     const py::object out = fn_(t, x, view);
-    std::array<double, 2> command{};
-    try {
-      command = out.cast<std::array<double, 2>>();
-    } catch (const py::cast_error&) {
+    // Two real numbers in a row: not booleans (True would fly as 1 rad), nor a 2x1 column.
+    const py::array given = py::array::ensure(out);
+    const char kind = given ? given.dtype().kind() : 'O';
+    if (!given || given.ndim() != 1 || given.shape(0) != 2 || (kind != 'f' && kind != 'i' && kind != 'u')) {
       throw py::type_error("controller: expected two deflections [delta_f, delta_c] (rad), got " +
                            py::repr(out).cast<std::string>());
     }
-    if (!std::isfinite(command[0]) || !std::isfinite(command[1])) {
+    const py::array_t<double, py::array::forcecast> as_double(given);
+    const Deflection command(as_double.at(0), as_double.at(1));
+    if (!command.allFinite()) {
       throw py::value_error(fmt::format("controller: returned a non-finite deflection [{}, {}] at t = {} s", command[0],
                                         command[1], t));
     }
@@ -164,7 +166,7 @@ class PythonController final : public Controller {
       std::copy(row.begin(), row.end(), history_.mutable_data(count_, 0));
       ++count_;
     }
-    return Deflection(command[0], command[1]);
+    return command;
   }
   void reset() override { count_ = 0; }
 

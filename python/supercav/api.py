@@ -256,8 +256,9 @@ def simulate(scenario=None, controller=None, **overrides) -> Result:
     delta_f, delta_c]`` each, for delay-aware designs; `reference` gives the
     manoeuvre to track. The plant applies the
     scenario's actuator limits. An exception raised by ``fn`` stops the run and
-    reaches the caller unchanged; a deflection that is not finite raises
-    ValueError. A dict `controller` overrides the ``[controller]`` section
+    reaches the caller unchanged; anything but two real numbers in a row (a
+    pair of booleans, a 2x1 column) raises TypeError, a deflection that is not
+    finite ValueError. A dict `controller` overrides the ``[controller]`` section
     instead, like the other sections (``controller={"type": "receding_horizon"}``).
 
     A run that leaves the validity envelope or diverges warns (RunWarning).

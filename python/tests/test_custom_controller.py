@@ -114,8 +114,12 @@ def test_errors_inside_the_function_surface_and_stop_the_run():
     with pytest.raises(ZeroDivisionError, match="gain schedule undefined"):
         supercav.simulate(controller=failing, **SHORT)
     assert len(calls) == 3
-    with pytest.raises(TypeError, match="expected two deflections"):
-        supercav.simulate(controller=lambda t, x, h: "up", **SHORT)
+    for wrong in ("up", (True, False), np.array([[0.1], [0.03]]), (0.1, 0.03, 0.0), None, (1j, 0.0)):
+        with pytest.raises(TypeError, match=r"^controller: expected two deflections \[delta_f, delta_c\] \(rad\), got "):
+            supercav.simulate(controller=lambda t, x, h: wrong, **SHORT)
+    # Integers are numbers of radians, and numpy's floats as good as Python's.
+    for right in ((0, 0), np.array([0.1, 0.03], dtype=np.float32), [np.float64(0.1), 0.03]):
+        supercav.simulate(controller=lambda t, x, h: right, **SHORT)
     with pytest.raises(ValueError, match=r"controller: returned a non-finite deflection \[nan, 0\.03\] at t = 0\.01"):
         supercav.simulate(controller=lambda t, x, h: (float("nan") if t >= 0.01 else 0.1, 0.03), **SHORT)
 
