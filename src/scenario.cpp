@@ -554,22 +554,6 @@ Scenario load_layer(const std::filesystem::path& file, std::span<const Override>
                      file.stem().string());
 }
 
-// A name that can be an output folder's and that a file's first lines can
-// hold: no separator, no control character (C0, DEL, C1), UTF-8 (a TOML file
-// is; a file's name need not be).
-bool is_run_name(std::string_view name) {
-  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string_view::npos) return false;
-  if (!is_utf8(name)) return false;
-  for (std::size_t i = 0; i < name.size(); ++i) {
-    const auto byte = static_cast<unsigned char>(name[i]);
-    if (byte < 0x20 || byte == 0x7f) return false;
-    // U+0080..U+009F are 0xC2 0x80..0x9F in UTF-8.
-    if (byte == 0xc2 && i + 1 < name.size() && static_cast<unsigned char>(name[i + 1]) <= 0x9f) return false;
-  }
-  return true;
-}
-
-constexpr std::string_view run_name_rule = "not empty, no '/' or control character, not \".\" or \"..\"";
 
 Scenario base_layer(std::string_view base, const std::filesystem::path& base_dir, std::string_view source,
                     int depth) {
@@ -720,5 +704,18 @@ std::string to_toml(const Scenario& scenario) {
 double controller_sample_time(const Scenario& scenario) {
   return scenario.controller.sample_time.value_or(scenario.simulation.dt);
 }
+
+bool is_run_name(std::string_view name) {
+  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string_view::npos) return false;
+  if (!is_utf8(name)) return false;
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const auto byte = static_cast<unsigned char>(name[i]);
+    if (byte < 0x20 || byte == 0x7f) return false;
+    // U+0080..U+009F are 0xC2 0x80..0x9F in UTF-8.
+    if (byte == 0xc2 && i + 1 < name.size() && static_cast<unsigned char>(name[i + 1]) <= 0x9f) return false;
+  }
+  return true;
+}
+
 
 }  // namespace supercav

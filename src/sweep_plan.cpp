@@ -277,15 +277,23 @@ SweepPlan parse_sweep(std::string_view toml_text, std::string_view source, const
 
   for (const auto& [name, node] : table) {
     const std::string_view key = name.str();
-    if (key != "base" && key != "set" && key != "grid" && key != "monte_carlo") {
+    if (key != "name" && key != "base" && key != "set" && key != "grid" && key != "monte_carlo") {
       if (is_scenario_table(key)) {
         fail(source, key,
              fmt::format("[{}] belongs to a scenario file, not a sweep: run a scenario with `supercav simulate`, or "
                          "name it as the sweep's base and put changed keys under [set]",
                          key));
       }
-      fail(source, key, "unknown key (expected base, set, grid, monte_carlo)");
+      fail(source, key, "unknown key (expected name, base, set, grid, monte_carlo)");
     }
+  }
+  // The resolved file a sweep folder keeps names its sweep, so that it sweeps under the same name.
+  if (const toml::node* node = table.get("name")) {
+    const auto* name = node->as_string();
+    if (!name || !is_run_name(name->get())) {
+      fail(source, "name", fmt::format("expected the sweep's name as a string: {}", run_name_rule));
+    }
+    plan.name = name->get();
   }
 
   // Base scenario, then [set], then the overrides (--set); a failing range check names the layer
@@ -504,12 +512,13 @@ SweepRun sweep_run(const SweepPlan& plan, std::size_t index) {
 
 namespace {
 
-// Where a resolved sweep file's runs begin, after its header comment.
-constexpr std::string_view resolved_runs_start = "\n\n[set]\n";
-
+// A resolved sweep file without its header comment, which names the file as typed.
 std::string_view resolved_runs(std::string_view resolved) {
-  const std::size_t start = resolved.find(resolved_runs_start);
-  return start == std::string_view::npos ? resolved : resolved.substr(start);
+  while (resolved.starts_with('#')) {
+    const std::size_t end = resolved.find('\n');
+    resolved.remove_prefix(end == std::string_view::npos ? resolved.size() : end + 1);
+  }
+  return resolved;
 }
 
 }  // namespace
@@ -521,8 +530,10 @@ bool same_sweep_runs(std::string_view resolved, std::string_view other) {
 std::string resolved_sweep_toml(const SweepPlan& plan) {
   std::string out = fmt::format(
       "# supercav sweep {} ({}), fully resolved: every scenario key of the base is\n"
-      "# listed in [set]; sweeping this file gives the same runs and rows.{}",
-      toml_string(plan.name), toml_string(plan.source), resolved_runs_start);
+      "# listed in [set]; sweeping this file gives the same runs and rows.\n\n{}[set]\n",
+      toml_string(plan.name), toml_string(plan.source),
+      // A file's stem that is not a name the file can hold stays the stem of the file swept.
+      is_run_name(plan.name) ? fmt::format("name = {}\n\n", toml_string(plan.name)) : std::string());
   for (const std::string& key : scenario_keys()) {
     if (const std::optional<FieldValue> value = get_field(plan.base, key)) {
       out += fmt::format("\"{}\" = {}\n", key, toml_value_text(*value));

@@ -223,13 +223,14 @@ SweepOutcome run_sweep(const SweepPlan& plan, const fs::path& out, const SweepOp
     }
     if (!same_plan) {
       fail("--resume", plan_path.string(),
-           "differs from this sweep (another file, base or --set); cannot resume: remove the folder to start "
-           "again, or choose another --out");
+           "differs from this sweep (another name, base, [set], grid or --set); cannot resume: remove the folder "
+           "to start again, or choose another --out");
     }
     existing = read_existing_rows(plan, read_file(results_path), results_path.string());
   }
 
-  if (!fs::exists(plan_path) || read_file(plan_path) != resolved) replace_file(plan_path, resolved);
+  // A sweep resumed under another spelling of its file keeps the sweep.toml it has.
+  if (!fs::exists(plan_path) || !same_sweep_runs(read_file(plan_path), resolved)) replace_file(plan_path, resolved);
   const unsigned threads = thread_count(options.threads);
   const std::size_t chunk = options.chunk_runs ? options.chunk_runs : 64 * static_cast<std::size_t>(threads);
   SweepOutcome outcome;

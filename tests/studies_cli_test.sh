@@ -79,9 +79,11 @@ before=$(cat "$work/j1/results.csv")
 # sweep.toml, is this sweep: finished, and --resume finds nothing to do.
 (cd "$work" && "$supercav" sweep ./small.toml --out j1 2>"$work/spelt.err")
 grep -qF "holds this sweep, finished (24 runs)" "$work/spelt.err" || fail "./small.toml is another sweep: $(cat "$work/spelt.err")"
+kept_plan=$(cat "$work/j1/sweep.toml") kept_summary=$(cat "$work/j1/summary.json")
 "$supercav" sweep "$work/j1/sweep.toml" --out "$work/j1" --resume 2>"$work/own.err" ||
   fail "--resume from the folder's own sweep.toml failed: $(cat "$work/own.err")"
-[ "$(cat "$work/j1/results.csv")" = "$before" ] || fail "--resume from the folder's sweep.toml changed the sweep"
+[ "$(cat "$work/j1/results.csv")" = "$before" ] && [ "$(cat "$work/j1/sweep.toml")" = "$kept_plan" ] &&
+  [ "$(cat "$work/j1/summary.json")" = "$kept_summary" ] || fail "--resume from the folder's sweep.toml changed the sweep"
 # So does a finished sweep with its HDF5 export, whose results.h5 is the sweep's own.
 "$supercav" sweep "$work/small.toml" --out "$work/h1" --format hdf5 2>/dev/null || fail "the hdf5 sweep failed"
 "$supercav" sweep "$work/small.toml" --out "$work/h1" --format hdf5 --resume 2>"$work/h1.err" ||

@@ -401,9 +401,22 @@ seed = 9
     EXPECT_EQ(a.parameters, b.parameters);
     EXPECT_EQ(to_toml(a.scenario), to_toml(b.scenario));
   }
-  // Apart from the header comment naming the file, resolving is idempotent.
-  const auto body = [](const std::string& text) { return text.substr(text.find("[set]")); };
-  EXPECT_EQ(body(resolved_sweep_toml(again)), body(resolved));
+  // The resolved file keeps the sweep's name; apart from the header comment
+  // naming the file, resolving is idempotent.
+  EXPECT_EQ(again.name, "study");
+  EXPECT_NE(resolved_sweep_toml(again), resolved);
+  EXPECT_TRUE(same_sweep_runs(resolved_sweep_toml(again), resolved));
+  SweepPlan renamed = again;
+  renamed.name = "other";
+  EXPECT_FALSE(same_sweep_runs(resolved_sweep_toml(renamed), resolved));
+}
+
+TEST(ParseSweep, ANameAtTheTopNamesTheSweep) {
+  EXPECT_EQ(plan_of("name = \"mc\"\n[grid]\n\"maneuver.amplitude\" = [15, 20]\n").name, "mc");
+  EXPECT_EQ(plan_of("[grid]\n\"maneuver.amplitude\" = [15, 20]\n").name, "study");
+  EXPECT_EQ(message_of("name = \"a/b\"\n"),
+            "study.toml: name: expected the sweep's name as a string: not empty, no '/' or control character, not "
+            "\".\" or \"..\"");
 }
 
 TEST(Summary, HandWorkedGroups) {
@@ -544,8 +557,8 @@ TEST(RunSweep, ResumeRefusesAnotherSweepsFolder) {
   };
   EXPECT_EQ(refusal(plan_of(driver_sweep, other)),
             "--resume: " + (dir / "sweep.toml").string() +
-                ": differs from this sweep (another file, base or --set); cannot resume: remove the folder to start "
-                "again, or choose another --out");
+                ": differs from this sweep (another name, base, [set], grid or --set); cannot resume: remove the folder "
+                "to start again, or choose another --out");
   fs::remove(dir / "sweep.toml");
   EXPECT_EQ(refusal(plan_of(driver_sweep)),
             "--resume: " + (dir / "sweep.toml").string() + ": is missing, so results.csv cannot be checked against "
@@ -674,7 +687,7 @@ TEST(RunSweep, ResumeRejectsRowsWithMalformedMetrics) {
 
 TEST(BadInput, UnknownTopLevelKey) {
   EXPECT_EQ(message_of("[gird]\n\"actuator.bandwidth\" = [1]\n"),
-            "study.toml: gird: unknown key (expected base, set, grid, monte_carlo)");
+            "study.toml: gird: unknown key (expected name, base, set, grid, monte_carlo)");
 }
 
 TEST(BadInput, AScenarioFileGivenAsASweepIsNamedSo) {

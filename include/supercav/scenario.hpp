@@ -236,6 +236,12 @@ VehicleBlame blame_vehicle_keys(const Scenario& scenario, bool (*holds)(const Li
 void validate(const Scenario& scenario, const KeyOrigins& origins, std::string_view fallback,
               std::span<const Override> overrides = {});
 
+/// A name that can be an output folder's and that a file's first lines can
+/// hold: no separator, no control character (C0, DEL, C1), UTF-8 (a TOML file
+/// is; a file's name need not be). `run_name_rule` says so in a message.
+bool is_run_name(std::string_view name);
+inline constexpr std::string_view run_name_rule = "not empty, no '/' or control character, not \".\" or \"..\"";
+
 /// The paper scenario (the embedded copy of scenarios/paper.toml).
 Scenario paper_scenario();
 

@@ -130,9 +130,10 @@ std::string csv_line(const SweepRow& row);
 /// the same rows; `resume` uses it to recognise its own output folder.
 std::string resolved_sweep_toml(const SweepPlan& plan);
 
-/// Whether two resolved sweep files describe the same runs: all but their
-/// header comment, which names the sweep and its file as typed (./mc.toml, an
-/// absolute path or a sweep folder's own sweep.toml are the same sweep).
+/// Whether two resolved sweep files describe the same sweep: its name and
+/// runs, all but their header comment, which names the file as typed
+/// (./mc.toml, an absolute path or a sweep folder's own sweep.toml, which
+/// carries the name, are the same sweep).
 bool same_sweep_runs(std::string_view resolved, std::string_view other);
 
 /// summary.json from the text of a complete results.csv: counts and mean / min /
