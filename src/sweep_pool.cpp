@@ -29,19 +29,25 @@ std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::s
   std::atomic<std::size_t> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
-  // Workers claim consecutive runs: a batch's worth from a run the lanes can fly,
-  // one run from one they cannot (the receding-horizon law's), so that uneven runs
-  // (early divergence) and runs without lanes spread over the threads. Within a
-  // claim, each stretch of runs of one batch shape advances together in the lanes
-  // of the batch engine, any other run alone (simulate_batch equals simulate bit
-  // for bit). Each row lands in its own slot.
+  // Workers claim consecutive runs that one call can fly: up to a batch's worth
+  // of one batch shape, which advance together in the lanes of the batch engine
+  // (simulate_batch equals simulate bit for bit), or a single run the lanes
+  // cannot fly (the receding-horizon law's). A claim ends where the shape does,
+  // so that such runs, and uneven ones (early divergence), spread over the
+  // threads. Each row lands in its own slot.
   const std::size_t lanes = batch_lanes(widest_batch_instruction_set());
   const auto claim = [&]() -> std::pair<std::size_t, std::size_t> {
     std::size_t begin = next.load();
     for (;;) {
       if (begin >= count) return {count, count};
-      const std::size_t size = batchable(sweep_run(plan, first + begin).scenario) ? lanes : 1;
-      const std::size_t end = std::min(count, begin + size);
+      std::size_t end = begin + 1;
+      if (const Scenario head = sweep_run(plan, first + begin).scenario; batchable(head)) {
+        const std::string shape = batch_shape(head);
+        for (; end < std::min(count, begin + lanes); ++end) {
+          const Scenario next_run = sweep_run(plan, first + end).scenario;
+          if (!batchable(next_run) || batch_shape(next_run) != shape) break;
+        }
+      }
       if (next.compare_exchange_weak(begin, end)) return {begin, end};
     }
   };
@@ -57,36 +63,22 @@ std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::s
       scenarios.push_back(runs.back().scenario);
     }
     std::vector<SimulationResult> results;
-    for (std::size_t k = 0; k < scenarios.size();) {
-      std::size_t stretch = k + 1;
-      if (batchable(scenarios[k])) {
-        const std::string shape = batch_shape(scenarios[k]);
-        while (stretch < scenarios.size() && batchable(scenarios[stretch]) && batch_shape(scenarios[stretch]) == shape) {
-          ++stretch;
-        }
-      }
-      if (stretch - k > 1) {
-        for (SimulationResult& r : simulate_batch(std::span(scenarios).subspan(k, stretch - k))) {
-          results.push_back(std::move(r));
-        }
-      } else {
-        results.push_back(simulate(scenarios[k]));
-      }
-      k = stretch;
+    if (scenarios.size() > 1) {
+      results = simulate_batch(scenarios);
+    } else {
+      results.push_back(simulate(scenarios.front()));
     }
     for (std::size_t k = 0; k < runs.size(); ++k) {
       rows[begin + k] = {runs[k].index, runs[k].seed, std::move(runs[k].parameters), results[k].metrics};
     }
   };
   const auto work = [&] {
-    for (auto [begin, end] = claim(); begin < count; std::tie(begin, end) = claim()) {
-      try {
-        simulate_group(begin, end);
-      } catch (...) {
-        const std::lock_guard lock(error_mutex);
-        if (!error) error = std::current_exception();
-        next = count;
-      }
+    try {
+      for (auto [begin, end] = claim(); begin < count; std::tie(begin, end) = claim()) simulate_group(begin, end);
+    } catch (...) {
+      const std::lock_guard lock(error_mutex);
+      if (!error) error = std::current_exception();
+      next = count;
     }
   };
   const unsigned workers = static_cast<unsigned>(std::min<std::size_t>(sweep_detail::thread_count(threads), count));
