@@ -221,15 +221,21 @@ toml::table parse_toml(std::string_view text, std::string_view source) {
   } catch (const toml::parse_error& e) {
     const std::size_t line = e.source().begin.line;
     std::string description(e.description());
-    // toml++ garbles the key in this message ('"sisimulation.duration" '); the line itself names it.
-    if (description.find("cannot redefine existing") != std::string::npos) {
-      std::string_view rest = text;
-      for (std::size_t n = 1; n < line && rest.find('\n') != std::string_view::npos; ++n) {
-        rest.remove_prefix(rest.find('\n') + 1);
-      }
-      std::string_view given = rest.substr(0, std::min(rest.find('\n'), rest.find('=')));
-      while (!given.empty() && std::isspace(static_cast<unsigned char>(given.back()))) given.remove_suffix(1);
-      while (!given.empty() && std::isspace(static_cast<unsigned char>(given.front()))) given.remove_prefix(1);
+    // toml++ garbles the key of a plain duplicate ('"sisimulation.duration" '), so the line names it;
+    // a clash of kinds ("... as table") keeps toml++'s words, and so does a line with an inline table.
+    std::string_view rest = text;
+    for (std::size_t n = 1; n < line && rest.find('\n') != std::string_view::npos; ++n) {
+      rest.remove_prefix(rest.find('\n') + 1);
+    }
+    std::string_view given = rest.substr(0, std::min({rest.find('\n'), rest.find('='), rest.find('#')}));
+    while (!given.empty() && std::isspace(static_cast<unsigned char>(given.back()))) given.remove_suffix(1);
+    while (!given.empty() && std::isspace(static_cast<unsigned char>(given.front()))) given.remove_prefix(1);
+    const bool plain_duplicate = description.find("cannot redefine existing") != std::string::npos &&
+                                 description.find(" as ") == std::string::npos &&
+                                 rest.substr(0, rest.find('\n')).find('{') == std::string_view::npos &&
+                                 !given.empty() && std::ranges::count(given, '"') % 2 == 0 &&
+                                 std::ranges::count(given, '\'') % 2 == 0;
+    if (plain_duplicate) {
       description = fmt::format("{} is given a second time; a key or table may appear only once", given);
     }
     throw InputError(std::string(source), fmt::format("line {}", line), std::move(description));

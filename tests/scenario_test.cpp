@@ -207,8 +207,15 @@ TEST(BadInput, MalformedTomlNamesTheLine) {
   // A key or table given twice is named as the file spells it.
   EXPECT_EQ(error_of("[vehicle]\n  V = 75\n  V=76 # again\n"),
             "case.toml: line 3: V is given a second time; a key or table may appear only once");
-  EXPECT_EQ(error_of("[vehicle]\nV = 75\n\n[vehicle]\n"),
+  EXPECT_EQ(error_of("[vehicle]\nV = 75\n\n[vehicle] # again\n"),
             "case.toml: line 4: [vehicle] is given a second time; a key or table may appear only once");
+  // Where the line cannot name it (an inline table, a quote cut short) or the clash is of kinds, toml++ does.
+  EXPECT_EQ(error_of("[actuator]\nbandwidth = { a = 1, a = 2 }\n"),
+            "case.toml: line 2: Error while parsing key-value pair: cannot redefine existing integer 'a'");
+  EXPECT_EQ(error_of("[vehicle]\nV = 1\nV.x = 2\n"),
+            "case.toml: line 3: Error while parsing key-value pair: cannot redefine existing integer as dotted "
+            "key-value pair");
+  EXPECT_TRUE(error_of("\"a=b\" = 1\n\"a=b\" = 2\n").starts_with("case.toml: line 2: Error while parsing key-value pair"));
 }
 
 TEST(BadInput, UnknownKeysInTheFileAndInSet) {
