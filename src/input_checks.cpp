@@ -158,9 +158,9 @@ std::optional<std::string> unanalysed_key_warning(const Scenario& scenario, std:
 std::vector<std::string> analysis_warnings(const Scenario& scenario, std::span<const std::string> set_keys) {
   std::vector<std::string> warnings = unit_warnings(scenario, true);
   for (const std::string& key : set_keys) {
-    if (std::optional<std::string> warning = unanalysed_key_warning(scenario, key)) {
-      warnings.push_back(std::move(*warning));
-    }
+    // A key set twice warns once.
+    std::optional<std::string> warning = unanalysed_key_warning(scenario, key);
+    if (warning && std::ranges::find(warnings, *warning) == warnings.end()) warnings.push_back(std::move(*warning));
   }
   return warnings;
 }

@@ -460,8 +460,9 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
   if (plan.repetitions > 1 && !draws) {
     warnings.push_back(fmt::format(
         "monte_carlo.runs: the {} runs of each grid point are the same run: {}", plan.repetitions,
-        plan.sampled.empty() ? "nothing is drawn (\"cavity.noise.seed\" = \"per-run\" gives each its own wall noise)"
-                             : "cavity.noise.amplitude = 0, so their noise seeds change nothing"));
+        !plan.sampled.empty() ? "cavity.noise.amplitude = 0, so their noise seeds change nothing"
+        : noisy ? "nothing is drawn (\"cavity.noise.seed\" = \"per-run\" gives each its own wall noise)"
+                : "nothing is drawn, and cavity.noise.amplitude = 0"));
   }
   return warnings;
 }

@@ -187,6 +187,8 @@ TEST(AnalysisWarnings, UnitWarningsAndOnlyTheKeysTheUserSet) {
   const std::vector<std::string> none, set = {"maneuver.rise", "controller.gains.k110"};
   ASSERT_EQ(analysis_warnings(s, none).size(), 1u);
   EXPECT_TRUE(analysis_warnings(s, none)[0].starts_with("controller.delay_error: 20 makes"));
+  const std::vector<std::string> twice = {"maneuver.rise", "maneuver.rise"};
+  EXPECT_EQ(analysis_warnings(paper_scenario(), twice).size(), 1u);
   const std::vector<std::string> warnings = analysis_warnings(s, set);
   ASSERT_EQ(warnings.size(), 2u);
   EXPECT_EQ(warnings[1], "maneuver.rise: has no effect on the analysis: only a run reads it");

@@ -914,6 +914,9 @@ TEST(SweepWarnings, RepetitionsThatDrawNothingThatChangesARun) {
   EXPECT_TRUE(sweep_warnings(plan_of(quiet + "\"actuator.bandwidth\" = { uniform = [150.0, 250.0] }\n")).empty());
   EXPECT_TRUE(sweep_warnings(plan_of(quiet + "[grid]\n\"cavity.noise.amplitude\" = [0.0, 0.1]\n")).empty());
   EXPECT_TRUE(sweep_warnings(plan_of(std::string(short_runs))).empty());
+  EXPECT_EQ(sweep_warnings(plan_of("base = \"defaults\"\n" + runs)),
+            std::vector<std::string>{"monte_carlo.runs: the 3 runs of each grid point are the same run: nothing is "
+                                     "drawn, and cavity.noise.amplitude = 0"});
 }
 
 TEST(SweepWarnings, ASweptKeyThatNoRunsControllerReads) {

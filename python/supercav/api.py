@@ -299,6 +299,10 @@ def tracks(runs, max_z_error: float = _supercav.default_tracking_limit, allow_in
         raise TypeError(f"tracks: max_z_error must be a number of metres, not {type(max_z_error).__name__}")
     if not isinstance(allow_invalid, (bool, np.bool_)):
         raise TypeError(f"tracks: allow_invalid must be True or False, not {allow_invalid!r}")
+    try:
+        max_z_error = float(max_z_error)
+    except OverflowError:
+        max_z_error = math.inf  # refused with the others below
     if isinstance(runs, Result):
         runs = runs.metrics
     elif isinstance(runs, (list, tuple)):

@@ -100,7 +100,7 @@ def test_tracks_of_one_run_and_a_missing_metric():
     assert supercav.tracks([]).shape == (0,)
     with pytest.raises(supercav.InputError, match="tracks: no column 'max_abs_z_error'"):
         supercav.tracks(metric_rows({}).drop(columns="max_abs_z_error"))
-    for limit in (-1.0, 0.0, math.nan, math.inf):
+    for limit in (-1.0, 0.0, math.nan, math.inf, 10**400):
         with pytest.raises(supercav.InputError, match=r"^tracks: max_z_error must be a finite number of metres > 0"):
             supercav.tracks(run, limit)
     with pytest.raises(TypeError, match=r"^tracks: max_z_error must be a number of metres, not str$"):
