@@ -554,7 +554,6 @@ Scenario load_layer(const std::filesystem::path& file, std::span<const Override>
                      file.stem().string());
 }
 
-
 Scenario base_layer(std::string_view base, const std::filesystem::path& base_dir, std::string_view source,
                     int depth) {
   if (base == "paper") return paper_scenario();
@@ -716,6 +715,5 @@ bool is_run_name(std::string_view name) {
   }
   return true;
 }
-
 
 }  // namespace supercav
