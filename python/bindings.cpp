@@ -8,6 +8,7 @@
 #include "supercav/input_checks.hpp"
 #include "supercav/output.hpp"
 #include "supercav/quantities.hpp"
+#include "supercav/io.hpp"
 #include "supercav/scenario.hpp"
 #include "supercav/sweep.hpp"
 #include "supercav/version.hpp"
@@ -213,6 +214,8 @@ PYBIND11_MODULE(_supercav, m) {
   });
 
   m.def("scenario_keys", &scenario_keys, "All scenario keys, in file order.");
+  m.def("read_input_file", [](const std::filesystem::path& file) { return read_input_file(file); }, py::arg("file"),
+        "The text of an input file, refused as the command line refuses it (a folder, a FIFO, too large).");
   m.def("version", [] { return std::string(version()); }, "The engine's version.");
   m.def(
       "quantities",

@@ -157,6 +157,14 @@ std::optional<std::string> unanalysed_key_warning(const Scenario& scenario, std:
 
 std::vector<std::string> analysis_warnings(const Scenario& scenario, std::span<const std::string> set_keys) {
   std::vector<std::string> warnings = unit_warnings(scenario, true);
+  // A shared actuator setting that neither channel reads is a mistake wherever it was given.
+  const Scenario defaults;
+  for (const char* key : {"actuator.bandwidth", "actuator.max_deflection", "actuator.max_rate"}) {
+    if (get_field(scenario, key) == get_field(defaults, key)) continue;
+    if (std::optional<std::string> warning = overridden_shared_key_warning(scenario, key)) {
+      warnings.push_back(std::move(*warning));
+    }
+  }
   for (const std::string& key : set_keys) {
     // A key set twice warns once.
     std::optional<std::string> warning = unanalysed_key_warning(scenario, key);

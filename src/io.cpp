@@ -109,12 +109,13 @@ std::string read_input_file(const fs::path& file) {
   if (::fstat(fd, &info) != 0) {
     problem = fmt::format("cannot be read: {}", system_reason(errno));
   } else if (S_ISDIR(info.st_mode)) {
-    // A run or sweep folder keeps the file it ran.
+    // A run or sweep folder keeps the file it ran; which command reads it is the reader's to know.
     problem = "is a folder, not a TOML file";
-    for (const char* kept : {"scenario.toml", "sweep.toml"}) {
+    for (const auto& [kept, what] : {std::pair{"scenario.toml", "the scenario of its run"},
+                                     std::pair{"sweep.toml", "its sweep, resolved"}}) {
       std::error_code ignored;
       if (fs::is_regular_file(file / kept, ignored)) {
-        problem += fmt::format("; did you mean {}?", (file / kept).string());
+        problem += fmt::format("; it keeps {}, {}", (file / kept).string(), what);
         break;
       }
     }

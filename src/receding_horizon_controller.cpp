@@ -61,17 +61,20 @@ std::optional<FieldProblem> RecedingHorizonParams::validate(double assumed_delay
                                     sample_time, solve_interval),
                         {"controller.sample_time", "simulation.dt"}};
   }
-  // Past the horizon the plan has no moves: the controller would hold its last one, open loop.
-  if (solve_interval > horizon * (1.0 + 1e-9)) {
-    return FieldProblem{key("solve_interval"),
-                        fmt::format("must not exceed the horizon {} s, past which the plan has no moves, got {}",
-                                    horizon, solve_interval),
-                        {key("horizon")}};
-  }
   if (horizon / prediction_step > 2000.0) {
     return FieldProblem{key("horizon"),
                         fmt::format("gives {:.0f} prediction steps; at most 2000 are allowed", horizon / prediction_step),
                         {key("prediction_step")}};
+  }
+  // Past the horizon flown (whole prediction steps) the plan has no moves: the
+  // controller would hold its last one, open loop.
+  const double flown = std::max(1, whole(horizon / prediction_step)) * prediction_step;
+  if (solve_interval > flown * (1.0 + 1e-9)) {
+    return FieldProblem{key("solve_interval"),
+                        fmt::format("must not exceed the horizon flown, {} s (the horizon in whole prediction "
+                                    "steps), past which the plan has no moves, got {}",
+                                    flown, solve_interval),
+                        {key("horizon"), key("prediction_step")}};
   }
   return std::nullopt;
 }

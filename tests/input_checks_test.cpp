@@ -187,6 +187,14 @@ TEST(AnalysisWarnings, UnitWarningsAndOnlyTheKeysTheUserSet) {
   const std::vector<std::string> none, set = {"maneuver.rise", "controller.gains.k110"};
   ASSERT_EQ(analysis_warnings(s, none).size(), 1u);
   EXPECT_TRUE(analysis_warnings(s, none)[0].starts_with("controller.delay_error: 20 makes"));
+  // A file's shared actuator setting that both channels override warns without a --set.
+  Scenario shared = paper_scenario();
+  shared.actuator.bandwidth = 150.0;
+  shared.actuator.fin.bandwidth = 300.0;
+  shared.actuator.cavitator.bandwidth = 300.0;
+  EXPECT_EQ(analysis_warnings(shared, none),
+            std::vector<std::string>{"actuator.bandwidth: has no effect: actuator.fin.bandwidth and "
+                                     "actuator.cavitator.bandwidth are both set"});
   const std::vector<std::string> twice = {"maneuver.rise", "maneuver.rise"};
   EXPECT_EQ(analysis_warnings(paper_scenario(), twice).size(), 1u);
   const std::vector<std::string> warnings = analysis_warnings(s, set);

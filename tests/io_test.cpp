@@ -63,13 +63,13 @@ TEST_F(IoTest, AFolderThatKeepsAScenarioOrSweepFileSuggestsIt) {
   stage_run(dir / "run", "{}", false);
   write(dir / "run" / "scenario.toml", "");
   EXPECT_EQ(input_error_of([&] { read_input_file(dir / "run"); }),
-            (dir / "run").string() + ": file: is a folder, not a TOML file; did you mean " +
-                (dir / "run" / "scenario.toml").string() + "?");
+            (dir / "run").string() + ": file: is a folder, not a TOML file; it keeps " +
+                (dir / "run" / "scenario.toml").string() + ", the scenario of its run");
   fs::create_directory(dir / "sweep");
   write(dir / "sweep" / "sweep.toml", "");
   EXPECT_EQ(input_error_of([&] { read_input_file(dir / "sweep"); }),
-            (dir / "sweep").string() + ": file: is a folder, not a TOML file; did you mean " +
-                (dir / "sweep" / "sweep.toml").string() + "?");
+            (dir / "sweep").string() + ": file: is a folder, not a TOML file; it keeps " +
+                (dir / "sweep" / "sweep.toml").string() + ", its sweep, resolved");
 }
 
 TEST_F(IoTest, WriteErrorsCarryTheSystemsReason) {

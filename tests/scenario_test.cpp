@@ -294,8 +294,13 @@ TEST(BadInput, ARecedingHorizonLawWithoutTerminalCostIsRefusedBeforeItRuns) {
   EXPECT_TRUE(error_of(receding, {"controller.receding_horizon.rate_weight=1e9"})
                   .starts_with("--set: controller.receding_horizon.rate_weight: conflicts with"));
   EXPECT_EQ(error_of(receding, {"controller.receding_horizon.solve_interval=0.2"}),
-            "--set: controller.receding_horizon.solve_interval: must not exceed the horizon 0.12 s, past which the "
-            "plan has no moves, got 0.2");
+            "--set: controller.receding_horizon.solve_interval: must not exceed the horizon flown, 0.12 s (the "
+            "horizon in whole prediction steps), past which the plan has no moves, got 0.2");
+  // 0.1 s of horizon flies 33 steps of 3 ms, 0.099 s.
+  EXPECT_TRUE(error_of(receding, {"controller.receding_horizon.horizon=0.1",
+                                  "controller.receding_horizon.solve_interval=0.1"})
+                  .starts_with("--set: controller.receding_horizon.solve_interval: must not exceed the horizon flown, "
+                               "0.099"));
   // The prediction model is the vehicle's: a vehicle key the user set is the one named.
   EXPECT_TRUE(error_of(receding, {"vehicle.V=300"}).starts_with("--set: vehicle.V: conflicts with"));
   // The check is the controller's own construction: what it refuses cannot be built.

@@ -317,7 +317,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--max-z-error", type=float, default=0.05, help="tracking limit on max |z - z_ref|, m")
     parser.add_argument("--scenarios", type=Path, default=Path("scenarios"), help="folder of the scenario files")
     args = parser.parse_args(argv)
-    missing = [part for part in ("studies", "trajectories", "boundaries") if not (args.data / part).is_dir()]
+    missing = [part for part in ("studies/monte_carlo", "trajectories", "boundaries") if not (args.data / part).is_dir()]
     if missing:
         parser.exit(2, f"supercav.report: error: {args.data}: has no {', '.join(f'{m}/' for m in missing)}: "
                        f"give the folder `make report` writes\n")

@@ -44,14 +44,7 @@ def _read_spec(spec) -> tuple[str, str, str]:
         return sweep_document(spec), "supercav.sweep spec dict", os.getcwd()
     if not isinstance(spec, (str, os.PathLike)):
         raise TypeError(f"supercav.sweep: spec must be a sweep file's path or a dict, not {type(spec).__name__}")
-    path = Path(spec)
-    if path.is_dir():
-        raise _supercav.InputError(f"{spec}: file: is a folder, not a TOML file")
-    try:
-        text = path.read_text()
-    except OSError as error:
-        raise _supercav.InputError(f"{spec}: file: cannot be opened for reading ({error.strerror})") from None
-    return text, str(spec), str(path.parent)
+    return _supercav.read_input_file(str(spec)), str(spec), str(Path(spec).parent)
 
 
 def run_chunk(text: str, source: str, base_dir: str, sets: list, first: int, count: int, threads: int = 1) -> list:

@@ -298,6 +298,6 @@ def test_a_folder_that_is_not_report_data_is_refused_in_one_line(tmp_path):
     done = subprocess.run([sys.executable, "-m", "supercav.report", str(tmp_path), "--out", str(tmp_path / "r.md")],
                           capture_output=True, text=True)
     assert done.returncode == 2
-    assert done.stderr == f"supercav.report: error: {tmp_path}: has no trajectories/, boundaries/: give the folder " \
-                          "`make report` writes\n"
+    assert done.stderr == f"supercav.report: error: {tmp_path}: has no studies/monte_carlo/, trajectories/, " \
+                          "boundaries/: give the folder `make report` writes\n"
     assert not (tmp_path / "r.md").exists()
