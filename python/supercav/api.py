@@ -187,7 +187,7 @@ class Result:
 
     def export_tree(self) -> dict:
         """The run as the tree of ``supercav simulate --format mat|hdf5``: name,
-        controller (what flew: `controller`), trajectory (columns), planing_episodes (columns start, end, mode), metrics (diverged_at NaN for a run that did not
+        controller (the type that flew, or "python: <function>"), trajectory (columns), planing_episodes (columns start, end, mode), metrics (diverged_at NaN for a run that did not
         diverge, invalid_at NaN for a valid one), scenario (nested, unset keys absent), scenario_toml, units of
         every column and metric, supercav_version."""
         from .quantities import all_quantities
