@@ -40,8 +40,10 @@ void add_simulate_command(CLI::App& app, Action& action) {
       for (const std::string& warning : run_warnings(scenario.name, m)) {
         fmt::print(stderr, "supercav: warning: {}\n", warning);
       }
-      fmt::print("{}: max |z - z_ref| = {:.3g} m, max immersion = {:.4f} m, planing {:.1f} % of the time -> {}\n",
-                 scenario.name, m.max_abs_z_error, m.max_immersion, 100.0 * m.planing_fraction, dir.string());
+      // A diverged run's maxima are those of its last steps, so the line says so first.
+      const std::string stopped = m.diverged ? fmt::format("diverged at t = {:g} s, ", m.diverged_at) : std::string();
+      fmt::print("{}: {}max |z - z_ref| = {:.3g} m, max immersion = {:.4f} m, planing {:.1f} % of the time -> {}\n",
+                 scenario.name, stopped, m.max_abs_z_error, m.max_immersion, 100.0 * m.planing_fraction, dir.string());
       return 0;
     };
   });

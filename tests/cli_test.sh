@@ -52,8 +52,9 @@ check "default folder out/amplitude_15" test -s out/amplitude_15/metrics.json
 rm -rf out
 
 # A diverged run is a result: exit 0, a warning, and metrics that say so.
-"$SUPERCAV" simulate --set actuator.bandwidth=20 --out diverged >/dev/null 2>err.txt
+"$SUPERCAV" simulate --set actuator.bandwidth=20 --out diverged >out.txt 2>err.txt
 check "diverged run exits 0" test $? -eq 0
+check "diverged run's summary line says so first" grep -qE "^paper: diverged at t = [0-9.]+ s, max \|z - z_ref\|" out.txt
 check "diverged run warns with the reason" grep -qE "warning: run 'paper' diverged at t = [0-9.]+ s: \|theta\| = [0-9.]+ rad exceeds 1 rad$" err.txt
 check "diverged metrics" grep -q '"diverged": true' diverged/metrics.json
 rm -rf diverged
@@ -123,6 +124,7 @@ expect_bad_input "receding horizon immersion limit" "--set: controller.receding_
 printf '[cavity.noise]\namplitude = 0.2\n' > s.toml
 "$SUPERCAV" simulate s.toml --out own >out.txt 2>&1
 check "a one-key file starts from the paper scenario" grep -qF "planing 28.6 % of the time" out.txt
+check "a run that tracks does not say diverged" bash -c '! grep -q diverged out.txt'
 check "a one-key file changes one key" test "$(grep -c . own/scenario.toml)" -gt 30
 printf 'base = "defaults"\n[cavity.noise]\namplitude = 0.2\n' > d.toml
 "$SUPERCAV" simulate d.toml --out defaults >out.txt 2>&1
