@@ -396,8 +396,8 @@ void RecedingHorizonController::plan(double t, const Vector6& y0) {
                                               "controller.receding_horizon.horizon",
                                               params_.horizon)
                                 : std::string();
-    throw ControllerFailure(
-        fmt::format("receding horizon: the QP at t = {:.4f} s ended {}{}", t, to_string(solution.status), why));
+    // The run's stop time is the sample's, so the reason does not repeat it.
+    throw ControllerFailure(fmt::format("receding horizon: the QP ended {}{}", to_string(solution.status), why));
   }
   plan_ = variable_scale_.head(nu).cwiseProduct(solution.x.head(nu));
   plan_time_ = t;

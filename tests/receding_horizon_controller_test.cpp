@@ -144,7 +144,7 @@ TEST(RecedingHorizonRun, AnInfeasibleQpEndsTheRunAsDivergedWithTheReason) {
   const Metrics m = loop.simulator().run().metrics;
   EXPECT_TRUE(m.diverged);
   EXPECT_DOUBLE_EQ(m.diverged_at, 0.0);
-  EXPECT_EQ(m.stop_reason, "controller: receding horizon: the QP at t = 0.0000 s ended infeasible");
+  EXPECT_EQ(m.stop_reason, "controller: receding horizon: the QP ended infeasible");
 }
 
 TEST(RecedingHorizonRun, AHorizonTooLongForDoublePrecisionSaysToShortenIt) {
@@ -159,7 +159,7 @@ TEST(RecedingHorizonRun, AHorizonTooLongForDoublePrecisionSaysToShortenIt) {
   const Metrics m = simulate(s).metrics;
   EXPECT_TRUE(m.diverged);
   EXPECT_EQ(m.stop_reason,
-            "controller: receding horizon: the QP at t = 0.0000 s ended not_convex: its Hessian is numerically "
+            "controller: receding horizon: the QP ended not_convex: its Hessian is numerically "
             "indefinite, as a long horizon (1.5 s) makes it for this open-loop unstable vehicle; shorten "
             "controller.receding_horizon.horizon");
 }
