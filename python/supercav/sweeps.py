@@ -13,6 +13,7 @@ from collections.abc import Mapping
 from numbers import Integral
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from . import _supercav
@@ -70,7 +71,7 @@ def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, pr
     `chunk_size` runs. The columns are those of ``supercav sweep``'s
     results.csv: run, seed, the swept and sampled keys, then every metric.
     `progress` shows a tqdm bar: True always, False never, None (the default)
-    on a terminal or in a notebook.
+    on a terminal or in a notebook; anything else raises TypeError.
     """
     if client is not None and not hasattr(client, "scheduler_info"):
         raise TypeError(f"supercav.sweep: client must be a dask.distributed.Client, not {type(client).__name__} "
@@ -79,6 +80,10 @@ def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, pr
         raise _supercav.InputError(f"supercav.sweep: jobs must be a whole number of threads, 0 for all cores, not {jobs!r}")
     if chunk_size is not None and (not isinstance(chunk_size, Integral) or chunk_size < 1):
         raise _supercav.InputError(f"supercav.sweep: chunk_size must be a whole number of runs, at least 1, not {chunk_size!r}")
+    # Any string is truthy: progress="no" would show the bar.
+    if progress is not None and not isinstance(progress, (bool, np.bool_)):
+        raise TypeError(f"supercav.sweep: progress must be True, False or None (on a terminal or in a notebook), "
+                        f"not {progress!r}")
     text, source, base_dir = _read_spec(spec)
     sets = _overrides(overrides, "sweep")
     columns, total, plan_warnings = _supercav.sweep_plan(text, source, base_dir, sets)

@@ -73,6 +73,9 @@ def test_bad_sweep_input_raises_value_error(tmp_path):
         supercav.sweep(SWEEP, jobs=-1)
     with pytest.raises(ValueError, match=r"chunk_size must be a whole number of runs, at least 1, not 0"):
         supercav.sweep(SWEEP, chunk_size=0)
+    with pytest.raises(TypeError, match=r"^supercav\.sweep: progress must be True, False or None \(on a terminal or "
+                                        r"in a notebook\), not 'no'$"):
+        supercav.sweep(SWEEP, progress="no")
     with pytest.raises(TypeError, match=r"controller: a function is not a scenario value"):
         supercav.sweep(SWEEP, controller=lambda t, x, h: (0.1, 0.03))
     with pytest.raises(TypeError, match=r"^supercav\.sweep: spec must be a sweep file's path or a dict, not int$"):
