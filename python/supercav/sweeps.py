@@ -60,15 +60,16 @@ def _progress_bar(total: int, progress: bool | None):
     return tqdm(total=total, unit="run", desc="sweep", disable=None if progress is None else not progress)
 
 
-def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, progress: bool | None = None,
+def sweep(spec, client=None, *, jobs: int | None = None, chunk_size: int | None = None, progress: bool | None = None,
           **overrides) -> pd.DataFrame:
     """Runs a sweep and returns its results, one row per run.
 
     `spec` is a sweep file's path or the same content as a dict. `overrides`
     (dotted ``--set`` keys) take precedence over the file's ``[set]``. Without
-    `client` the runs share `jobs` threads here (0: all cores); with a
+    `client` the runs share `jobs` threads here (0 or None: all cores); with a
     ``dask.distributed.Client`` they go to its workers in chunks of
-    `chunk_size` runs. The columns are those of ``supercav sweep``'s
+    `chunk_size` runs, on the workers' threads (`jobs` with a `client`
+    raises InputError). The columns are those of ``supercav sweep``'s
     results.csv: run, seed, the swept and sampled keys, then every metric.
     `progress` shows a tqdm bar: True always, False never, None (the default)
     on a terminal or in a notebook; anything else raises TypeError.
@@ -76,8 +77,11 @@ def sweep(spec, client=None, *, jobs: int = 0, chunk_size: int | None = None, pr
     if client is not None and not hasattr(client, "scheduler_info"):
         raise TypeError(f"supercav.sweep: client must be a dask.distributed.Client, not {type(client).__name__} "
                         "(the number of threads is jobs=)")
-    if not isinstance(jobs, Integral) or jobs < 0:
+    if jobs is not None and (not isinstance(jobs, Integral) or jobs < 0):
         raise _supercav.InputError(f"supercav.sweep: jobs must be a whole number of threads, 0 for all cores, not {jobs!r}")
+    if client is not None and jobs is not None:
+        raise _supercav.InputError(f"supercav.sweep: jobs={jobs!r} and client= cannot both be given: jobs is the number of "
+                                   "threads of a local sweep, while the client's runs use its workers' threads")
     if chunk_size is not None and (not isinstance(chunk_size, Integral) or chunk_size < 1):
         raise _supercav.InputError(f"supercav.sweep: chunk_size must be a whole number of runs, at least 1, not {chunk_size!r}")
     # Any string is truthy: progress="no" would show the bar.

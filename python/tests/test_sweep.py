@@ -1,6 +1,7 @@
 """supercav.sweep: the command line's rows, locally and on a Dask cluster."""
 
 import subprocess
+import types
 
 import pandas as pd
 import pytest
@@ -53,6 +54,17 @@ def test_sweep_on_a_local_cluster_equals_the_local_sweep_row_for_row(sweep_file)
         assert len(client.scheduler_info()["workers"]) == 2
         on_cluster = supercav.sweep(sweep_file, client=client, chunk_size=4)
     pd.testing.assert_frame_equal(on_cluster, local)
+
+
+def test_jobs_is_refused_with_a_client(sweep_file):
+    # Refused before the client is used: a stand-in with a Client's scheduler_info will do.
+    client = types.SimpleNamespace(scheduler_info=lambda: {"workers": {"w": {}}})
+    for jobs in (0, 2):
+        with pytest.raises(supercav.InputError) as error:
+            supercav.sweep(sweep_file, client=client, jobs=jobs)
+        assert str(error.value) == (f"supercav.sweep: jobs={jobs} and client= cannot both be given: jobs is the "
+                                    "number of threads of a local sweep, while the client's runs use its workers' "
+                                    "threads")
 
 
 def test_bad_sweep_input_raises_value_error(tmp_path):
