@@ -280,10 +280,17 @@ def controls_figure(run) -> plt.Figure:
     return fig
 
 
-def save_figure(fig: plt.Figure, path: Path, dpi: int) -> Path:
-    """Saves without metadata, so the same data give the same bytes; closes the figure."""
+def save_figure(fig: plt.Figure, path: str | Path, dpi: int = 200) -> Path:
+    """Saves to a .png, .pdf or .svg file (the format from its suffix) without
+    metadata, so the same data give the same bytes; closes the figure and
+    returns the path. Raises InputError for another suffix."""
+    path = Path(path)
+    # The metadata entries each backend writes with the time or the software version.
     metadata = {".png": {"Software": None}, ".svg": {"Creator": None, "Date": None},
-                ".pdf": {"Creator": None, "Producer": None, "CreationDate": None}}[path.suffix]
+                ".pdf": {"Creator": None, "Producer": None, "CreationDate": None}}.get(path.suffix)
+    if metadata is None:
+        raise _supercav.InputError(f"save_figure: {path}: the name must end in .png, .pdf or .svg (the format is "
+                                   "read from it)")
     fig.savefig(path, dpi=dpi, metadata=metadata)
     plt.close(fig)
     return path

@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
+from . import _supercav
 from .quantities import all_quantities, axis_label
 
 #: Metrics shown by default: every number but the divergence and invalidity
@@ -40,6 +41,29 @@ def metric_label(name: str) -> str:
     return axis_label(name)
 
 
+_METRIC_NAMES = frozenset(q.name for q in all_quantities() if q.kind == "metric")
+
+
+def _metric_names(metrics: str | Sequence[str], results: pd.DataFrame, function: str) -> list[str]:
+    """`metrics` as a list (one name alone is a list of one), each a column of
+    `results`; raises InputError naming an unknown one and the metrics there are."""
+    names = [metrics] if isinstance(metrics, str) else list(metrics)
+    for name in names:
+        if name not in results.columns:
+            known = [column for column in results.columns if column in _METRIC_NAMES]
+            raise _supercav.InputError(f"{function}: metrics: {name!r} is not a column of the results; their metrics: "
+                                       f"{', '.join(known) or 'none'}")
+    return names
+
+
+def _check_swept(name: str, argument: str, results: pd.DataFrame) -> None:
+    """Raises InputError when the swept column `name` is not in `results`, listing those that are."""
+    if name not in results.columns:
+        swept = [column for column in results.columns if column not in _METRIC_NAMES and column not in ("run", "seed")]
+        raise _supercav.InputError(f"metric_panels: {argument}: {name!r} is not a column of the results; their swept "
+                                   f"and sampled keys: {', '.join(swept) or 'none'}")
+
+
 def _wants_log(values: np.ndarray) -> bool:
     finite = values[np.isfinite(values)]
     return finite.size > 0 and finite.min() > 0 and finite.max() / finite.min() >= _LOG_SPAN
@@ -56,7 +80,7 @@ def _panel_grid(count: int, columns: int, width: float, height: float, sharex: b
 def metric_panels(
     results: pd.DataFrame,
     key: str,
-    metrics: Sequence[str] = DEFAULT_METRICS,
+    metrics: str | Sequence[str] = DEFAULT_METRICS,
     hue: str | None = None,
     title: str | None = None,
     columns: int = 4,
@@ -65,7 +89,13 @@ def metric_panels(
     runs at each value that did not diverge, with their min-max band (a value
     where every run diverged has no point); the ``diverged`` panel shows the
     diverged share of all runs. With ``hue`` (another swept column), one line per
-    value of it. Axes turn logarithmic when the values span more than a factor of 20."""
+    value of it. ``metrics`` names the panels (one name alone gives one panel).
+    Axes turn logarithmic when the values span more than a factor of 20.
+    Raises InputError for a key, hue or metric that is not a column of ``results``."""
+    _check_swept(key, "key", results)
+    if hue is not None:
+        _check_swept(hue, "hue", results)
+    metrics = _metric_names(metrics, results, "metric_panels")
     groups = [(None, results)] if hue is None else list(results.groupby(hue, sort=True))
     fig, axes = _panel_grid(len(metrics), columns, 3.6, 2.7, sharex=True)
     log_x = _wants_log(results[key].to_numpy(dtype=float))
@@ -112,7 +142,11 @@ def trajectory_overlay(
     height -z with its reference, immersion of the transom, fin and cavitator
     deflections. ``trajectories`` maps a label to a trajectory.csv frame, drawn
     in that order (put the noisiest first so it does not hide the others);
-    ``window`` limits the time axis, s."""
+    ``window`` limits the time axis, s. Raises TypeError when ``trajectories``
+    is not a mapping (a list has no labels for the legend)."""
+    if not isinstance(trajectories, Mapping):
+        raise TypeError(f"trajectory_overlay: trajectories must map a label to a trajectory frame, as "
+                        f"{{'15 m': run.to_dataframe()}}, not {type(trajectories).__name__}")
     panels = [
         ("height $-z$ [m]", lambda t: -t["z"]),
         (axis_label("immersion", unit="mm"), lambda t: 1e3 * t["immersion"]),
@@ -138,11 +172,13 @@ def trajectory_overlay(
 
 
 def metric_distributions(
-    results: pd.DataFrame, metrics: Sequence[str] = DEFAULT_METRICS, title: str | None = None, columns: int = 4
+    results: pd.DataFrame, metrics: str | Sequence[str] = DEFAULT_METRICS, title: str | None = None, columns: int = 4
 ) -> Figure:
     """Histogram of every metric over the runs (a Monte Carlo study), with the
     median marked. Metrics that are the same in every run are named in the
-    title instead of drawn."""
+    title instead of drawn. Raises InputError for a metric that is not a column
+    of ``results``."""
+    metrics = _metric_names(metrics, results, "metric_distributions")
     varying = [m for m in metrics if m != "diverged" and results[m].nunique(dropna=True) > 1]
     constant = [m for m in metrics if m != "diverged" and results[m].nunique(dropna=True) == 1]
     fig, axes = _panel_grid(len(varying), columns, 3.4, 2.5)

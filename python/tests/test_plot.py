@@ -209,3 +209,16 @@ def test_plot_module_help_and_bad_arguments(tmp_path, python_env):
     assert exported.returncode == 2
     assert exported.stderr.startswith(f"supercav.plot: error: {tmp_path}/trajectory.csv: no such file; "
                                       "the folder holds run.h5: figures are drawn from a CSV run folder")
+
+
+def test_save_figure_takes_a_str_or_a_path_and_refuses_an_unknown_suffix(paper_run, tmp_path):
+    as_str = plot.save_figure(plot.trajectory_figure(paper_run), str(tmp_path / "a.png"))
+    as_path = plot.save_figure(plot.trajectory_figure(paper_run), tmp_path / "b.png")
+    assert as_str == tmp_path / "a.png" and as_str.read_bytes()[:8] == PNG_SIGNATURE
+    assert as_path.read_bytes() == as_str.read_bytes()  # no metadata: the same figure, the same bytes
+    fig = plot.trajectory_figure(paper_run)
+    with pytest.raises(supercav.InputError) as error:
+        plot.save_figure(fig, tmp_path / "a.jpg")
+    assert str(error.value) == (f"save_figure: {tmp_path}/a.jpg: the name must end in .png, .pdf or .svg "
+                                "(the format is read from it)")
+    assert not (tmp_path / "a.jpg").exists()

@@ -4,6 +4,7 @@ import json
 import subprocess
 
 import numpy as np
+import pytest
 
 import supercav
 from supercav import plot
@@ -28,6 +29,33 @@ def test_metric_panels_and_distributions(tmp_path):
     fig = render(plot.metric_panels(rows, "maneuver.amplitude"), tmp_path / "panels.png")
     assert [ax for ax in fig.axes if ax.get_visible()][-1].get_xlabel() == "manoeuvre amplitude $A$ [m]"
     render(plot.metric_distributions(rows), tmp_path / "distributions.png")
+
+
+def test_unknown_columns_are_named_with_the_known_ones():
+    rows = supercav.sweep(SWEEP)
+    with pytest.raises(supercav.InputError) as error:
+        plot.metric_panels(rows, "maneuver.amplitude", metrics=["max_abs_z_error", "max_z_error"])
+    assert str(error.value).startswith("metric_panels: metrics: 'max_z_error' is not a column of the results; their "
+                                       "metrics: diverged, ")
+    assert "max_abs_z_error" in str(error.value).split(": ")[-1].split(", ")
+    with pytest.raises(supercav.InputError, match=r"^metric_distributions: metrics: 'rms' is not a column"):
+        plot.metric_distributions(rows, metrics=["rms"])
+    with pytest.raises(supercav.InputError) as error:
+        plot.metric_panels(rows, "maneuver.amplitud")
+    assert str(error.value) == ("metric_panels: key: 'maneuver.amplitud' is not a column of the results; their swept "
+                                "and sampled keys: maneuver.amplitude, cavity.noise.seed")
+    with pytest.raises(supercav.InputError, match=r"^metric_panels: hue: 'seed.x' is not a column"):
+        plot.metric_panels(rows, "maneuver.amplitude", hue="seed.x")
+    with pytest.raises(TypeError, match=r"^trajectory_overlay: trajectories must map a label to a trajectory frame"):
+        plot.trajectory_overlay([rows])
+
+
+def test_one_metric_may_be_named_alone():
+    rows = supercav.sweep(SWEEP)
+    for fig in (plot.metric_panels(rows, "maneuver.amplitude", metrics="max_abs_z_error"),
+                plot.metric_distributions(rows, metrics="max_abs_z_error")):
+        shown = [ax for ax in fig.axes if ax.get_visible()]
+        assert len(shown) == 1 and "max|z - z_{ref}|" in shown[0].get_ylabel() + shown[0].get_xlabel()
 
 
 def test_medians_leave_out_diverged_runs_and_the_share_is_shown_apart():
