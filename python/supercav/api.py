@@ -211,12 +211,16 @@ class Result:
 
     def to_mat(self, path: str | PathLike) -> Path:
         """Writes the run as a MATLAB/Octave .mat file (level 5, scipy.io.savemat)
-        with the tree of `export_tree`; returns the path. In MATLAB:
+        with the tree of `export_tree`, every vector a column (n x 1, 0 x 1 when
+        empty) as the engine writes it; returns the path. In MATLAB:
         ``r = load("run.mat"); plot(r.trajectory.t, r.trajectory.z)``."""
         from scipy.io import savemat
 
         tree = self.export_tree()
         tree["metrics"] = {k: np.bool_(v) if isinstance(v, bool) else v for k, v in tree["metrics"].items()}
+        # savemat writes an empty vector as 0x0; the engine writes every vector n x 1, so a run without
+        # planing has 0x1 episode columns.
+        tree["planing_episodes"] = {k: v.reshape(-1, 1) for k, v in tree["planing_episodes"].items()}
         # As named: savemat would otherwise append .mat to a path it cannot open.
         savemat(path, tree, oned_as="column", appendmat=False)
         return Path(path)

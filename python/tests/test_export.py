@@ -59,6 +59,13 @@ def test_to_mat_writes_the_same_tree(tmp_path, run):
     check_mat(loadmat(run.to_mat(tmp_path / "python.mat")), run)
 
 
+def test_a_run_without_planing_has_0x1_episode_columns_in_both_writers(cli, tmp_path, run):
+    assert len(run.planing_episodes) == 0
+    for path in (cli_export(cli, tmp_path / "mat", "mat"), run.to_mat(tmp_path / "python.mat")):
+        episodes = scipy.io.loadmat(path)["planing_episodes"][0, 0]
+        assert [episodes[name].shape for name in ("start", "end", "mode")] == [(0, 1)] * 3, path
+
+
 def test_to_mat_writes_the_path_it_is_given_or_nothing(tmp_path, run):
     assert run.to_mat(tmp_path / "run") == tmp_path / "run"
     check_mat(scipy.io.loadmat(tmp_path / "run", appendmat=False, simplify_cells=True), run)
