@@ -50,47 +50,6 @@ bool is_unset_word(const FieldValue& value) {
   return lower == "unset" || lower == "none" || lower == "null";
 }
 
-template <class Field>
-void assign(Field& field, const FieldValue& value, std::string_view source, std::string_view key) {
-  const auto fail = [&](std::string reason) {
-    throw InputError(std::string(source), std::string(key), std::move(reason));
-  };
-  if constexpr (is_one_of_doubles<Field>) {
-    double number = 0.0;
-    if (const auto* d = std::get_if<double>(&value)) number = *d;
-    else if (const auto* i = std::get_if<std::int64_t>(&value)) number = static_cast<double>(*i);
-    else if (std::is_same_v<Field, std::optional<double>> && is_unset_word(value)) {
-      // As `keys` and scenario.toml show an optional key without a value.
-      fail(fmt::format("expected a number, got {}: leave the key out to keep it unset; one that a file or its "
-                       "base sets cannot be unset, so start from a base that leaves it unset",
-                       value_text(value)));
-    } else {
-      fail("expected a number, got " + value_text(value));
-    }
-    if (!std::isfinite(number)) fail("must be finite, got " + value_text(value));
-    field = number;
-  } else if constexpr (std::is_same_v<Field, bool>) {
-    if (const auto* b = std::get_if<bool>(&value)) field = *b;
-    else fail("expected true or false, got " + value_text(value));
-  } else if constexpr (std::is_same_v<Field, std::string>) {
-    if (const auto* text = std::get_if<std::string>(&value)) field = *text;
-    else fail("expected a name, got " + value_text(value));
-  } else {
-    const auto* i = std::get_if<std::int64_t>(&value);
-    // value_text drops a whole double's ".0": "expected an integer, got 7" would contradict itself.
-    if (!i) fail("expected an integer, got " + toml_value_text(value));
-    if constexpr (std::is_same_v<Field, std::uint64_t>) {
-      if (*i < 0) fail("must be >= 0, got " + value_text(value));
-      field = static_cast<std::uint64_t>(*i);
-    } else {
-      if (*i < std::numeric_limits<Field>::min() || *i > std::numeric_limits<Field>::max()) {
-        fail("out of range, got " + value_text(value));
-      }
-      field = static_cast<Field>(*i);
-    }
-  }
-}
-
 // "20%", "15deg", "30Hz": a number with a unit the scenario does not take, and,
 // where the suffix is of the key's unit, what it is in that unit.
 std::string unit_suffix_hint(std::string_view literal, std::string_view key) {
@@ -128,6 +87,50 @@ std::string unit_suffix_hint(std::string_view literal, std::string_view key) {
     return fmt::format(": give the number alone, {} ({} would be {:.4g})", unit_text, literal, value * factor);
   }
   return {};
+}
+
+template <class Field>
+void assign(Field& field, const FieldValue& value, std::string_view source, std::string_view key) {
+  const auto fail = [&](std::string reason) {
+    throw InputError(std::string(source), std::string(key), std::move(reason));
+  };
+  if constexpr (is_one_of_doubles<Field>) {
+    double number = 0.0;
+    if (const auto* d = std::get_if<double>(&value)) number = *d;
+    else if (const auto* i = std::get_if<std::int64_t>(&value)) number = static_cast<double>(*i);
+    else if (std::is_same_v<Field, std::optional<double>> && is_unset_word(value)) {
+      // As `keys` and scenario.toml show an optional key without a value.
+      fail(fmt::format("expected a number, got {}: leave the key out to keep it unset; one that a file or its "
+                       "base sets cannot be unset, so start from a base that leaves it unset",
+                       value_text(value)));
+    } else if (const auto* text = std::get_if<std::string>(&value)) {
+      // "30Hz" quoted, as a TOML file or a Python string gives it, gets --set's hint.
+      fail("expected a number, got " + value_text(value) + unit_suffix_hint(*text, key));
+    } else {
+      fail("expected a number, got " + value_text(value));
+    }
+    if (!std::isfinite(number)) fail("must be finite, got " + value_text(value));
+    field = number;
+  } else if constexpr (std::is_same_v<Field, bool>) {
+    if (const auto* b = std::get_if<bool>(&value)) field = *b;
+    else fail("expected true or false, got " + value_text(value));
+  } else if constexpr (std::is_same_v<Field, std::string>) {
+    if (const auto* text = std::get_if<std::string>(&value)) field = *text;
+    else fail("expected a name, got " + value_text(value));
+  } else {
+    const auto* i = std::get_if<std::int64_t>(&value);
+    // value_text drops a whole double's ".0": "expected an integer, got 7" would contradict itself.
+    if (!i) fail("expected an integer, got " + toml_value_text(value));
+    if constexpr (std::is_same_v<Field, std::uint64_t>) {
+      if (*i < 0) fail("must be >= 0, got " + value_text(value));
+      field = static_cast<std::uint64_t>(*i);
+    } else {
+      if (*i < std::numeric_limits<Field>::min() || *i > std::numeric_limits<Field>::max()) {
+        fail("out of range, got " + value_text(value));
+      }
+      field = static_cast<Field>(*i);
+    }
+  }
 }
 
 // A name such as receding_horizon, which --set accepts without TOML's quotes.

@@ -266,6 +266,13 @@ TEST(BadInput, WrongTypes) {
        "(150cm would be 1.5)"},
   };
   for (const auto& [set, expected] : unit_hints) EXPECT_EQ(error_of("", {set}), expected) << set;
+  // Quoted, as a file or a Python string gives it, the same hint.
+  EXPECT_EQ(error_of("[actuator]\nbandwidth = \"30Hz\"\n"),
+            "case.toml: actuator.bandwidth: expected a number, got \"30Hz\": give the number alone, in rad/s (30Hz "
+            "would be 188.5)");
+  EXPECT_EQ(error_of("", {"controller.delay_error=\"20 %\""}),
+            "--set: controller.delay_error: expected a number, got \"20 %\": give the number alone, without a unit "
+            "(20 % would be 0.2)");
   EXPECT_EQ(error_of("", {"vehicle.V=fast%"}), "--set: vehicle.V: 'fast%' is not a number, boolean or name");
   EXPECT_EQ(error_of("", {"vehicle.V=nan%"}), "--set: vehicle.V: 'nan%' is not a number, boolean or name");
   // An optional key's "unset", as `supercav keys` shows it, says why it cannot be given; other text does not.

@@ -111,6 +111,10 @@ KEYWORD = "supercav.simulate keyword argument"
          f"{KEYWORD}: controller.planing_compensation: expected true or false, got 1"),
         ({"vehicle.L": float("nan")}, f"{KEYWORD}: vehicle.L: must be finite, got nan"),
         ({"vehicle.L": "long"}, f"{KEYWORD}: vehicle.L: expected a number, got \"long\""),
+        ({"actuator.bandwidth": "30Hz"}, f"{KEYWORD}: actuator.bandwidth: expected a number, got \"30Hz\": give the "
+         "number alone, in rad/s (30Hz would be 188.5)"),
+        ({"controller": {"delay_error": "20%"}}, f"{KEYWORD}: controller.delay_error: expected a number, got \"20%\": "
+         "give the number alone, without a unit (20% would be 0.2)"),
         ({"cavity": {"Rc": 0.05}}, f"{KEYWORD}: cavity.Rc: Rc = 0.05 m must exceed the body radius R = 0.0508 m"),
         ({"vehicle.V": 1e8}, f"{KEYWORD}: vehicle.V: "
          "conflicts with simulation.dt: must not exceed the cavity delay tau = L/V = 1.8e-08 s, got 0.0001"),
