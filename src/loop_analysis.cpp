@@ -85,6 +85,18 @@ double diagonal_mu(const MatrixXcd& M) {
   return mu;
 }
 
+// bisect_stability for ends whose answers the caller has (from's is
+// `from_answer`, to's the other), each an eigenvalue problem not to solve again.
+Bracket bisect_known_change(const std::function<bool(double)>& stable, double from, double to, bool from_answer,
+                            double tol) {
+  double a = from, b = to;
+  while (std::abs(b - a) > tol * std::max(std::abs(a), std::abs(b))) {
+    const double c = 0.5 * (a + b);
+    (stable(c) == from_answer ? a : b) = c;
+  }
+  return Bracket{a, b};
+}
+
 }  // namespace
 
 ZeroOrderHold zero_order_hold(const MatrixXd& F, const MatrixXd& G, double T) {
@@ -193,10 +205,10 @@ GainRange stable_gain_range(const BrokenLoop& loop, double k_max, int scan_point
     double previous = 1.0;
     for (int i = 1; i <= scan_points; ++i) {
       const double k = std::pow(end, static_cast<double>(i) / scan_points);
-      if (!stable(k)) return bisect_stability(stable, previous, k, tol)->to_side;
+      if (!stable(k)) return bisect_known_change(stable, previous, k, true, tol).to_side;
       previous = k;
     }
-    if (end < 1.0 && !stable(0.0)) return bisect_stability(stable, previous, 0.0, tol)->to_side;
+    if (end < 1.0 && !stable(0.0)) return bisect_known_change(stable, previous, 0.0, true, tol).to_side;
     return std::nullopt;
   };
   return {first_unstable(1.0 / k_max).value_or(0.0), first_unstable(k_max)};
@@ -274,12 +286,7 @@ DiskMargin disk_margin(const MatrixXd& Phi, const MatrixXd& Gamma, const MatrixX
 std::optional<Bracket> bisect_stability(const std::function<bool(double)>& stable, double from, double to, double tol) {
   const bool from_answer = stable(from);
   if (stable(to) == from_answer) return std::nullopt;
-  double a = from, b = to;
-  while (std::abs(b - a) > tol * std::max(std::abs(a), std::abs(b))) {
-    const double c = 0.5 * (a + b);
-    (stable(c) == from_answer ? a : b) = c;
-  }
-  return Bracket{a, b};
+  return bisect_known_change(stable, from, to, from_answer, tol);
 }
 
 std::optional<Bracket> nearest_stability_change(const std::function<bool(double)>& stable, double from, double to,
@@ -291,7 +298,7 @@ std::optional<Bracket> nearest_stability_change(const std::function<bool(double)
   double previous = from;
   for (int k = 1; k <= steps; ++k) {
     const double point = k == steps ? to : from * std::pow(10.0, decades * k / steps);
-    if (stable(point) != from_answer) return bisect_stability(stable, previous, point, tol);
+    if (stable(point) != from_answer) return bisect_known_change(stable, previous, point, from_answer, tol);
     previous = point;
   }
   return std::nullopt;

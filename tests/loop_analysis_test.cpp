@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -298,6 +299,19 @@ TEST(NearestStabilityChange, FindsTheChangeNearestTheStartAndAWindowABisectionMi
   const auto wide = nearest_stability_change([](double x) { return x > 141.25; }, 1e4, 5e-324, 20, 1e-9);
   ASSERT_TRUE(wide);
   EXPECT_NEAR(wide->to_side, 141.25, 1e-6);
+}
+
+TEST(NearestStabilityChange, AsksEveryValueOnce) {
+  // Each answer is an eigenvalue problem in the loop analysis; the scan's
+  // points are the bisection's ends and are not asked again.
+  std::vector<double> asked;
+  const auto stable = [&](double x) {
+    asked.push_back(x);
+    return x > 141.25;
+  };
+  ASSERT_TRUE(nearest_stability_change(stable, 1e4, 1.0, 20, 1e-9));
+  std::sort(asked.begin(), asked.end());
+  EXPECT_EQ(std::adjacent_find(asked.begin(), asked.end()), asked.end());
 }
 
 TEST(LoopAnalysis, ARangeEndAtOrBeyondTheStartSearchesNothingThatWay) {
