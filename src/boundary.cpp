@@ -17,9 +17,6 @@ namespace {
   throw InputError(std::string(source), std::string(key), std::move(reason));
 }
 
-constexpr std::string_view noise_seed_key = "cavity.noise.seed";
-constexpr std::string_view noise_amplitude_key = "cavity.noise.amplitude";
-
 // The runs of one value as a sweep: a one-value grid over the noise seed without
 // seeds, a per-run noise seed with them; either way parameters[0] is the noise seed.
 SweepPlan evaluation_plan(const Scenario& scenario, std::string_view source, const BoundarySearch& search,
@@ -117,10 +114,11 @@ std::vector<std::string> boundary_warnings(const Scenario& scenario, const Bound
   if (std::optional<std::string> warning = unread_key_warning(scenario, search.key, flown)) {
     warnings.push_back(std::move(*warning));
   }
-  if (search.seeds > 1 && scenario.noise.amplitude == 0.0 && search.key != noise_amplitude_key) {
-    warnings.push_back(fmt::format("{} = 0, so every noise seed flies the same run: --seeds {} repeats each value's "
-                                   "run {} times",
-                                   noise_amplitude_key, search.seeds, search.seeds));
+  const std::optional<std::string> seeds_idle =
+      why_seeds_fly_one_run(scenario.noise, search.key == noise_amplitude_key);
+  if (search.seeds > 1 && seeds_idle) {
+    warnings.push_back(fmt::format("{}: --seeds {} repeats each value's run {} times", *seeds_idle, search.seeds,
+                                   search.seeds));
   }
   return warnings;
 }

@@ -17,6 +17,11 @@ std::optional<FieldProblem> NoiseParams::validate() const {
   return std::nullopt;
 }
 
+std::optional<std::string> why_seeds_fly_one_run(const NoiseParams& noise, bool amplitude_varies) {
+  if (noise.amplitude != 0.0 || amplitude_varies) return std::nullopt;
+  return fmt::format("{} = 0, so noise seeds change nothing", noise_amplitude_key);
+}
+
 WallNoise::WallNoise(const NoiseParams& params, double dt)
     : amplitude_(params.amplitude),
       phi_(std::exp(-params.bandwidth * dt)),

@@ -453,16 +453,16 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
   });
   if (timing && timing_gridded) warnings.push_back(std::move(*timing) + " (a swept point)");
   // Repetitions that draw nothing, or only a noise seed without noise, fly one run again and again.
-  const bool noisy = plan.base.noise.amplitude != 0.0 || swept("cavity.noise.amplitude");
+  const std::optional<std::string> seeds_idle = why_seeds_fly_one_run(plan.base.noise, swept(noise_amplitude_key));
   const bool draws = std::ranges::any_of(plan.sampled, [&](const SampledKey& sampled) {
-    return noisy || sampled.key != "cavity.noise.seed";
+    return !seeds_idle || sampled.key != noise_seed_key;
   });
   if (plan.repetitions > 1 && !draws) {
     warnings.push_back(fmt::format(
         "monte_carlo.runs: the {} runs of each grid point are the same run: {}", plan.repetitions,
-        !plan.sampled.empty() ? "cavity.noise.amplitude = 0, so their noise seeds change nothing"
-        : noisy ? "nothing is drawn (\"cavity.noise.seed\" = \"per-run\" gives each its own wall noise)"
-                : "nothing is drawn, and cavity.noise.amplitude = 0"));
+        !plan.sampled.empty() ? *seeds_idle
+        : !seeds_idle ? "nothing is drawn (\"cavity.noise.seed\" = \"per-run\" gives each its own wall noise)"
+                      : "nothing is drawn, and cavity.noise.amplitude = 0"));
   }
   return warnings;
 }

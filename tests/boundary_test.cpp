@@ -190,8 +190,8 @@ TEST(TrackingBoundary, WarnsForSeedsWithoutNoiseAndAKeyTheRunsDoNotRead) {
   search.key = "actuator.bandwidth";
   search.seeds = 3;
   EXPECT_EQ(boundary_warnings(quiet, search),
-            std::vector<std::string>{"cavity.noise.amplitude = 0, so every noise seed flies the same run: --seeds 3 "
-                                     "repeats each value's run 3 times"});
+            std::vector<std::string>{"cavity.noise.amplitude = 0, so noise seeds change nothing: --seeds 3 repeats "
+                                     "each value's run 3 times"});
   search.seeds = 0;
   EXPECT_TRUE(boundary_warnings(quiet, search).empty());
   // Searching the amplitude itself puts noise back into the runs.

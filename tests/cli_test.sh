@@ -162,9 +162,9 @@ check "the search over the shared key ran" grep -qF "both stable" err.txt
 check "a set key only analyze reads warns" grep -qxF 'supercav: warning: analysis.bandwidth_from: has no effect on a run: only supercav analyze reads it' err.txt
 rm -rf unread
 "$SUPERCAV" boundary --key actuator.bandwidth --from 40 --to 400 --seeds 2 --set cavity.noise.amplitude=0 --set simulation.duration=0.02 >/dev/null 2>err.txt || true
-check "seeds without noise warn" grep -qxF "supercav: warning: cavity.noise.amplitude = 0, so every noise seed flies the same run: --seeds 2 repeats each value's run 2 times" err.txt
+check "seeds without noise warn" grep -qxF "supercav: warning: cavity.noise.amplitude = 0, so noise seeds change nothing: --seeds 2 repeats each value's run 2 times" err.txt
 "$SUPERCAV" boundary "$SOURCE_DIR/scenarios/no_noise.toml" --key cavity.noise.amplitude --from 0 --to 0.2 --seeds 2 --set simulation.duration=0.02 >/dev/null 2>err.txt || true
-check "seeds over a searched noise amplitude do not warn" test "$(grep -c 'every noise seed' err.txt)" -eq 0
+check "seeds over a searched noise amplitude do not warn" test "$(grep -c 'noise seeds change nothing' err.txt)" -eq 0
 check "the search over the noise amplitude ran" grep -qF "both stable" err.txt
 "$SUPERCAV" analyze --set controller.type=receding_horizon --set controller.gains.k110=1e5 >/dev/null 2>err.txt
 check "analyze reads the gains under any type: no warning" test ! -s err.txt

@@ -32,6 +32,15 @@ TEST(WallNoise, ZeroAmplitudeIsSilent) {
   for (double v : draw({0.0, 600.0, 1}, 1e-4, 100)) EXPECT_EQ(v, 0.0);
 }
 
+TEST(WhySeedsFlyOneRun, OnlyWithoutNoiseThatNoRunBringsBack) {
+  const NoiseParams quiet{0.0, 600.0, 1};
+  EXPECT_EQ(why_seeds_fly_one_run(quiet, false), "cavity.noise.amplitude = 0, so noise seeds change nothing");
+  // The reason holds: another seed draws the same silence.
+  EXPECT_EQ(draw(quiet, 1e-4, 100), draw({0.0, 600.0, 2}, 1e-4, 100));
+  EXPECT_EQ(why_seeds_fly_one_run(quiet, true), std::nullopt);
+  EXPECT_EQ(why_seeds_fly_one_run({0.1, 600.0, 1}, false), std::nullopt);
+}
+
 TEST(WallNoise, StaysWithinTheAmplitude) {
   for (double v : draw({0.5, 600.0, 3}, 1e-4, 20000)) EXPECT_LE(std::abs(v), 0.5);
 }

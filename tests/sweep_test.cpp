@@ -909,7 +909,7 @@ TEST(SweepWarnings, RepetitionsThatDrawNothingThatChangesARun) {
                             "\"cavity.noise.seed\" = \"per-run\"\n";
   EXPECT_EQ(sweep_warnings(plan_of(quiet)),
             std::vector<std::string>{"monte_carlo.runs: the 3 runs of each grid point are the same run: "
-                                     "cavity.noise.amplitude = 0, so their noise seeds change nothing"});
+                                     "cavity.noise.amplitude = 0, so noise seeds change nothing"});
   // Noise that a grid or a draw brings, or another drawn key, makes the runs differ.
   EXPECT_TRUE(sweep_warnings(plan_of(quiet + "\"actuator.bandwidth\" = { uniform = [150.0, 250.0] }\n")).empty());
   EXPECT_TRUE(sweep_warnings(plan_of(quiet + "[grid]\n\"cavity.noise.amplitude\" = [0.0, 0.1]\n")).empty());

@@ -6,7 +6,10 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
+#include <string>
+#include <string_view>
 
 namespace supercav {
 
@@ -21,6 +24,16 @@ struct NoiseParams {
   /// 0 <= amplitude < 1 (the gap must stay open).
   std::optional<FieldProblem> validate() const;
 };
+
+/// The scenario keys of the noise seed and amplitude.
+inline constexpr std::string_view noise_seed_key = "cavity.noise.seed";
+inline constexpr std::string_view noise_amplitude_key = "cavity.noise.amplitude";
+
+/// Why runs that differ only in their noise seed all fly one run
+/// ("cavity.noise.amplitude = 0, so noise seeds change nothing"), or nothing
+/// when their seeds matter: without wall noise (amplitude 0 in `noise`, and
+/// `amplitude_varies` false: no run sets another amplitude) no draw reaches the gap.
+std::optional<std::string> why_seeds_fly_one_run(const NoiseParams& noise, bool amplitude_varies);
 
 /// The 64-bit Mersenne Twister, word for word std::mt19937_64 of the same seed.
 /// Written out because libstdc++'s twist branches on the low bit of every word,
