@@ -43,19 +43,20 @@ std::string one_of(const std::vector<std::string>& keys) {
 }
 
 
+// The actuator settings a file may give once for both channels, and each channel
+// for itself (actuator.fin.bandwidth), which then wins.
+constexpr std::array<std::string_view, 3> shared_actuator_keys = {"actuator.bandwidth", "actuator.max_deflection",
+                                                                  "actuator.max_rate"};
+
 // For a shared actuator setting (actuator.bandwidth, say) that serves only the
 // channels without their own: the two channel keys when both set theirs.
 std::optional<std::pair<std::string, std::string>> channels_overriding(const Scenario& scenario,
                                                                        std::string_view key) {
-  for (const std::string_view setting : {"bandwidth", "max_deflection", "max_rate"}) {
-    if (key != fmt::format("actuator.{}", setting)) continue;
-    std::string fin = fmt::format("actuator.fin.{}", setting);
-    std::string cavitator = fmt::format("actuator.cavitator.{}", setting);
-    if (get_field(scenario, fin) && get_field(scenario, cavitator)) {
-      return std::pair{std::move(fin), std::move(cavitator)};
-    }
-  }
-  return std::nullopt;
+  if (std::ranges::find(shared_actuator_keys, key) == shared_actuator_keys.end()) return std::nullopt;
+  std::string fin = fmt::format("actuator.fin.{}", leaf_of(key));
+  std::string cavitator = fmt::format("actuator.cavitator.{}", leaf_of(key));
+  if (!get_field(scenario, fin) || !get_field(scenario, cavitator)) return std::nullopt;
+  return std::pair{std::move(fin), std::move(cavitator)};
 }
 
 // A shared actuator setting that neither channel reads, as a warning.
@@ -159,7 +160,7 @@ std::vector<std::string> analysis_warnings(const Scenario& scenario, std::span<c
   std::vector<std::string> warnings = unit_warnings(scenario, true);
   // A shared actuator setting that neither channel reads is a mistake wherever it was given.
   const Scenario defaults;
-  for (const char* key : {"actuator.bandwidth", "actuator.max_deflection", "actuator.max_rate"}) {
+  for (const std::string_view key : shared_actuator_keys) {
     if (get_field(scenario, key) == get_field(defaults, key)) continue;
     if (std::optional<std::string> warning = overridden_shared_key_warning(scenario, key)) {
       warnings.push_back(std::move(*warning));

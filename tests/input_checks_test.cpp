@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 namespace supercav {
 namespace {
 
@@ -200,6 +202,26 @@ TEST(AnalysisWarnings, UnitWarningsAndOnlyTheKeysTheUserSet) {
   const std::vector<std::string> warnings = analysis_warnings(s, set);
   ASSERT_EQ(warnings.size(), 2u);
   EXPECT_EQ(warnings[1], "maneuver.rise: has no effect on the analysis: only a run reads it");
+}
+
+TEST(SharedActuatorKeys, EachWarnsForRunsAndAnalysisOnceBothChannelsSetTheirOwn) {
+  const std::vector<std::string> none;
+  const std::vector<std::string> flown = {"feedback_linearizing"};
+  // Each setting with a shared value and the channels' own (rad/s, rad, rad/s).
+  const std::vector<std::tuple<std::string, double, double>> settings = {
+      {"bandwidth", 150.0, 300.0}, {"max_deflection", 0.3, 0.4}, {"max_rate", 20.0, 30.0}};
+  for (const auto& [leaf, shared_value, value] : settings) {
+    Scenario s = paper_scenario();
+    const std::string shared = "actuator." + leaf;
+    set_field(s, shared, shared_value, "test");
+    set_field(s, "actuator.fin." + leaf, value, "test");
+    EXPECT_EQ(unread_key_warning(s, shared, flown), std::nullopt) << leaf;
+    set_field(s, "actuator.cavitator." + leaf, value, "test");
+    const std::string expected =
+        fmt::format("{}: has no effect: actuator.fin.{} and actuator.cavitator.{} are both set", shared, leaf, leaf);
+    EXPECT_EQ(unread_key_warning(s, shared, flown), expected);
+    EXPECT_EQ(analysis_warnings(s, none), std::vector<std::string>{expected});
+  }
 }
 
 }  // namespace
