@@ -358,12 +358,15 @@ std::size_t run_count(const SweepPlan& plan) {
 }
 
 std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
-  std::vector<std::string> flown = {plan.base.controller.type};
-  for (const GridAxis& axis : plan.grid) {
-    if (axis.key != "controller.type") continue;
-    flown.clear();
-    for (const FieldValue& value : axis.values) flown.push_back(std::get<std::string>(value));
-  }
+  // The values of `key` the runs fly: its grid axis', else `base`, the base scenario's.
+  const auto flown_values = [&]<typename T>(std::string_view key, const T& base) {
+    const auto axis = std::ranges::find(plan.grid, key, &GridAxis::key);
+    if (axis == plan.grid.end()) return std::vector<T>{base};
+    std::vector<T> values;
+    for (const FieldValue& value : axis->values) values.push_back(std::get<T>(value));
+    return values;
+  };
+  const std::vector<std::string> flown = flown_values("controller.type", plan.base.controller.type);
   std::vector<std::string> warnings;
   for (std::size_t i = 0; i < flown.size(); ++i) {
     Scenario flying = plan.base;
@@ -430,18 +433,9 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
     if (warning && std::ranges::find(warnings, *warning) == warnings.end()) warnings.push_back(std::move(*warning));
   }
   // A grid of durations or steps warns for its first point between two steps.
-  const auto grid_values = [&](std::string_view key, double base) {
-    for (const GridAxis& axis : plan.grid) {
-      if (axis.key != key) continue;
-      std::vector<double> values;
-      for (const FieldValue& value : axis.values) values.push_back(std::get<double>(value));
-      return values;
-    }
-    return std::vector<double>{base};
-  };
   std::optional<std::string> timing;
-  for (const double duration : grid_values("simulation.duration", plan.base.simulation.duration)) {
-    for (const double dt : grid_values("simulation.dt", plan.base.simulation.dt)) {
+  for (const double duration : flown_values("simulation.duration", plan.base.simulation.duration)) {
+    for (const double dt : flown_values("simulation.dt", plan.base.simulation.dt)) {
       SimulationOptions point = plan.base.simulation;
       point.duration = duration;
       point.dt = dt;
