@@ -210,6 +210,27 @@ class TomlPrecheck {
   bool in_header_ = false;
 };
 
+// toml++'s description of a parse error on line `line` of `text`, except that a
+// plain duplicate gets the key as that line writes it: toml++ garbles it
+// ('"sisimulation.duration" '). A clash of kinds ("... as table"), a line with an
+// inline table and a quote cut short keep toml++'s words.
+std::string parse_error_reason(std::string_view description, std::string_view text, std::size_t line) {
+  const bool redefined = description.find("cannot redefine existing") != std::string_view::npos &&
+                         description.find(" as ") == std::string_view::npos;
+  if (!redefined) return std::string(description);
+  for (std::size_t n = 1; n < line && text.find('\n') != std::string_view::npos; ++n) {
+    text.remove_prefix(text.find('\n') + 1);
+  }
+  const std::string_view written = text.substr(0, text.find('\n'));
+  std::string_view given = written.substr(0, std::min(written.find('='), written.find('#')));
+  while (!given.empty() && std::isspace(static_cast<unsigned char>(given.back()))) given.remove_suffix(1);
+  while (!given.empty() && std::isspace(static_cast<unsigned char>(given.front()))) given.remove_prefix(1);
+  const bool plain = written.find('{') == std::string_view::npos && !given.empty() &&
+                     std::ranges::count(given, '"') % 2 == 0 && std::ranges::count(given, '\'') % 2 == 0;
+  if (!plain) return std::string(description);
+  return fmt::format("{} is given a second time; a key or table may appear only once", given);
+}
+
 }  // namespace
 
 toml::table parse_toml(std::string_view text, std::string_view source) {
@@ -220,25 +241,8 @@ toml::table parse_toml(std::string_view text, std::string_view source) {
     return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     const std::size_t line = e.source().begin.line;
-    std::string description(e.description());
-    // toml++ garbles the key of a plain duplicate ('"sisimulation.duration" '), so the line names it;
-    // a clash of kinds ("... as table") keeps toml++'s words, and so does a line with an inline table.
-    std::string_view rest = text;
-    for (std::size_t n = 1; n < line && rest.find('\n') != std::string_view::npos; ++n) {
-      rest.remove_prefix(rest.find('\n') + 1);
-    }
-    std::string_view given = rest.substr(0, std::min({rest.find('\n'), rest.find('='), rest.find('#')}));
-    while (!given.empty() && std::isspace(static_cast<unsigned char>(given.back()))) given.remove_suffix(1);
-    while (!given.empty() && std::isspace(static_cast<unsigned char>(given.front()))) given.remove_prefix(1);
-    const bool plain_duplicate = description.find("cannot redefine existing") != std::string::npos &&
-                                 description.find(" as ") == std::string::npos &&
-                                 rest.substr(0, rest.find('\n')).find('{') == std::string_view::npos &&
-                                 !given.empty() && std::ranges::count(given, '"') % 2 == 0 &&
-                                 std::ranges::count(given, '\'') % 2 == 0;
-    if (plain_duplicate) {
-      description = fmt::format("{} is given a second time; a key or table may appear only once", given);
-    }
-    throw InputError(std::string(source), fmt::format("line {}", line), std::move(description));
+    throw InputError(std::string(source), fmt::format("line {}", line),
+                     parse_error_reason(e.description(), text, line));
   }
 }
 
