@@ -2,6 +2,7 @@
 
 #include "supercav/closed_loop.hpp"
 
+#include "batch_internal.hpp"
 #include "lane_kernel.hpp"
 
 #include <fmt/format.h>
@@ -203,16 +204,8 @@ bool one_batch_shape(std::span<const Scenario> scenarios) {
                      [&](const Scenario& s) { return batchable(s) && batch_shape(s) == shape; });
 }
 
-std::vector<SimulationResult> simulate_batch(std::span<const Scenario> scenarios, InstructionSet set) {
+std::vector<SimulationResult> detail::simulate_one_shape(std::span<const Scenario> scenarios, InstructionSet set) {
   std::vector<SimulationResult> results;
-  if (scenarios.empty()) return results;
-  if (!one_batch_shape(scenarios)) {
-    throw std::invalid_argument("simulate_batch: the runs are not batchable runs of one shape");
-  }
-  if (!lane_set(set).available()) {
-    throw std::invalid_argument(
-        fmt::format("simulate_batch: this processor cannot run {}", instruction_set_name(set)));
-  }
   results.reserve(scenarios.size());
   const std::size_t lanes = batch_lanes(set);
   for (std::size_t first = 0; first < scenarios.size(); first += lanes) {
@@ -220,6 +213,18 @@ std::vector<SimulationResult> simulate_batch(std::span<const Scenario> scenarios
     for (SimulationResult& r : LaneGroup(group, set).run(group.size())) results.push_back(std::move(r));
   }
   return results;
+}
+
+std::vector<SimulationResult> simulate_batch(std::span<const Scenario> scenarios, InstructionSet set) {
+  if (scenarios.empty()) return {};
+  if (!one_batch_shape(scenarios)) {
+    throw std::invalid_argument("simulate_batch: the runs are not batchable runs of one shape");
+  }
+  if (!lane_set(set).available()) {
+    throw std::invalid_argument(
+        fmt::format("simulate_batch: this processor cannot run {}", instruction_set_name(set)));
+  }
+  return detail::simulate_one_shape(scenarios, set);
 }
 
 std::vector<SimulationResult> simulate_batch(std::span<const Scenario> scenarios) {

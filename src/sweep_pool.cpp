@@ -3,6 +3,7 @@
 #include "supercav/batch_simulator.hpp"
 #include "supercav/closed_loop.hpp"
 
+#include "batch_internal.hpp"
 #include "sweep_internal.hpp"
 
 #include <algorithm>
@@ -10,10 +11,8 @@
 #include <exception>
 #include <limits>
 #include <mutex>
-#include <span>
 #include <string>
 #include <thread>
-#include <tuple>
 #include <utility>
 
 // The pool: runs of a plan simulated on worker threads, rows in run order.
@@ -34,47 +33,56 @@ std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::s
   // (simulate_batch equals simulate bit for bit), or a single run the lanes
   // cannot fly (the receding-horizon law's). A claim ends where the shape does,
   // so that such runs, and uneven ones (early divergence), spread over the
-  // threads. Each row lands in its own slot.
-  const std::size_t lanes = batch_lanes(widest_batch_instruction_set());
-  const auto claim = [&]() -> std::pair<std::size_t, std::size_t> {
+  // threads. Each row lands in its own slot. A claim keeps the runs it built,
+  // so that each run's scenario and shape are worked out once.
+  const InstructionSet set = widest_batch_instruction_set();
+  const std::size_t lanes = batch_lanes(set);
+  struct Claim {
+    std::size_t begin;
+    std::vector<SweepRun> runs;
+  };
+  const auto claim = [&]() -> Claim {
     std::size_t begin = next.load();
     for (;;) {
-      if (begin >= count) return {count, count};
-      std::size_t end = begin + 1;
-      if (const Scenario head = sweep_run(plan, first + begin).scenario; batchable(head)) {
-        const std::string shape = batch_shape(head);
-        for (; end < std::min(count, begin + lanes); ++end) {
-          const Scenario next_run = sweep_run(plan, first + end).scenario;
-          if (!batchable(next_run) || batch_shape(next_run) != shape) break;
+      if (begin >= count) return {count, {}};
+      std::vector<SweepRun> runs;
+      runs.push_back(sweep_run(plan, first + begin));
+      if (batchable(runs.front().scenario)) {
+        const std::string shape = batch_shape(runs.front().scenario);
+        for (std::size_t end = begin + 1; end < std::min(count, begin + lanes); ++end) {
+          SweepRun run = sweep_run(plan, first + end);
+          if (!batchable(run.scenario) || batch_shape(run.scenario) != shape) break;
+          runs.push_back(std::move(run));
         }
       }
-      if (next.compare_exchange_weak(begin, end)) return {begin, end};
+      if (next.compare_exchange_weak(begin, begin + runs.size())) return {begin, std::move(runs)};
     }
   };
-  const auto simulate_group = [&](std::size_t begin, std::size_t end) {
-    std::vector<SweepRun> runs;
+  const auto simulate_claim = [&](Claim claimed) {
     std::vector<Scenario> scenarios;
-    for (std::size_t i = begin; i < end; ++i) {
-      runs.push_back(sweep_run(plan, first + i));
+    scenarios.reserve(claimed.runs.size());
+    for (SweepRun& run : claimed.runs) {
       // Rows keep metrics only, which the simulator accumulates on every step
       // whatever the decimation; a sparse record saves allocating and faulting
       // in half a megabyte per run (a fifth of a run's time on a busy machine).
-      runs.back().scenario.simulation.decimate = std::numeric_limits<int>::max();
-      scenarios.push_back(runs.back().scenario);
+      // The same decimation for all keeps the claim's runs of one shape.
+      run.scenario.simulation.decimate = std::numeric_limits<int>::max();
+      scenarios.push_back(std::move(run.scenario));
     }
     std::vector<SimulationResult> results;
     if (scenarios.size() > 1) {
-      results = simulate_batch(scenarios);
+      results = detail::simulate_one_shape(scenarios, set);
     } else {
       results.push_back(simulate(scenarios.front()));
     }
-    for (std::size_t k = 0; k < runs.size(); ++k) {
-      rows[begin + k] = {runs[k].index, runs[k].seed, std::move(runs[k].parameters), results[k].metrics};
+    for (std::size_t k = 0; k < claimed.runs.size(); ++k) {
+      SweepRun& run = claimed.runs[k];
+      rows[claimed.begin + k] = {run.index, run.seed, std::move(run.parameters), results[k].metrics};
     }
   };
   const auto work = [&] {
     try {
-      for (auto [begin, end] = claim(); begin < count; std::tie(begin, end) = claim()) simulate_group(begin, end);
+      for (Claim claimed = claim(); claimed.begin < count; claimed = claim()) simulate_claim(std::move(claimed));
     } catch (...) {
       const std::lock_guard lock(error_mutex);
       if (!error) error = std::current_exception();
