@@ -97,7 +97,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
       const bool hdf5 = args->format == "hdf5";
       if (args->trajectories && !hdf5) throw InputError("--trajectories", args->format, "needs --format hdf5");
       const SweepPlan plan = load_sweep(args->file, overrides);
-      print_warnings(sweep_warnings(plan));
+      print_warnings(sweep_warnings(plan, args->trajectories));
       const std::filesystem::path dir = output_folder(args->out, plan.name, max_folder_name);
       const bool interactive = ::isatty(::fileno(stderr)) != 0;
       // The exports are written at the end, so the resumed sweep must ask for them again.

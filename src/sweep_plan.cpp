@@ -357,7 +357,7 @@ std::size_t run_count(const SweepPlan& plan) {
   return points * plan.repetitions;
 }
 
-std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
+std::vector<std::string> sweep_warnings(const SweepPlan& plan, bool keeps_trajectories) {
   // The values of `key` the runs fly: its grid axis', else `base`, the base scenario's.
   const auto flown_values = [&]<typename T>(std::string_view key, const T& base) {
     const auto axis = std::ranges::find(plan.grid, key, &GridAxis::key);
@@ -457,6 +457,11 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan) {
         !plan.sampled.empty() ? *seeds_idle
         : !seeds_idle ? "nothing is drawn (\"cavity.noise.seed\" = \"per-run\" gives each its own wall noise)"
                       : "nothing is drawn, and cavity.noise.amplitude = 0"));
+  }
+  if (swept("output.decimate") && !keeps_trajectories) {
+    warnings.push_back(
+        "output.decimate: swept, but it thins only the trajectories that --format hdf5 --trajectories keeps; "
+        "the results' rows are the same for every value");
   }
   return warnings;
 }

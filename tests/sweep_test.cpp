@@ -919,6 +919,14 @@ TEST(SweepWarnings, RepetitionsThatDrawNothingThatChangesARun) {
                                      "drawn, and cavity.noise.amplitude = 0"});
 }
 
+TEST(SweepWarnings, ASweptDecimationWithoutTrajectories) {
+  const SweepPlan plan = plan_of(std::string(short_runs) + "[grid]\n\"output.decimate\" = [1, 10]\n");
+  EXPECT_EQ(sweep_warnings(plan),
+            std::vector<std::string>{"output.decimate: swept, but it thins only the trajectories that --format hdf5 "
+                                     "--trajectories keeps; the results' rows are the same for every value"});
+  EXPECT_TRUE(sweep_warnings(plan, true).empty());
+}
+
 TEST(SweepWarnings, ASweptKeyThatNoRunsControllerReads) {
   const std::string horizon = "controller.receding_horizon.horizon: has no effect: only controller.type = "
                               "\"receding_horizon\" reads it";

@@ -82,8 +82,9 @@ std::size_t run_count(const SweepPlan& plan);
 /// uniform range's upper end and of each normal draw's mean plus two standard
 /// deviations (a bandwidth typed in hertz); and the swept or sampled keys
 /// that only a type no run flies reads; and [monte_carlo] repetitions that
-/// draw nothing that changes a run (no key, or a noise seed without noise).
-std::vector<std::string> sweep_warnings(const SweepPlan& plan);
+/// draw nothing that changes a run (no key, or a noise seed without noise);
+/// and a swept output.decimate when the sweep does not `keeps_trajectories`.
+std::vector<std::string> sweep_warnings(const SweepPlan& plan, bool keeps_trajectories = false);
 
 /// Seed of run `index`: the (index+1)-th output of splitmix64 started at
 /// `sweep_seed` (Steele, Lea, Flood 2014), shifted right by one bit so that it fits
