@@ -446,8 +446,21 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan, bool keeps_trajec
     return axis.key == "simulation.duration" || axis.key == "simulation.dt";
   });
   if (timing && timing_gridded) warnings.push_back(std::move(*timing) + " (a swept point)");
-  // Repetitions that draw nothing, or only a noise seed without noise, fly one run again and again.
-  const std::optional<std::string> seeds_idle = why_seeds_fly_one_run(plan.base.noise, swept(noise_amplitude_key));
+  for (const SampledKey& sampled : plan.sampled) {
+    if (sampled.key != "simulation.duration" && sampled.key != "simulation.dt") continue;
+    warnings.push_back(fmt::format("{}: drawn, so simulation.duration is almost never a whole number of a run's "
+                                   "steps; each run ends at its first step at or after it",
+                                   sampled.key));
+  }
+  // Repetitions that draw nothing, or only a noise seed without noise, fly one
+  // run again and again; a grid of amplitudes [0.0] is as quiet as a base without noise.
+  NoiseParams flown_noise = plan.base.noise;
+  const std::vector<double> amplitudes = flown_values(noise_amplitude_key, plan.base.noise.amplitude);
+  const auto noisy = std::ranges::find_if(amplitudes, [](double amplitude) { return amplitude != 0.0; });
+  flown_noise.amplitude = noisy == amplitudes.end() ? 0.0 : *noisy;
+  const bool amplitude_drawn =
+      std::ranges::any_of(plan.sampled, [](const SampledKey& sampled) { return sampled.key == noise_amplitude_key; });
+  const std::optional<std::string> seeds_idle = why_seeds_fly_one_run(flown_noise, amplitude_drawn);
   const bool draws = std::ranges::any_of(plan.sampled, [&](const SampledKey& sampled) {
     return !seeds_idle || sampled.key != noise_seed_key;
   });

@@ -898,6 +898,17 @@ TEST(SweepWarnings, ASweptDurationBetweenTwoSteps) {
             1u);
 }
 
+TEST(SweepWarnings, ADrawnDurationOrStep) {
+  EXPECT_EQ(sweep_warnings(plan_of("[monte_carlo]\nruns = 2\n\"simulation.duration\" = { uniform = [0.1, 0.2] }\n")),
+            std::vector<std::string>{"simulation.duration: drawn, so simulation.duration is almost never a whole "
+                                     "number of a run's steps; each run ends at its first step at or after it"});
+  EXPECT_EQ(sweep_warnings(plan_of("[set]\n\"simulation.duration\" = 0.1\n[monte_carlo]\nruns = 2\n"
+                                   "\"simulation.dt\" = { uniform = [1e-4, 2e-4] }\n"))
+                .front()
+                .substr(0, 20),
+            "simulation.dt: drawn");
+}
+
 TEST(SweepWarnings, RepetitionsThatDrawNothingThatChangesARun) {
   const std::string runs = std::string(short_runs) + "[monte_carlo]\nruns = 3\nseed = 5\n";
   EXPECT_EQ(sweep_warnings(plan_of(runs)),
@@ -913,6 +924,12 @@ TEST(SweepWarnings, RepetitionsThatDrawNothingThatChangesARun) {
   // Noise that a grid or a draw brings, or another drawn key, makes the runs differ.
   EXPECT_TRUE(sweep_warnings(plan_of(quiet + "\"actuator.bandwidth\" = { uniform = [150.0, 250.0] }\n")).empty());
   EXPECT_TRUE(sweep_warnings(plan_of(quiet + "[grid]\n\"cavity.noise.amplitude\" = [0.0, 0.1]\n")).empty());
+  // A grid of no noise at all over a noisy base.
+  const std::string noisy_base = std::string(short_runs) + "[grid]\n\"cavity.noise.amplitude\" = [0.0]\n"
+                                 "[monte_carlo]\nruns = 3\n\"cavity.noise.seed\" = \"per-run\"\n";
+  EXPECT_EQ(sweep_warnings(plan_of(noisy_base)),
+            std::vector<std::string>{"monte_carlo.runs: the 3 runs of each grid point are the same run: "
+                                     "cavity.noise.amplitude = 0, so noise seeds change nothing"});
   EXPECT_TRUE(sweep_warnings(plan_of(std::string(short_runs))).empty());
   EXPECT_EQ(sweep_warnings(plan_of("base = \"defaults\"\n" + runs)),
             std::vector<std::string>{"monte_carlo.runs: the 3 runs of each grid point are the same run: nothing is "
