@@ -332,7 +332,7 @@ PYBIND11_MODULE(_supercav, m) {
       },
       py::arg("toml_text"), py::arg("file"), py::arg("source"), py::arg("sets"), py::arg("controller") = py::none(),
       "Runs one scenario, with the scenario's controller or fn(t, x, history); returns (trajectory columns, "
-      "metrics, name, scenario dict, resolved TOML, input warnings (a function's run: unit warnings only, since "
+      "metrics, name, scenario dict, resolved TOML, input warnings (a function's run: the duration's only, since "
       "what it reads is its own), planing episodes as start/end/mode columns, "
       "run warnings).");
 

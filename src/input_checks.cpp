@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iterator>
 #include <numbers>
 
 namespace supercav {
@@ -101,12 +102,6 @@ std::optional<std::string> delay_error_warning(const Scenario& scenario) {
 
 // What a flown run warns about whoever flies it; the hertz check only where the
 // paper's law does.
-std::vector<std::string> common_flight_warnings(const Scenario& scenario, bool gains_fly) {
-  std::vector<std::string> warnings = unit_warnings(scenario, gains_fly);
-  if (std::optional<std::string> warning = duration_warning(scenario.simulation)) warnings.push_back(std::move(*warning));
-  return warnings;
-}
-
 }  // namespace
 
 std::optional<std::string> duration_warning(const SimulationOptions& simulation) {
@@ -242,12 +237,15 @@ bool paper_law_flies(std::span<const std::string> flown) {
 }
 
 std::vector<std::string> custom_controller_warnings(const Scenario& scenario) {
-  return common_flight_warnings(scenario, false);
+  std::vector<std::string> warnings;
+  if (std::optional<std::string> warning = duration_warning(scenario.simulation)) warnings.push_back(std::move(*warning));
+  return warnings;
 }
 
 std::vector<std::string> flight_warnings(const Scenario& scenario) {
   const std::array flown = {scenario.controller.type};
-  std::vector<std::string> warnings = common_flight_warnings(scenario, paper_law_flies(flown));
+  std::vector<std::string> warnings = unit_warnings(scenario, paper_law_flies(flown));
+  std::ranges::move(custom_controller_warnings(scenario), std::back_inserter(warnings));
   const Scenario defaults;
   for (const std::string& key : scenario_keys()) {
     if (get_field(scenario, key) == get_field(defaults, key)) continue;

@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
 #include <tuple>
 
 namespace supercav {
@@ -146,11 +148,15 @@ TEST(FlightWarnings, AControllerOfTheUsersGetsTheChecksThatDoNotDependOnTheEngin
   s.actuator.bandwidth = 30.0;                  // slow against the paper's gains, which a function need not use
   s.controller.receding_horizon.horizon = 0.2;  // a setting of an engine controller type
   EXPECT_TRUE(custom_controller_warnings(s).empty());
+  // The delay a function assumes is its own too: 20 does not make it assume 21 tau.
   s.controller.delay_error = 20.0;
+  EXPECT_TRUE(custom_controller_warnings(s).empty());
+  EXPECT_TRUE(std::ranges::any_of(flight_warnings(s), [](const std::string& w) {
+    return w.starts_with("controller.delay_error: 20 makes");
+  }));
   s.simulation.dt = 0.00015;
-  ASSERT_EQ(custom_controller_warnings(s).size(), 2u);
-  EXPECT_TRUE(custom_controller_warnings(s)[0].starts_with("controller.delay_error: 20 makes"));
-  EXPECT_TRUE(custom_controller_warnings(s)[1].starts_with("simulation.duration: 4 s is not a whole number"));
+  ASSERT_EQ(custom_controller_warnings(s).size(), 1u);
+  EXPECT_TRUE(custom_controller_warnings(s)[0].starts_with("simulation.duration: 4 s is not a whole number"));
 }
 
 TEST(PaperLawFlies, WhenTheTypeThatReadsTheGainsIsFlown) {

@@ -62,9 +62,9 @@ bool paper_law_flies(std::span<const std::string> flown);
 std::vector<std::string> flight_warnings(const Scenario& scenario);
 
 /// The warnings of a run flown by a controller of the user's (a Python
-/// function): the delay error that reads as a percentage and a duration
-/// between two steps; no hertz check against the paper's gains and no
-/// settings of controller types, since what the function reads is its own.
+/// function): a duration between two steps. The controller settings (gains,
+/// assumed delay, controller types) are not checked, since what the function
+/// reads is its own.
 std::vector<std::string> custom_controller_warnings(const Scenario& scenario);
 
 /// "key: has no effect: only controller.type = "X" reads it" when the one
