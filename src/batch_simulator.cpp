@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <memory>
 #include <stdexcept>
 
@@ -205,6 +206,7 @@ bool one_batch_shape(std::span<const Scenario> scenarios) {
 }
 
 std::vector<SimulationResult> detail::simulate_one_shape(std::span<const Scenario> scenarios, InstructionSet set) {
+  assert(one_batch_shape(scenarios) && lane_set(set).available());
   std::vector<SimulationResult> results;
   results.reserve(scenarios.size());
   const std::size_t lanes = batch_lanes(set);

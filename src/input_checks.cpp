@@ -104,6 +104,11 @@ std::optional<std::string> delay_error_warning(const Scenario& scenario) {
 // paper's law does.
 }  // namespace
 
+std::optional<std::string> why_seeds_fly_one_run(const NoiseParams& noise, bool amplitude_varies) {
+  if (noise.amplitude != 0.0 || amplitude_varies) return std::nullopt;
+  return fmt::format("{} = 0, so noise seeds change nothing", noise_amplitude_key);
+}
+
 std::optional<std::string> duration_warning(const SimulationOptions& simulation) {
   if (simulation.duration_is_whole_steps()) return std::nullopt;
   return fmt::format("simulation.duration: {:g} s is not a whole number of steps of simulation.dt = {:g} s; the run "

@@ -10,16 +10,11 @@ namespace supercav {
 
 std::optional<FieldProblem> NoiseParams::validate() const {
   if (auto problem = first_not_positive({{"cavity.noise.bandwidth", bandwidth}})) return problem;
-  if (auto problem = first_negative({{"cavity.noise.amplitude", amplitude}})) return problem;
+  if (auto problem = first_negative({{noise_amplitude_key, amplitude}})) return problem;
   if (amplitude >= 1.0) {
-    return FieldProblem{"cavity.noise.amplitude", fmt::format("must be < 1 so that the gap stays open, got {}", amplitude)};
+    return FieldProblem{std::string(noise_amplitude_key), fmt::format("must be < 1 so that the gap stays open, got {}", amplitude)};
   }
   return std::nullopt;
-}
-
-std::optional<std::string> why_seeds_fly_one_run(const NoiseParams& noise, bool amplitude_varies) {
-  if (noise.amplitude != 0.0 || amplitude_varies) return std::nullopt;
-  return fmt::format("{} = 0, so noise seeds change nothing", noise_amplitude_key);
 }
 
 WallNoise::WallNoise(const NoiseParams& params, double dt)

@@ -22,12 +22,13 @@ nlohmann::ordered_json metrics_json(const Metrics& metrics) {
 
 std::vector<std::string> run_warnings(std::string_view name, const Metrics& metrics) {
   std::vector<std::string> out;
+  // Six digits, as simulate's summary line gives the time: a step of 1e-5 s needs five decimals.
   if (!metrics.valid) {
-    out.push_back(fmt::format("run '{}' leaves the model's validity envelope at t = {:.4f} s: {}", name,
+    out.push_back(fmt::format("run '{}' leaves the model's validity envelope at t = {:g} s: {}", name,
                               metrics.invalid_at, metrics.invalid_reason));
   }
   if (metrics.diverged) {
-    out.push_back(fmt::format("run '{}' diverged at t = {:.4f} s: {}", name, metrics.diverged_at, metrics.stop_reason));
+    out.push_back(fmt::format("run '{}' diverged at t = {:g} s: {}", name, metrics.diverged_at, metrics.stop_reason));
   }
   return out;
 }

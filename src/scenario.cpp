@@ -103,11 +103,8 @@ void assign(Field& field, const FieldValue& value, std::string_view source, std:
       fail(fmt::format("expected a number, got {}: leave the key out to keep it unset; one that a file or its "
                        "base sets cannot be unset, so start from a base that leaves it unset",
                        value_text(value)));
-    } else if (const auto* text = std::get_if<std::string>(&value)) {
-      // "30Hz" quoted, as a TOML file or a Python string gives it, gets --set's hint.
-      fail("expected a number, got " + value_text(value) + unit_suffix_hint(*text, key));
     } else {
-      fail("expected a number, got " + value_text(value));
+      fail(not_a_number_reason(value, key));
     }
     if (!std::isfinite(number)) fail("must be finite, got " + value_text(value));
     field = number;
@@ -187,6 +184,12 @@ bool is_multiple(double span, double step) {
 }
 
 }  // namespace
+
+std::string not_a_number_reason(const FieldValue& value, std::string_view key) {
+  // "30Hz" quoted, as a TOML file or a Python string gives it, gets --set's hint.
+  const auto* text = std::get_if<std::string>(&value);
+  return "expected a number, got " + value_text(value) + (text ? unit_suffix_hint(*text, key) : std::string());
+}
 
 std::string value_text(const FieldValue& value) {
   return std::visit(

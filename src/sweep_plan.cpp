@@ -92,7 +92,7 @@ FieldValue normalise(const FieldValue& value, KeyKind kind, std::string_view sou
   }
   if (const auto* i = std::get_if<std::int64_t>(&value)) return static_cast<double>(*i);
   const auto* d = std::get_if<double>(&value);
-  if (!d) fail(source, key, fmt::format("expected a number, got {}", text));
+  if (!d) fail(source, key, not_a_number_reason(value, key));
   if (!std::isfinite(*d)) fail(source, key, fmt::format("must be finite, got {}", text));
   return value;
 }
@@ -442,15 +442,19 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan, bool keeps_trajec
       if (!timing) timing = duration_warning(point);
     }
   }
-  const bool timing_gridded = std::ranges::any_of(plan.grid, [](const GridAxis& axis) {
-    return axis.key == "simulation.duration" || axis.key == "simulation.dt";
-  });
+  const auto is_timing_key = [](std::string_view key) {
+    return key == "simulation.duration" || key == "simulation.dt";
+  };
+  const bool timing_gridded = std::ranges::any_of(plan.grid, is_timing_key, &GridAxis::key);
   if (timing && timing_gridded) warnings.push_back(std::move(*timing) + " (a swept point)");
+  std::vector<std::string> timing_drawn;
   for (const SampledKey& sampled : plan.sampled) {
-    if (sampled.key != "simulation.duration" && sampled.key != "simulation.dt") continue;
+    if (is_timing_key(sampled.key)) timing_drawn.push_back(sampled.key);
+  }
+  if (!timing_drawn.empty()) {
     warnings.push_back(fmt::format("{}: drawn, so simulation.duration is almost never a whole number of a run's "
                                    "steps; each run ends at its first step at or after it",
-                                   sampled.key));
+                                   fmt::join(timing_drawn, ", ")));
   }
   // Repetitions that draw nothing, or only a noise seed without noise, fly one
   // run again and again; a grid of amplitudes [0.0] is as quiet as a base without noise.
@@ -473,8 +477,8 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan, bool keeps_trajec
   }
   if (swept("output.decimate") && !keeps_trajectories) {
     warnings.push_back(
-        "output.decimate: swept, but it thins only the trajectories that --format hdf5 --trajectories keeps; "
-        "the results' rows are the same for every value");
+        "output.decimate: swept, but rows hold metrics, which every step feeds whatever the decimation, so every "
+        "value gives the same rows (only supercav sweep --format hdf5 --trajectories keeps the trajectories it thins)");
   }
   return warnings;
 }

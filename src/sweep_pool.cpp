@@ -41,16 +41,25 @@ std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::s
     std::size_t begin;
     std::vector<SweepRun> runs;
   };
+  // Rows keep metrics only, which the simulator accumulates on every step
+  // whatever the decimation; a sparse record saves allocating and faulting in
+  // half a megabyte per run (a fifth of a run's time on a busy machine). Set
+  // before shapes are compared, so that runs differing in decimation share lanes.
+  const auto metrics_run = [&](std::size_t i) {
+    SweepRun run = sweep_run(plan, first + i);
+    run.scenario.simulation.decimate = std::numeric_limits<int>::max();
+    return run;
+  };
   const auto claim = [&]() -> Claim {
     std::size_t begin = next.load();
     for (;;) {
       if (begin >= count) return {count, {}};
       std::vector<SweepRun> runs;
-      runs.push_back(sweep_run(plan, first + begin));
+      runs.push_back(metrics_run(begin));
       if (batchable(runs.front().scenario)) {
         const std::string shape = batch_shape(runs.front().scenario);
         for (std::size_t end = begin + 1; end < std::min(count, begin + lanes); ++end) {
-          SweepRun run = sweep_run(plan, first + end);
+          SweepRun run = metrics_run(end);
           if (!batchable(run.scenario) || batch_shape(run.scenario) != shape) break;
           runs.push_back(std::move(run));
         }
@@ -61,14 +70,7 @@ std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::s
   const auto simulate_claim = [&](Claim claimed) {
     std::vector<Scenario> scenarios;
     scenarios.reserve(claimed.runs.size());
-    for (SweepRun& run : claimed.runs) {
-      // Rows keep metrics only, which the simulator accumulates on every step
-      // whatever the decimation; a sparse record saves allocating and faulting
-      // in half a megabyte per run (a fifth of a run's time on a busy machine).
-      // The same decimation for all keeps the claim's runs of one shape.
-      run.scenario.simulation.decimate = std::numeric_limits<int>::max();
-      scenarios.push_back(std::move(run.scenario));
-    }
+    for (SweepRun& run : claimed.runs) scenarios.push_back(std::move(run.scenario));
     std::vector<SimulationResult> results;
     if (scenarios.size() > 1) {
       results = detail::simulate_one_shape(scenarios, set);

@@ -58,6 +58,12 @@ check "diverged run's summary line says so first" grep -qE "^paper: diverged at 
 check "diverged run warns with the reason" grep -qE "warning: run 'paper' diverged at t = [0-9.]+ s: \|theta\| = [0-9.]+ rad exceeds 1 rad$" err.txt
 check "diverged metrics" grep -q '"diverged": true' diverged/metrics.json
 rm -rf diverged
+# At a step of 1e-5 s the time of the stop needs five decimals in both lines.
+"$SUPERCAV" simulate --set actuator.bandwidth=20 --set simulation.dt=1e-5 --out diverged >out.txt 2>err.txt
+summary_time=$(sed -nE 's/^paper: diverged at t = ([0-9.e-]+) s,.*/\1/p' out.txt)
+warning_time=$(sed -nE "s/.*run 'paper' diverged at t = ([0-9.e-]+) s:.*/\1/p" err.txt)
+check "summary line and warning give the same time" test -n "$summary_time" -a "$summary_time" = "$warning_time"
+rm -rf diverged
 
 expect_bad_input "missing file" "no/such.toml: file: cannot be opened for reading" no/such.toml
 expect_bad_input "two overrides after one --set" \
@@ -175,7 +181,13 @@ check "an override analyze reads does not warn" test "$(grep -c 'has no effect' 
 check "the step under a sample time warns in analyze" grep -qxF 'supercav: warning: simulation.dt: has no effect on the analysis: the controller samples at controller.sample_time, and only a run reads the step' err.txt
 "$SUPERCAV" analyze --no-planing-chart --set simulation.dt=2e-4 "$SOURCE_DIR/scenarios/paper.toml" >/dev/null 2>err.txt
 check "the step as the sample time and a file's run settings do not warn in analyze" test ! -s err.txt
-rm -rf unread unread_sweep unread.toml
+printf '[set]\n"simulation.duration" = 0.002\n[grid]\n"output.decimate" = [1, 10]\n' > decimate.toml
+"$SUPERCAV" sweep decimate.toml --out decimate_sweep >/dev/null 2>err.txt
+check "a swept decimation without trajectories warns" grep -qF 'supercav: warning: output.decimate: swept, but rows hold metrics' err.txt
+"$SUPERCAV" sweep decimate.toml --out decimate_h5 --format hdf5 --trajectories >/dev/null 2>err.txt
+check "a swept decimation with trajectories does not warn" test "$(grep -c 'output.decimate' err.txt)" -eq 0
+check "the sweep with trajectories ran" test -s decimate_h5/results.h5
+rm -rf unread unread_sweep unread.toml decimate.toml decimate_sweep decimate_h5
 expect_bad_input "did you mean, spelling" "--set: actuator.bandwith: unknown key; did you mean actuator.bandwidth?" --set actuator.bandwith=100
 expect_bad_input "did you mean, section" "--set: noise.amplitude: unknown key; did you mean cavity.noise.amplitude?" --set noise.amplitude=0.2
 expect_bad_input "sweep file given to simulate" \

@@ -1,5 +1,7 @@
 #include "supercav/noise.hpp"
 
+#include "supercav/input_checks.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -746,6 +746,9 @@ TEST(BadInput, MalformedRangesAndDistributions) {
   // A value quoted in the file is text, and the message quotes it as written.
   EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = [\"100\"]\n"),
             "study.toml: actuator.bandwidth: expected a number, got \"100\"");
+  EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = [\"30Hz\"]\n"),
+            "study.toml: actuator.bandwidth: expected a number, got \"30Hz\": give the number alone, in rad/s "
+            "(30Hz would be 188.5)");
   EXPECT_EQ(message_of("[grid]\n\"controller.planing_compensation\" = [\"true\"]\n"),
             "study.toml: controller.planing_compensation: expected true or false, got \"true\"");
   EXPECT_EQ(message_of("[monte_carlo]\n\"cavity.noise.seed\" = \"per-run\"\n"),
@@ -902,11 +905,12 @@ TEST(SweepWarnings, ADrawnDurationOrStep) {
   EXPECT_EQ(sweep_warnings(plan_of("[monte_carlo]\nruns = 2\n\"simulation.duration\" = { uniform = [0.1, 0.2] }\n")),
             std::vector<std::string>{"simulation.duration: drawn, so simulation.duration is almost never a whole "
                                      "number of a run's steps; each run ends at its first step at or after it"});
-  EXPECT_EQ(sweep_warnings(plan_of("[set]\n\"simulation.duration\" = 0.1\n[monte_carlo]\nruns = 2\n"
-                                   "\"simulation.dt\" = { uniform = [1e-4, 2e-4] }\n"))
-                .front()
-                .substr(0, 20),
-            "simulation.dt: drawn");
+  // Both drawn: one warning names both.
+  EXPECT_EQ(sweep_warnings(plan_of("[monte_carlo]\nruns = 2\n\"simulation.duration\" = { uniform = [0.1, 0.2] }\n"
+                                   "\"simulation.dt\" = { uniform = [1e-4, 2e-4] }\n")),
+            std::vector<std::string>{"simulation.duration, simulation.dt: drawn, so simulation.duration is almost "
+                                     "never a whole number of a run's steps; each run ends at its first step at or "
+                                     "after it"});
 }
 
 TEST(SweepWarnings, RepetitionsThatDrawNothingThatChangesARun) {
@@ -939,8 +943,9 @@ TEST(SweepWarnings, RepetitionsThatDrawNothingThatChangesARun) {
 TEST(SweepWarnings, ASweptDecimationWithoutTrajectories) {
   const SweepPlan plan = plan_of(std::string(short_runs) + "[grid]\n\"output.decimate\" = [1, 10]\n");
   EXPECT_EQ(sweep_warnings(plan),
-            std::vector<std::string>{"output.decimate: swept, but it thins only the trajectories that --format hdf5 "
-                                     "--trajectories keeps; the results' rows are the same for every value"});
+            std::vector<std::string>{"output.decimate: swept, but rows hold metrics, which every step feeds whatever "
+                                     "the decimation, so every value gives the same rows (only supercav sweep --format "
+                                     "hdf5 --trajectories keeps the trajectories it thins)"});
   EXPECT_TRUE(sweep_warnings(plan, true).empty());
 }
 

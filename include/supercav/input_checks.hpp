@@ -49,6 +49,12 @@ std::vector<std::string> unit_warnings(const Scenario& scenario, bool gains_fly)
 /// goes on past the time asked for.
 std::optional<std::string> duration_warning(const SimulationOptions& simulation);
 
+/// Why runs that differ only in their noise seed all fly one run
+/// ("cavity.noise.amplitude = 0, so noise seeds change nothing"), or nothing
+/// when their seeds matter: without wall noise (amplitude 0 in `noise`, and
+/// `amplitude_varies` false: no run sets another amplitude) no draw reaches the gap.
+std::optional<std::string> why_seeds_fly_one_run(const NoiseParams& noise, bool amplitude_varies);
+
 /// Whether the paper's law, which controller.gains describe, is among the
 /// controller types flown.
 bool paper_law_flies(std::span<const std::string> flown);

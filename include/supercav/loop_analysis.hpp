@@ -161,7 +161,8 @@ std::optional<Bracket> bisect_stability(const std::function<bool(double)>& stabl
 
 /// The change of stability nearest `from` on the way to `to` (both positive):
 /// a geometric scan of `per_decade` points a decade finds the first point whose
-/// answer differs from stable(from), and bisect_stability refines that step.
+/// answer differs from stable(from), and a bisection refines that step (every
+/// value is asked once).
 /// nullopt when every point agrees with `from`. Unlike one bisection of the
 /// whole range, it does not jump over a window of the other answer wider than
 /// a step, nor report a change beyond a nearer one.

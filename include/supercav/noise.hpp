@@ -29,12 +29,6 @@ struct NoiseParams {
 inline constexpr std::string_view noise_seed_key = "cavity.noise.seed";
 inline constexpr std::string_view noise_amplitude_key = "cavity.noise.amplitude";
 
-/// Why runs that differ only in their noise seed all fly one run
-/// ("cavity.noise.amplitude = 0, so noise seeds change nothing"), or nothing
-/// when their seeds matter: without wall noise (amplitude 0 in `noise`, and
-/// `amplitude_varies` false: no run sets another amplitude) no draw reaches the gap.
-std::optional<std::string> why_seeds_fly_one_run(const NoiseParams& noise, bool amplitude_varies);
-
 /// The 64-bit Mersenne Twister, word for word std::mt19937_64 of the same seed.
 /// Written out because libstdc++'s twist branches on the low bit of every word,
 /// which a processor mispredicts half the time; here it is a mask (3.5 times

@@ -173,6 +173,11 @@ using FieldValue = std::variant<bool, std::int64_t, double, std::string>;
 /// doubles in their shortest form that reads back exactly.
 std::string value_text(const FieldValue& value);
 
+/// "expected a number, got X" for a value of the number key `key` that is not
+/// one, with the hint of a quoted number with a unit ("30Hz": give the number
+/// alone, in rad/s (30Hz would be 188.5)).
+std::string not_a_number_reason(const FieldValue& value, std::string_view key);
+
 /// `text` as a TOML basic string: quoted, with '"', '\\' and control
 /// characters escaped.
 std::string toml_string(std::string_view text);

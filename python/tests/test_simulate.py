@@ -166,7 +166,7 @@ def test_a_key_given_nested_and_dotted_is_refused_whichever_comes_first():
 
 
 def test_a_diverged_run_is_a_result():
-    with pytest.warns(supercav.RunWarning, match=r"run 'paper' diverged at t = \d\.\d{4} s"):
+    with pytest.warns(supercav.RunWarning, match=r"run 'paper' diverged at t = \d\.\d+ s"):
         run = supercav.simulate(**{"actuator.bandwidth": 20})
     assert run.metrics["diverged"] is True
     assert 0 < run.metrics["diverged_at"] < 4
