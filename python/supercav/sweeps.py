@@ -53,6 +53,11 @@ def run_chunk(text: str, source: str, base_dir: str, sets: list, first: int, cou
     return _supercav.run_batch(text, source, base_dir, sets, first, count, threads)[1]
 
 
+def _is_whole(value) -> bool:
+    """An integer, but not a bool: True would pass as 1 because bool is an Integral."""
+    return isinstance(value, Integral) and not isinstance(value, bool)
+
+
 def _progress_bar(total: int, progress: bool | None):
     """A tqdm bar (a widget in a notebook); None shows it only on a terminal."""
     from tqdm.auto import tqdm
@@ -77,12 +82,12 @@ def sweep(spec, client=None, *, jobs: int | None = None, chunk_size: int | None 
     if client is not None and not hasattr(client, "scheduler_info"):
         raise TypeError(f"supercav.sweep: client must be a dask.distributed.Client, not {type(client).__name__} "
                         "(the number of threads is jobs=)")
-    if jobs is not None and (not isinstance(jobs, Integral) or jobs < 0):
+    if jobs is not None and (not _is_whole(jobs) or jobs < 0):
         raise _supercav.InputError(f"supercav.sweep: jobs must be a whole number of threads, 0 for all cores, not {jobs!r}")
     if client is not None and jobs is not None:
         raise _supercav.InputError(f"supercav.sweep: jobs={jobs!r} and client= cannot both be given: jobs is the number of "
                                    "threads of a local sweep, while the client's runs use its workers' threads")
-    if chunk_size is not None and (not isinstance(chunk_size, Integral) or chunk_size < 1):
+    if chunk_size is not None and (not _is_whole(chunk_size) or chunk_size < 1):
         raise _supercav.InputError(f"supercav.sweep: chunk_size must be a whole number of runs, at least 1, not {chunk_size!r}")
     # Any string is truthy: progress="no" would show the bar.
     if progress is not None and not isinstance(progress, (bool, np.bool_)):

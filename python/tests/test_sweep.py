@@ -85,6 +85,11 @@ def test_bad_sweep_input_raises_value_error(tmp_path):
         supercav.sweep(SWEEP, jobs=-1)
     with pytest.raises(ValueError, match=r"chunk_size must be a whole number of runs, at least 1, not 0"):
         supercav.sweep(SWEEP, chunk_size=0)
+    # bool is an Integral: True must not pass as one thread or one run.
+    with pytest.raises(ValueError, match=r"jobs must be a whole number of threads, 0 for all cores, not True$"):
+        supercav.sweep(SWEEP, jobs=True)
+    with pytest.raises(ValueError, match=r"chunk_size must be a whole number of runs, at least 1, not True$"):
+        supercav.sweep(SWEEP, chunk_size=True)
     with pytest.raises(TypeError, match=r"^supercav\.sweep: progress must be True, False or None \(on a terminal or "
                                         r"in a notebook\), not 'no'$"):
         supercav.sweep(SWEEP, progress="no")
