@@ -46,8 +46,11 @@ _METRIC_NAMES = frozenset(q.name for q in all_quantities() if q.kind == "metric"
 
 def _metric_names(metrics: str | Sequence[str], results: pd.DataFrame, function: str) -> list[str]:
     """`metrics` as a list (one name alone is a list of one), each a column of
-    `results`; raises InputError naming an unknown one and the metrics there are."""
+    `results`; raises InputError for an empty list and naming an unknown one
+    and the metrics there are."""
     names = [metrics] if isinstance(metrics, str) else list(metrics)
+    if not names:
+        raise _supercav.InputError(f"{function}: metrics: none given")
     for name in names:
         if name not in results.columns:
             known = [column for column in results.columns if column in _METRIC_NAMES]
@@ -91,7 +94,8 @@ def metric_panels(
     diverged share of all runs. With ``hue`` (another swept column), one line per
     value of it. ``metrics`` names the panels (one name alone gives one panel).
     Axes turn logarithmic when the values span more than a factor of 20.
-    Raises InputError for a key, hue or metric that is not a column of ``results``."""
+    Raises InputError for a key, hue or metric that is not a column of
+    ``results``, or for no metrics."""
     _check_swept(key, "key", results)
     if hue is not None:
         _check_swept(hue, "hue", results)
@@ -176,12 +180,17 @@ def metric_distributions(
 ) -> Figure:
     """Histogram of every metric over the runs (a Monte Carlo study), with the
     median marked. Metrics that are the same in every run are named in the
-    title instead of drawn. Raises InputError for a metric that is not a column
-    of ``results``."""
+    title instead of drawn; when no metric varies, the figure is that title
+    alone. Raises InputError for a metric that is not a column of ``results``,
+    or for no metrics."""
     metrics = _metric_names(metrics, results, "metric_distributions")
     varying = [m for m in metrics if m != "diverged" and results[m].nunique(dropna=True) > 1]
     constant = [m for m in metrics if m != "diverged" and results[m].nunique(dropna=True) == 1]
-    fig, axes = _panel_grid(len(varying), columns, 3.4, 2.5)
+    if varying:
+        fig, axes = _panel_grid(len(varying), columns, 3.4, 2.5)
+    else:
+        # A grid of no panels has no rows, which matplotlib refuses.
+        fig, axes = plt.figure(figsize=(3.4 * columns, 0.8)), []
     for ax, metric in zip(axes, varying):
         values = results.loc[~results["diverged"].astype(bool), metric].to_numpy(dtype=float)
         values = values[np.isfinite(values)]

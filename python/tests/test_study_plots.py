@@ -56,6 +56,17 @@ def test_one_metric_may_be_named_alone():
                 plot.metric_distributions(rows, metrics="max_abs_z_error")):
         shown = [ax for ax in fig.axes if ax.get_visible()]
         assert len(shown) == 1 and "max|z - z_{ref}|" in shown[0].get_ylabel() + shown[0].get_xlabel()
+    # Every run lasts the full second: nothing to draw, the title names the value.
+    fig = plot.metric_distributions(rows, metrics="simulated_time")
+    assert not fig.axes and "the same in every run: simulated time $t_{end}$ [s] = 1" in fig._suptitle.get_text()
+
+
+def test_no_metrics_is_refused():
+    rows = supercav.sweep(SWEEP)
+    with pytest.raises(supercav.InputError, match=r"^metric_panels: metrics: none given$"):
+        plot.metric_panels(rows, "maneuver.amplitude", metrics=[])
+    with pytest.raises(supercav.InputError, match=r"^metric_distributions: metrics: none given$"):
+        plot.metric_distributions(rows, metrics=[])
 
 
 def test_medians_leave_out_diverged_runs_and_the_share_is_shown_apart():
