@@ -21,12 +21,12 @@ from matplotlib.figure import Figure
 from . import _supercav
 from .quantities import all_quantities, axis_label
 
+_METRICS = tuple(q.name for q in all_quantities() if q.kind == "metric")
+# The metrics that can be drawn: all but the stop and invalidity reasons, which are text.
+_NUMERIC_METRICS = tuple(name for name in _METRICS if name not in ("stop_reason", "invalid_reason"))
 #: Metrics shown by default: every number but the divergence and invalidity
-#: times, which exist only for some runs (the diverged share is shown instead);
-#: the stop and invalidity reasons are text.
-DEFAULT_METRICS: tuple[str, ...] = tuple(
-    q.name for q in all_quantities()
-    if q.kind == "metric" and q.name not in ("diverged_at", "stop_reason", "invalid_at", "invalid_reason"))
+#: times, which exist only for some runs (the diverged share is shown instead).
+DEFAULT_METRICS: tuple[str, ...] = tuple(name for name in _NUMERIC_METRICS if name not in ("diverged_at", "invalid_at"))
 
 # Ratio of largest to smallest positive value above which an axis is logarithmic.
 _LOG_SPAN = 20.0
@@ -41,30 +41,28 @@ def metric_label(name: str) -> str:
     return axis_label(name)
 
 
-_METRIC_NAMES = frozenset(q.name for q in all_quantities() if q.kind == "metric")
-
-
 def _metric_names(metrics: str | Sequence[str], results: pd.DataFrame, function: str) -> list[str]:
-    """`metrics` as a list (one name alone is a list of one), each a column of
-    `results`; raises InputError for an empty list and naming an unknown one
-    and the metrics there are."""
+    """`metrics` as a list (one name alone is a list of one), each a numeric
+    metric column of `results`; raises InputError for an empty list and naming
+    another name and the numeric metrics there are."""
     names = [metrics] if isinstance(metrics, str) else list(metrics)
     if not names:
         raise _supercav.InputError(f"{function}: metrics: none given")
+    known = [column for column in results.columns if column in _NUMERIC_METRICS]
     for name in names:
-        if name not in results.columns:
-            known = [column for column in results.columns if column in _METRIC_NAMES]
-            raise _supercav.InputError(f"{function}: metrics: {name!r} is not a column of the results; their metrics: "
-                                       f"{', '.join(known) or 'none'}")
+        if name not in known:
+            raise _supercav.InputError(f"{function}: metrics: {name!r} is not a numeric metric of the results; their "
+                                       f"numeric metrics: {', '.join(known) or 'none'}")
     return names
 
 
-def _check_swept(name: str, argument: str, results: pd.DataFrame) -> None:
-    """Raises InputError when the swept column `name` is not in `results`, listing those that are."""
-    if name not in results.columns:
-        swept = [column for column in results.columns if column not in _METRIC_NAMES and column not in ("run", "seed")]
-        raise _supercav.InputError(f"metric_panels: {argument}: {name!r} is not a column of the results; their swept "
-                                   f"and sampled keys: {', '.join(swept) or 'none'}")
+def _check_swept(name: str, argument: str, results: pd.DataFrame, function: str) -> None:
+    """Raises InputError when `name` is not a swept or sampled column of
+    `results` (a metric, the run or the seed is not), listing those that are."""
+    swept = [column for column in results.columns if column not in _METRICS and column not in ("run", "seed")]
+    if name not in swept:
+        raise _supercav.InputError(f"{function}: {argument}: {name!r} is not a swept or sampled key of the results; "
+                                   f"their swept and sampled keys: {', '.join(swept) or 'none'}")
 
 
 def _wants_log(values: np.ndarray) -> bool:
@@ -94,11 +92,12 @@ def metric_panels(
     diverged share of all runs. With ``hue`` (another swept column), one line per
     value of it. ``metrics`` names the panels (one name alone gives one panel).
     Axes turn logarithmic when the values span more than a factor of 20.
-    Raises InputError for a key, hue or metric that is not a column of
-    ``results``, or for no metrics."""
-    _check_swept(key, "key", results)
+    Raises InputError for a key or hue that is not a swept or sampled column
+    of ``results``, a metric that is not a numeric metric column of it, or no
+    metrics."""
+    _check_swept(key, "key", results, "metric_panels")
     if hue is not None:
-        _check_swept(hue, "hue", results)
+        _check_swept(hue, "hue", results, "metric_panels")
     metrics = _metric_names(metrics, results, "metric_panels")
     groups = [(None, results)] if hue is None else list(results.groupby(hue, sort=True))
     fig, axes = _panel_grid(len(metrics), columns, 3.6, 2.7, sharex=True)
@@ -181,8 +180,8 @@ def metric_distributions(
     """Histogram of every metric over the runs (a Monte Carlo study), with the
     median marked. Metrics that are the same in every run are named in the
     title instead of drawn; when no metric varies, the figure is that title
-    alone. Raises InputError for a metric that is not a column of ``results``,
-    or for no metrics."""
+    alone. Raises InputError for a metric that is not a numeric metric column
+    of ``results``, or for no metrics."""
     metrics = _metric_names(metrics, results, "metric_distributions")
     varying = [m for m in metrics if m != "diverged" and results[m].nunique(dropna=True) > 1]
     constant = [m for m in metrics if m != "diverged" and results[m].nunique(dropna=True) == 1]

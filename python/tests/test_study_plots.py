@@ -35,17 +35,26 @@ def test_unknown_columns_are_named_with_the_known_ones():
     rows = supercav.sweep(SWEEP)
     with pytest.raises(supercav.InputError) as error:
         plot.metric_panels(rows, "maneuver.amplitude", metrics=["max_abs_z_error", "max_z_error"])
-    assert str(error.value).startswith("metric_panels: metrics: 'max_z_error' is not a column of the results; their "
-                                       "metrics: diverged, ")
-    assert "max_abs_z_error" in str(error.value).split(": ")[-1].split(", ")
-    with pytest.raises(supercav.InputError, match=r"^metric_distributions: metrics: 'rms' is not a column"):
+    assert str(error.value).startswith("metric_panels: metrics: 'max_z_error' is not a numeric metric of the "
+                                       "results; their numeric metrics: diverged, ")
+    known = str(error.value).split(": ")[-1].split(", ")
+    assert "max_abs_z_error" in known and "stop_reason" not in known and "invalid_reason" not in known
+    with pytest.raises(supercav.InputError, match=r"^metric_distributions: metrics: 'rms' is not a numeric metric"):
         plot.metric_distributions(rows, metrics=["rms"])
+    # A text column or a swept key is a column of the results, but no metric to draw.
+    for column in ("stop_reason", "maneuver.amplitude"):
+        with pytest.raises(supercav.InputError, match=rf"^metric_panels: metrics: '{column}' is not a numeric metric"):
+            plot.metric_panels(rows, "maneuver.amplitude", metrics=[column])
     with pytest.raises(supercav.InputError) as error:
         plot.metric_panels(rows, "maneuver.amplitud")
-    assert str(error.value) == ("metric_panels: key: 'maneuver.amplitud' is not a column of the results; their swept "
-                                "and sampled keys: maneuver.amplitude, cavity.noise.seed")
-    with pytest.raises(supercav.InputError, match=r"^metric_panels: hue: 'seed.x' is not a column"):
+    assert str(error.value) == ("metric_panels: key: 'maneuver.amplitud' is not a swept or sampled key of the "
+                                "results; their swept and sampled keys: maneuver.amplitude, cavity.noise.seed")
+    with pytest.raises(supercav.InputError, match=r"^metric_panels: hue: 'seed.x' is not a swept or sampled key"):
         plot.metric_panels(rows, "maneuver.amplitude", hue="seed.x")
+    # Metric columns are no parameter to draw against.
+    for column in ("stop_reason", "max_abs_z_error"):
+        with pytest.raises(supercav.InputError, match=rf"^metric_panels: key: '{column}' is not a swept or sampled key"):
+            plot.metric_panels(rows, column)
     with pytest.raises(TypeError, match=r"^trajectory_overlay: trajectories must map a label to a trajectory frame"):
         plot.trajectory_overlay([rows])
 
