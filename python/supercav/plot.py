@@ -33,7 +33,12 @@ from .api import EPISODE_DTYPE, flatten
 from .quantities import axis_label
 
 PLANING_COLOURS = {1: ("tab:red", "bottom planing"), 2: ("tab:purple", "top planing")}
-FORMATS = ("png", "pdf", "svg")
+# The metadata entries each backend would write with the time or the software
+# version, by the formats figures are saved in; leaving them out makes the same
+# data give the same bytes.
+_UNSTAMPED = {"png": {"Software": None}, "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
+              "svg": {"Creator": None, "Date": None}}
+FORMATS = tuple(_UNSTAMPED)
 #: Share of the valid data's range added above and below it when a diverged run's axes are scaled.
 _MARGIN = 0.1
 
@@ -281,17 +286,18 @@ def controls_figure(run) -> plt.Figure:
 
 
 def save_figure(fig: plt.Figure, path: str | Path, dpi: int = 200) -> Path:
-    """Saves to a .png, .pdf or .svg file (the format from its suffix) without
-    metadata, so the same data give the same bytes; closes the figure and
-    returns the path. Raises InputError for another suffix."""
+    """Saves to a file in one of ``FORMATS``, read from its suffix in either
+    case (x.PNG is a PNG), without metadata, so the same data give the same
+    bytes; closes the figure and returns the path. Raises InputError for
+    another suffix before writing anything, and leaves the figure open, to be
+    saved under another name."""
     path = Path(path)
-    # The metadata entries each backend writes with the time or the software version.
-    metadata = {".png": {"Software": None}, ".svg": {"Creator": None, "Date": None},
-                ".pdf": {"Creator": None, "Producer": None, "CreationDate": None}}.get(path.suffix)
-    if metadata is None:
-        raise _supercav.InputError(f"save_figure: {path}: the name must end in .png, .pdf or .svg (the format is "
-                                   "read from it)")
-    fig.savefig(path, dpi=dpi, metadata=metadata)
+    format = path.suffix[1:].lower()
+    if format not in FORMATS:
+        suffixes = ", ".join(f".{name}" for name in FORMATS[:-1]) + f" or .{FORMATS[-1]}"
+        raise _supercav.InputError(f"save_figure: {path}: the name must end in {suffixes} (the format is read "
+                                   "from it)")
+    fig.savefig(path, format=format, dpi=dpi, metadata=_UNSTAMPED[format])
     plt.close(fig)
     return path
 

@@ -5,6 +5,7 @@ import subprocess
 import sys
 
 import matplotlib
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
@@ -216,9 +217,13 @@ def test_save_figure_takes_a_str_or_a_path_and_refuses_an_unknown_suffix(paper_r
     as_path = plot.save_figure(plot.trajectory_figure(paper_run), tmp_path / "b.png")
     assert as_str == tmp_path / "a.png" and as_str.read_bytes()[:8] == PNG_SIGNATURE
     assert as_path.read_bytes() == as_str.read_bytes()  # no metadata: the same figure, the same bytes
+    upper = plot.save_figure(plot.trajectory_figure(paper_run), tmp_path / "c.PNG")
+    assert upper.read_bytes() == as_str.read_bytes()  # matplotlib reads the suffix in either case
     fig = plot.trajectory_figure(paper_run)
     with pytest.raises(supercav.InputError) as error:
         plot.save_figure(fig, tmp_path / "a.jpg")
     assert str(error.value) == (f"save_figure: {tmp_path}/a.jpg: the name must end in .png, .pdf or .svg "
                                 "(the format is read from it)")
     assert not (tmp_path / "a.jpg").exists()
+    assert plt.fignum_exists(fig.number)  # refused before anything was done: it can be saved under another name
+    plt.close(fig)
