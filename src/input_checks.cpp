@@ -100,8 +100,6 @@ std::optional<std::string> delay_error_warning(const Scenario& scenario) {
                      1.0 + error, delay_error_percentage_hint(error));
 }
 
-// What a flown run warns about whoever flies it; the hertz check only where the
-// paper's law does.
 }  // namespace
 
 std::optional<std::string> why_seeds_fly_one_run(const NoiseParams& noise, bool amplitude_varies) {
