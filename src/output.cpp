@@ -22,7 +22,7 @@ nlohmann::ordered_json metrics_json(const Metrics& metrics) {
 
 std::vector<std::string> run_warnings(std::string_view name, const Metrics& metrics) {
   std::vector<std::string> out;
-  // Six digits, as simulate's summary line gives the time: a step of 1e-5 s needs five decimals.
+  // Six significant digits, as simulate's summary line gives the time: four decimals would round a step of 1e-5 s.
   if (!metrics.valid) {
     out.push_back(fmt::format("run '{}' leaves the model's validity envelope at t = {:g} s: {}", name,
                               metrics.invalid_at, metrics.invalid_reason));

@@ -188,7 +188,7 @@ bool is_multiple(double span, double step) {
 std::string not_a_number_reason(const FieldValue& value, std::string_view key) {
   // "30Hz" quoted, as a TOML file or a Python string gives it, gets --set's hint.
   const auto* text = std::get_if<std::string>(&value);
-  return "expected a number, got " + value_text(value) + (text ? unit_suffix_hint(*text, key) : std::string());
+  return "expected a number, got " + toml_value_text(value) + (text ? unit_suffix_hint(*text, key) : std::string());
 }
 
 std::string value_text(const FieldValue& value) {

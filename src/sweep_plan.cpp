@@ -60,13 +60,17 @@ KeyKind key_kind(const Scenario& base, std::string_view key) {
   return KeyKind::real;
 }
 
-double require_number(const toml::node& node, std::string_view source, std::string_view key) {
+// A number for scenario key `key`, or for its `part` ("from" of a range) when given.
+double require_number(const toml::node& node, std::string_view source, std::string_view key,
+                      std::string_view part = {}) {
+  const std::string named = part.empty() ? std::string(key) : fmt::format("{}.{}", key, part);
   if (const auto* i = node.as_integer()) return static_cast<double>(i->get());
   if (const auto* d = node.as_floating_point()) {
-    if (!std::isfinite(d->get())) fail(source, key, fmt::format("must be finite, got {}", d->get()));
+    if (!std::isfinite(d->get())) fail(source, named, fmt::format("must be finite, got {}", d->get()));
     return d->get();
   }
-  fail(source, key, "expected a number");
+  if (const auto* text = node.as_string()) fail(source, named, not_a_number_reason(text->get(), key));
+  fail(source, named, "expected a number");
 }
 
 // The value converted to the key's type, so that rows, summary and the
@@ -148,8 +152,8 @@ std::vector<FieldValue> parse_range(const toml::table& range, std::string_view s
   if (!range.contains("from") || !range.contains("to") || !range.contains("count")) {
     fail(source, key, "a range needs from, to and count");
   }
-  const double from = require_number(*range.get("from"), source, key + ".from");
-  const double to = require_number(*range.get("to"), source, key + ".to");
+  const double from = require_number(*range.get("from"), source, key, "from");
+  const double to = require_number(*range.get("to"), source, key, "to");
   const auto* count_node = range.get("count")->as_integer();
   if (!count_node) fail(source, key, "count must be an integer");
   const std::int64_t count = count_node->get();
@@ -204,10 +208,13 @@ SampledKey parse_sampled(const TomlEntry& entry, const Scenario& base, std::stri
   require_scenario_key(source, "monte_carlo", entry.key);
   const KeyKind kind = key_kind(base, entry.key);
   if (const auto* text = entry.node->as_string()) {
-    if (text->get() != "per-run") fail(source, entry.key, fmt::format("unknown value '{}' (expected \"per-run\")", text->get()));
-    if (kind != KeyKind::integer || !entry.key.ends_with(".seed")) {
-      fail(source, entry.key, "\"per-run\" applies to seed keys only");
+    const bool seed_key = kind == KeyKind::integer && entry.key.ends_with(".seed");
+    if (!seed_key && text->get() != "per-run") {
+      fail(source, entry.key, fmt::format("expected {{ uniform = [low, high] }} or {{ normal = [mean, sd] }}, got {}",
+                                          toml_string(text->get())));
     }
+    if (text->get() != "per-run") fail(source, entry.key, fmt::format("unknown value '{}' (expected \"per-run\")", text->get()));
+    if (!seed_key) fail(source, entry.key, "\"per-run\" applies to seed keys only");
     return {entry.key, {Distribution::Kind::per_run_seed, 0.0, 0.0}};
   }
   const auto* spec = entry.node->as_table();
@@ -446,11 +453,12 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan, bool keeps_trajec
     return key == "simulation.duration" || key == "simulation.dt";
   };
   const bool timing_gridded = std::ranges::any_of(plan.grid, is_timing_key, &GridAxis::key);
-  if (timing && timing_gridded) warnings.push_back(std::move(*timing) + " (a swept point)");
   std::vector<std::string> timing_drawn;
   for (const SampledKey& sampled : plan.sampled) {
     if (is_timing_key(sampled.key)) timing_drawn.push_back(sampled.key);
   }
+  // A drawn duration or step makes the grid's points other than the ones checked.
+  if (timing && timing_gridded && timing_drawn.empty()) warnings.push_back(std::move(*timing) + " (a swept point)");
   if (!timing_drawn.empty()) {
     warnings.push_back(fmt::format("{}: drawn, so simulation.duration is almost never a whole number of a run's "
                                    "steps; each run ends at its first step at or after it",
@@ -477,8 +485,9 @@ std::vector<std::string> sweep_warnings(const SweepPlan& plan, bool keeps_trajec
   }
   if (swept("output.decimate") && !keeps_trajectories) {
     warnings.push_back(
-        "output.decimate: swept, but rows hold metrics, which every step feeds whatever the decimation, so every "
-        "value gives the same rows (only supercav sweep --format hdf5 --trajectories keeps the trajectories it thins)");
+        "output.decimate: swept, but it thins only trajectories, and the rows hold metrics, which every step feeds, "
+        "so every value gives the same metrics (only supercav sweep --format hdf5 --trajectories keeps "
+        "trajectories)");
   }
   return warnings;
 }

@@ -183,7 +183,7 @@ check "the step under a sample time warns in analyze" grep -qxF 'supercav: warni
 check "the step as the sample time and a file's run settings do not warn in analyze" test ! -s err.txt
 printf '[set]\n"simulation.duration" = 0.002\n[grid]\n"output.decimate" = [1, 10]\n' > decimate.toml
 "$SUPERCAV" sweep decimate.toml --out decimate_sweep >/dev/null 2>err.txt
-check "a swept decimation without trajectories warns" grep -qF 'supercav: warning: output.decimate: swept, but rows hold metrics' err.txt
+check "a swept decimation without trajectories warns" grep -qF 'supercav: warning: output.decimate: swept, but it thins only trajectories' err.txt
 "$SUPERCAV" sweep decimate.toml --out decimate_h5 --format hdf5 --trajectories >/dev/null 2>err.txt
 check "a swept decimation with trajectories does not warn" test "$(grep -c 'output.decimate' err.txt)" -eq 0
 check "the sweep with trajectories ran" test -s decimate_h5/results.h5

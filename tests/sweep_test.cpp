@@ -755,6 +755,15 @@ TEST(BadInput, MalformedRangesAndDistributions) {
             "study.toml: monte_carlo.runs: missing (how many runs per grid point)");
   EXPECT_EQ(message_of("[monte_carlo]\nruns = 2\n\"actuator.bandwidth\" = \"per-run\"\n"),
             "study.toml: actuator.bandwidth: \"per-run\" applies to seed keys only");
+  EXPECT_EQ(message_of("[monte_carlo]\nruns = 2\n\"actuator.bandwidth\" = \"30Hz\"\n"),
+            "study.toml: actuator.bandwidth: expected { uniform = [low, high] } or { normal = [mean, sd] }, got \"30Hz\"");
+  // Quoted numbers with a unit in bounds get the unit hint too.
+  EXPECT_EQ(message_of("[monte_carlo]\nruns = 2\n\"actuator.bandwidth\" = { uniform = [\"30Hz\", 60] }\n"),
+            "study.toml: actuator.bandwidth: expected a number, got \"30Hz\": give the number alone, in rad/s "
+            "(30Hz would be 188.5)");
+  EXPECT_EQ(message_of("[grid]\n\"actuator.bandwidth\" = { from = \"30Hz\", to = 60, count = 2 }\n"),
+            "study.toml: actuator.bandwidth.from: expected a number, got \"30Hz\": give the number alone, in rad/s "
+            "(30Hz would be 188.5)");
   EXPECT_EQ(message_of("[monte_carlo]\nruns = 2\n\"actuator.bandwidth\" = { uniform = [300, 100] }\n"),
             "study.toml: actuator.bandwidth: uniform needs low <= high, got [300, 100]");
 }
@@ -905,6 +914,15 @@ TEST(SweepWarnings, ADrawnDurationOrStep) {
   EXPECT_EQ(sweep_warnings(plan_of("[monte_carlo]\nruns = 2\n\"simulation.duration\" = { uniform = [0.1, 0.2] }\n")),
             std::vector<std::string>{"simulation.duration: drawn, so simulation.duration is almost never a whole "
                                      "number of a run's steps; each run ends at its first step at or after it"});
+  EXPECT_EQ(sweep_warnings(plan_of("[set]\n\"simulation.duration\" = 0.1\n[monte_carlo]\nruns = 2\n"
+                                   "\"simulation.dt\" = { uniform = [1e-4, 2e-4] }\n")),
+            std::vector<std::string>{"simulation.dt: drawn, so simulation.duration is almost never a whole number of "
+                                     "a run's steps; each run ends at its first step at or after it"});
+  // A gridded step under a drawn duration: the drawn warning alone, not a point no run flies.
+  EXPECT_EQ(sweep_warnings(plan_of("[set]\n\"simulation.duration\" = 0.01\n[grid]\n\"simulation.dt\" = [1e-4, 1.5e-4]\n"
+                                   "[monte_carlo]\nruns = 1\n\"simulation.duration\" = { uniform = [0.01, 0.02] }\n"))
+                .size(),
+            1u);
   // Both drawn: one warning names both.
   EXPECT_EQ(sweep_warnings(plan_of("[monte_carlo]\nruns = 2\n\"simulation.duration\" = { uniform = [0.1, 0.2] }\n"
                                    "\"simulation.dt\" = { uniform = [1e-4, 2e-4] }\n")),
@@ -943,9 +961,9 @@ TEST(SweepWarnings, RepetitionsThatDrawNothingThatChangesARun) {
 TEST(SweepWarnings, ASweptDecimationWithoutTrajectories) {
   const SweepPlan plan = plan_of(std::string(short_runs) + "[grid]\n\"output.decimate\" = [1, 10]\n");
   EXPECT_EQ(sweep_warnings(plan),
-            std::vector<std::string>{"output.decimate: swept, but rows hold metrics, which every step feeds whatever "
-                                     "the decimation, so every value gives the same rows (only supercav sweep --format "
-                                     "hdf5 --trajectories keeps the trajectories it thins)"});
+            std::vector<std::string>{"output.decimate: swept, but it thins only trajectories, and the rows hold "
+                                     "metrics, which every step feeds, so every value gives the same metrics (only "
+                                     "supercav sweep --format hdf5 --trajectories keeps trajectories)"});
   EXPECT_TRUE(sweep_warnings(plan, true).empty());
 }
 

@@ -304,7 +304,7 @@ def save_figure(fig: plt.Figure, path: str | Path, dpi: int = 200) -> Path:
 
 def save_run_figures(run, folder: str | Path, format: str = "png", dpi: int = 200) -> list[Path]:
     """Writes trajectory.FORMAT and controls.FORMAT into `folder`; returns their paths."""
-    if format not in FORMATS:
+    if format.lower() not in FORMATS:
         raise ValueError(f"format: expected one of {', '.join(FORMATS)}, got {format!r}")
     folder = Path(folder)
     return [save_figure(make(run), folder / f"{name}.{format}", dpi)

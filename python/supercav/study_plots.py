@@ -11,6 +11,7 @@ cover only the time before it diverged; the diverged share is its own panel.
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Mapping, Sequence
 
 import matplotlib.pyplot as plt
@@ -22,11 +23,12 @@ from . import _supercav
 from .quantities import all_quantities, axis_label
 
 _METRICS = tuple(q.name for q in all_quantities() if q.kind == "metric")
-# The metrics that can be drawn: all but the stop and invalidity reasons, which are text.
-_NUMERIC_METRICS = tuple(name for name in _METRICS if name not in ("stop_reason", "invalid_reason"))
-#: Metrics shown by default: every number but the divergence and invalidity
-#: times, which exist only for some runs (the diverged share is shown instead).
-DEFAULT_METRICS: tuple[str, ...] = tuple(name for name in _NUMERIC_METRICS if name not in ("diverged_at", "invalid_at"))
+# The metrics the figures can draw, numbers of the runs that did not diverge: not
+# the stop and invalidity reasons (text), nor diverged_at, which none of those runs has.
+_DRAWN_METRICS = tuple(name for name in _METRICS if name not in ("stop_reason", "invalid_reason", "diverged_at"))
+#: Metrics shown by default: every one the figures draw but the invalidity
+#: time, which exists only for some runs.
+DEFAULT_METRICS: tuple[str, ...] = tuple(name for name in _DRAWN_METRICS if name != "invalid_at")
 
 # Ratio of largest to smallest positive value above which an axis is logarithmic.
 _LOG_SPAN = 20.0
@@ -42,17 +44,17 @@ def metric_label(name: str) -> str:
 
 
 def _metric_names(metrics: str | Sequence[str], results: pd.DataFrame, function: str) -> list[str]:
-    """`metrics` as a list (one name alone is a list of one), each a numeric
-    metric column of `results`; raises InputError for an empty list and naming
-    another name and the numeric metrics there are."""
+    """`metrics` as a list (one name alone is a list of one), each a metric
+    column of `results` the figures draw; raises InputError for an empty list,
+    and naming another name with the metrics there are to draw."""
     names = [metrics] if isinstance(metrics, str) else list(metrics)
     if not names:
         raise _supercav.InputError(f"{function}: metrics: none given")
-    known = [column for column in results.columns if column in _NUMERIC_METRICS]
+    known = [column for column in results.columns if column in _DRAWN_METRICS]
     for name in names:
         if name not in known:
-            raise _supercav.InputError(f"{function}: metrics: {name!r} is not a numeric metric of the results; their "
-                                       f"numeric metrics: {', '.join(known) or 'none'}")
+            raise _supercav.InputError(f"{function}: metrics: {name!r} is not a metric the figures draw; those of the "
+                                       f"results: {', '.join(known) or 'none'}")
     return names
 
 
@@ -93,7 +95,7 @@ def metric_panels(
     value of it. ``metrics`` names the panels (one name alone gives one panel).
     Axes turn logarithmic when the values span more than a factor of 20.
     Raises InputError for a key or hue that is not a swept or sampled column
-    of ``results``, a metric that is not a numeric metric column of it, or no
+    of ``results``, a metric it has that the figures do not draw, or no
     metrics."""
     _check_swept(key, "key", results, "metric_panels")
     if hue is not None:
@@ -180,16 +182,21 @@ def metric_distributions(
     """Histogram of every metric over the runs (a Monte Carlo study), with the
     median marked. Metrics that are the same in every run are named in the
     title instead of drawn; when no metric varies, the figure is that title
-    alone. Raises InputError for a metric that is not a numeric metric column
-    of ``results``, or for no metrics."""
+    alone. Raises InputError for a metric it has that the figures do not
+    draw, or for no metrics."""
     metrics = _metric_names(metrics, results, "metric_distributions")
     varying = [m for m in metrics if m != "diverged" and results[m].nunique(dropna=True) > 1]
     constant = [m for m in metrics if m != "diverged" and results[m].nunique(dropna=True) == 1]
+    diverged = int(results["diverged"].sum()) if "diverged" in results else 0
+    heading = title or f"distributions over the {len(results) - diverged} of {len(results)} runs that did not diverge (dashed: median)"
+    same = ", ".join(f"{metric_label(m)} = {results[m].dropna().iloc[0]:g}" for m in constant)
+    # Wrapped to the figure's width, about 32 characters a panel column.
+    lines = [heading] + (textwrap.wrap(f"the same in every run: {same}", width=32 * columns) if same else [])
     if varying:
         fig, axes = _panel_grid(len(varying), columns, 3.4, 2.5)
     else:
         # A grid of no panels has no rows, which matplotlib refuses.
-        fig, axes = plt.figure(figsize=(3.4 * columns, 0.8)), []
+        fig, axes = plt.figure(figsize=(3.4 * columns, 0.3 + 0.25 * len(lines))), []
     for ax, metric in zip(axes, varying):
         values = results.loc[~results["diverged"].astype(bool), metric].to_numpy(dtype=float)
         values = values[np.isfinite(values)]
@@ -198,10 +205,7 @@ def metric_distributions(
             ax.axvline(np.median(values), color="black", linewidth=0.8, linestyle="--")
         ax.set_xlabel(metric_label(metric), fontsize=8)
         ax.tick_params(labelsize=7)
-    diverged = int(results["diverged"].sum()) if "diverged" in results else 0
-    same = ", ".join(f"{metric_label(m)} = {results[m].dropna().iloc[0]:g}" for m in constant)
-    heading = title or f"distributions over the {len(results) - diverged} of {len(results)} runs that did not diverge (dashed: median)"
-    fig.suptitle(heading + (f"\nthe same in every run: {same}" if same else ""))
+    fig.suptitle("\n".join(lines))
     fig.tight_layout()
     return fig
 

@@ -35,15 +35,17 @@ def test_unknown_columns_are_named_with_the_known_ones():
     rows = supercav.sweep(SWEEP)
     with pytest.raises(supercav.InputError) as error:
         plot.metric_panels(rows, "maneuver.amplitude", metrics=["max_abs_z_error", "max_z_error"])
-    assert str(error.value).startswith("metric_panels: metrics: 'max_z_error' is not a numeric metric of the "
-                                       "results; their numeric metrics: diverged, ")
+    assert str(error.value).startswith("metric_panels: metrics: 'max_z_error' is not a metric the figures draw; "
+                                       "those of the results: diverged, ")
     known = str(error.value).split(": ")[-1].split(", ")
     assert "max_abs_z_error" in known and "stop_reason" not in known and "invalid_reason" not in known
-    with pytest.raises(supercav.InputError, match=r"^metric_distributions: metrics: 'rms' is not a numeric metric"):
+    assert "diverged_at" not in known
+    with pytest.raises(supercav.InputError, match=r"^metric_distributions: metrics: 'rms' is not a metric the figures draw"):
         plot.metric_distributions(rows, metrics=["rms"])
-    # A text column or a swept key is a column of the results, but no metric to draw.
-    for column in ("stop_reason", "maneuver.amplitude"):
-        with pytest.raises(supercav.InputError, match=rf"^metric_panels: metrics: '{column}' is not a numeric metric"):
+    # A text column, a swept key, or the divergence time (which the drawn runs, those that did not
+    # diverge, lack) is a column of the results, but no metric to draw.
+    for column in ("stop_reason", "maneuver.amplitude", "diverged_at"):
+        with pytest.raises(supercav.InputError, match=rf"^metric_panels: metrics: '{column}' is not a metric the figures draw"):
             plot.metric_panels(rows, "maneuver.amplitude", metrics=[column])
     with pytest.raises(supercav.InputError) as error:
         plot.metric_panels(rows, "maneuver.amplitud")
@@ -68,6 +70,12 @@ def test_one_metric_may_be_named_alone():
     # Every run lasts the full second: nothing to draw, the title names the value.
     fig = plot.metric_distributions(rows, metrics="simulated_time")
     assert not fig.axes and "the same in every run: simulated time $t_{end}$ [s] = 1" in fig._suptitle.get_text()
+    # Many constant metrics wrap to the figure's width instead of running off both sides.
+    fig = plot.metric_distributions(rows.assign(max_abs_z_error=0.0, max_immersion=0.0, planing_fraction=0.0),
+                                    metrics=["simulated_time", "max_abs_z_error", "max_immersion", "planing_fraction"],
+                                    columns=2)
+    title_lines = fig._suptitle.get_text().split("\n")
+    assert len(title_lines) > 2 and max(len(line) for line in title_lines[1:]) <= 64
 
 
 def test_no_metrics_is_refused():
