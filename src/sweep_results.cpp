@@ -191,10 +191,10 @@ SweepOutcome run_sweep(const SweepPlan& plan, const fs::path& out, const SweepOp
   const FolderLock lock(dir);
 
   // Every refusal comes before the first write of a sweep's files.
+  const bool has_plan = fs::exists(plan_path);
+  const bool same_plan = has_plan && same_sweep_runs(read_file(plan_path), resolved);
   ExistingRows existing;
   if (fs::exists(results_path)) {
-    const bool has_plan = fs::exists(plan_path);
-    const bool same_plan = has_plan && same_sweep_runs(read_file(plan_path), resolved);
     if (!options.resume) {
       // Only this sweep's own rows are counted, and a damaged file is --resume's to describe.
       std::optional<std::size_t> done;
@@ -217,7 +217,7 @@ SweepOutcome run_sweep(const SweepPlan& plan, const fs::path& out, const SweepOp
                               : std::string("holds this sweep, unfinished; pass --resume to finish it, or choose "
                                             "another --out"));
     }
-    if (!fs::exists(plan_path)) {
+    if (!has_plan) {
       fail("--resume", plan_path.string(), "is missing, so results.csv cannot be checked against this sweep; cannot "
                                            "resume");
     }
@@ -230,7 +230,7 @@ SweepOutcome run_sweep(const SweepPlan& plan, const fs::path& out, const SweepOp
   }
 
   // A sweep resumed under another spelling of its file keeps the sweep.toml it has.
-  if (!fs::exists(plan_path) || !same_sweep_runs(read_file(plan_path), resolved)) replace_file(plan_path, resolved);
+  if (!same_plan) replace_file(plan_path, resolved);
   const unsigned threads = thread_count(options.threads);
   const std::size_t chunk = options.chunk_runs ? options.chunk_runs : 64 * static_cast<std::size_t>(threads);
   SweepOutcome outcome;
