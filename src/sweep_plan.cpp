@@ -209,11 +209,12 @@ SampledKey parse_sampled(const TomlEntry& entry, const Scenario& base, std::stri
   const KeyKind kind = key_kind(base, entry.key);
   if (const auto* text = entry.node->as_string()) {
     const bool seed_key = kind == KeyKind::integer && entry.key.ends_with(".seed");
-    if (!seed_key && text->get() != "per-run") {
-      fail(source, entry.key, fmt::format("expected {{ uniform = [low, high] }} or {{ normal = [mean, sd] }}, got {}",
-                                          toml_string(text->get())));
+    if (text->get() != "per-run") {
+      fail(source, entry.key,
+           seed_key ? fmt::format("unknown value '{}' (expected \"per-run\")", text->get())
+                    : fmt::format("expected {{ uniform = [low, high] }} or {{ normal = [mean, sd] }}, got {}",
+                                  toml_string(text->get())));
     }
-    if (text->get() != "per-run") fail(source, entry.key, fmt::format("unknown value '{}' (expected \"per-run\")", text->get()));
     if (!seed_key) fail(source, entry.key, "\"per-run\" applies to seed keys only");
     return {entry.key, {Distribution::Kind::per_run_seed, 0.0, 0.0}};
   }
