@@ -27,14 +27,10 @@ struct ScenarioArgs {
 /// Adds the FILE positional and the --set option to `command`.
 void add_scenario_options(CLI::App* command, ScenarioArgs& args);
 
-/// What a subcommand does with its scenario, which decides its warnings.
-enum class ScenarioUse {
-  flown,     ///< runs it with its own controller: flight_warnings
-  analysed,  ///< analyses the paper's law on it, whatever the type: analysis_warnings
-};
-
-/// Loads and validates the scenario named by `args` (throws InputError) and
-/// prints the warnings of its use.
+/// Loads and validates the scenario named by `args` for `use` (throws
+/// InputError) and prints the warnings of that use: flight_warnings for a run
+/// with its own controller, analysis_warnings for the analysis of the paper's
+/// law on it, whatever the controller type.
 Scenario load_scenario(const ScenarioArgs& args, ScenarioUse use);
 
 /// Each warning on stderr as "supercav: warning: ...".

@@ -78,7 +78,7 @@ Scenario load_scenario(const ScenarioArgs& args, ScenarioUse use) {
     throw InputError(*args.file, "file",
                      fmt::format("no such file; an override needs a --set of its own: --set {}", *args.file));
   }
-  Scenario scenario = supercav::load_scenario(file, overrides);
+  Scenario scenario = supercav::load_scenario(file, overrides, use);
   if (use == ScenarioUse::flown) {
     print_warnings(flight_warnings(scenario));
   } else {

@@ -191,10 +191,11 @@ py::list quantity_list(std::span<const Quantity> table) {
 }
 
 Scenario read_scenario(const std::optional<std::string>& toml_text, const std::optional<std::filesystem::path>& file,
-                       const std::string& source, const OverrideTriples& sets) {
+                       const std::string& source, const OverrideTriples& sets,
+                       ScenarioUse use = ScenarioUse::analysed) {
   const auto overrides = to_overrides(sets);
-  if (toml_text) return parse_scenario(*toml_text, source, overrides);
-  return load_scenario(file, overrides);
+  if (toml_text) return parse_scenario(*toml_text, source, overrides, {}, use);
+  return load_scenario(file, overrides, use);
 }
 
 }  // namespace
@@ -295,7 +296,7 @@ PYBIND11_MODULE(_supercav, m) {
       "simulate",
       [](std::optional<std::string> toml_text, std::optional<std::filesystem::path> file, const std::string& source,
          const OverrideTriples& sets, std::optional<py::function> controller) {
-        const Scenario scenario = read_scenario(toml_text, file, source, sets);
+        const Scenario scenario = read_scenario(toml_text, file, source, sets, ScenarioUse::flown);
         ControllerBuilder python_controller;
         if (controller) {
           // One row per controller sample, the final state's included.

@@ -26,7 +26,7 @@ SweepPlan evaluation_plan(const Scenario& scenario, std::string_view source, con
   plan.name = "boundary";
   plan.base = scenario;
   set_field(plan.base, search.key, value, source);
-  if (auto problem = find_problem(plan.base)) {
+  if (auto problem = find_problem(plan.base, ScenarioUse::flown)) {
     fail(source, problem->key, fmt::format("{} (at {} = {})", problem->reason, search.key, value));
   }
   plan.parameter_keys = {std::string(noise_seed_key)};

@@ -2,29 +2,15 @@
 
 #include "supercav/controller_factory.hpp"
 
-#include <fmt/format.h>
-
 namespace supercav {
 
 namespace {
 
-// In exact arithmetic M^-1 B_wq is invertible for every valid vehicle (its
-// determinant is -n C^2 V^4 / (L det M)); it turns singular numerically when a
-// parameter far out of range overflows, underflows or leaves the fins without
-// effect (vehicle.n = 1e-12).
-InputError singular_decoupling(const Scenario& scenario) {
-  const VehicleBlame blame = blame_vehicle_keys(scenario, has_invertible_decoupling);
-  return InputError(scenario.name, blame.key,
-                    fmt::format("{} the decoupling matrix M^-1 B_wq singular, so the inversion controller is undefined",
-                                blame.cause));
-}
-
 // The analysis can describe a vehicle whose inputs cannot be decoupled; the
 // loop cannot fly it (no trim), which is an input error of the scenario.
 Vehicle controllable_vehicle(const Scenario& scenario) {
-  Vehicle vehicle = make_vehicle(scenario.vehicle, scenario.transom_radius);
-  if (!has_invertible_decoupling(vehicle.linear)) throw singular_decoupling(scenario);
-  return vehicle;
+  if (auto problem = flight_problem(scenario)) throw InputError(scenario.name, problem->key, problem->reason);
+  return make_vehicle(scenario.vehicle, scenario.transom_radius);
 }
 
 }  // namespace

@@ -377,7 +377,13 @@ std::optional<FieldProblem> AnalysisParams::validate(double body_radius) const {
   return std::nullopt;
 }
 
-VehicleBlame blame_vehicle_keys(const Scenario& scenario, bool (*holds)(const LinearModel&)) {
+namespace {
+
+// The vehicle key whose default alone restores `holds` (a property of the
+// paper's vehicle); failing that, the first vehicle key that differs from its
+// default, the others related. `lacks` ends the reason, e.g. "makes the
+// vehicle's linear model not finite".
+FieldProblem vehicle_problem(const Scenario& scenario, bool (*holds)(const LinearModel&), std::string_view lacks) {
   const Scenario defaults;
   std::vector<std::string> changed, values;
   for (const std::string& key : scenario_keys()) {
@@ -385,27 +391,26 @@ VehicleBlame blame_vehicle_keys(const Scenario& scenario, bool (*holds)(const Li
     if (!key.starts_with("vehicle.") || value == default_value) continue;
     Scenario trial = scenario;
     set_field(trial, key, *default_value, "default");
-    if (holds(linear_model(trial.vehicle))) return {key, value_text(*value) + " makes", {}};
+    if (holds(linear_model(trial.vehicle))) return {key, fmt::format("{} makes {}", value_text(*value), lacks)};
     changed.push_back(key);
     values.push_back(fmt::format("{} = {}", key, value_text(*value)));
   }
-  return {"vehicle", fmt::format("{} together make", fmt::join(values, ", ")), changed};
+  std::string reason = fmt::format("{} together make {}", fmt::join(values, ", "), lacks);
+  if (changed.empty()) return {"vehicle", std::move(reason)};
+  // One of the keys, so that the message names where it was given.
+  std::string first = changed.front();
+  changed.erase(changed.begin());
+  return {std::move(first), std::move(reason), std::move(changed)};
 }
 
-std::optional<FieldProblem> find_problem(const Scenario& s) {
+std::optional<FieldProblem> find_range_problem(const Scenario& s) {
   for (auto problem : {s.vehicle.validate(), s.noise.validate(), s.actuator.validate(), s.controller.validate(),
                        s.maneuver.validate(), s.simulation.validate()}) {
     if (problem) return problem;
   }
   if (!is_finite_model(linear_model(s.vehicle))) {
-    VehicleBlame blame = blame_vehicle_keys(s, is_finite_model);
-    std::string reason =
-        fmt::format("{} the vehicle's linear model not finite (A, B, gravity or planing terms)", blame.cause);
-    if (blame.changed.empty()) return FieldProblem{blame.key, std::move(reason)};
-    // Several keys together: one of them, so that the message names where it was given.
-    std::string first = blame.changed.front();
-    blame.changed.erase(blame.changed.begin());
-    return FieldProblem{std::move(first), std::move(reason), std::move(blame.changed)};
+    return vehicle_problem(s, is_finite_model,
+                           "the vehicle's linear model not finite (A, B, gravity or planing terms)");
   }
   const std::vector<std::string> profile_keys = {"vehicle.sigma", "vehicle.Cx0", "vehicle.Rn", "vehicle.L",
                                                  "vehicle.R"};
@@ -500,6 +505,24 @@ std::optional<FieldProblem> find_problem(const Scenario& s) {
   return std::nullopt;
 }
 
+}  // namespace
+
+// In exact arithmetic M^-1 B_wq is invertible for every valid vehicle (its
+// determinant is -n C^2 V^4 / (L det M)); it turns singular numerically when a
+// parameter far out of range overflows, underflows or leaves the fins without
+// effect (vehicle.n = 1e-12).
+std::optional<FieldProblem> flight_problem(const Scenario& s) {
+  if (has_invertible_decoupling(linear_model(s.vehicle))) return std::nullopt;
+  return vehicle_problem(s, has_invertible_decoupling,
+                         "the decoupling matrix M^-1 B_wq singular, so the inversion controller is undefined");
+}
+
+std::optional<FieldProblem> find_problem(const Scenario& s, ScenarioUse use) {
+  if (auto problem = find_range_problem(s)) return problem;
+  if (use == ScenarioUse::flown) return flight_problem(s);
+  return std::nullopt;
+}
+
 void apply_overrides(Scenario& scenario, std::span<const Override> overrides, KeyOrigins& origins) {
   for (const Override& o : overrides) {
     set_field(scenario, o.key, parse_value(o.value, o.source, o.key), o.source);
@@ -508,8 +531,8 @@ void apply_overrides(Scenario& scenario, std::span<const Override> overrides, Ke
 }
 
 void validate(const Scenario& scenario, const KeyOrigins& origins, std::string_view fallback,
-              std::span<const Override> overrides) {
-  const auto problem = find_problem(scenario);
+              std::span<const Override> overrides, ScenarioUse use) {
+  const auto problem = find_problem(scenario, use);
   if (!problem) return;
   const auto origin_of = [&](const std::string& key) -> const std::string* {
     const auto it = origins.find(key);
@@ -552,11 +575,15 @@ constexpr int max_base_depth = 16;
 // the user which command reads it instead of failing on its first value.
 constexpr std::string_view sweep_sections[] = {"grid", "monte_carlo", "set"};
 
+// A layer is validated for `use`; a base only as analysed, since the layers
+// above it may still change the vehicle.
 Scenario parse_layer(std::string_view toml_text, std::string_view source, std::span<const Override> overrides,
-                     const std::filesystem::path& base_dir, int depth, std::string_view file_name = {});
+                     const std::filesystem::path& base_dir, int depth, ScenarioUse use,
+                     std::string_view file_name = {});
 
-Scenario load_layer(const std::filesystem::path& file, std::span<const Override> overrides, int depth) {
-  return parse_layer(read_input_file(file), file.string(), overrides, file.parent_path(), depth,
+Scenario load_layer(const std::filesystem::path& file, std::span<const Override> overrides, int depth,
+                    ScenarioUse use) {
+  return parse_layer(read_input_file(file), file.string(), overrides, file.parent_path(), depth, use,
                      file.stem().string());
 }
 
@@ -570,7 +597,7 @@ Scenario base_layer(std::string_view base, const std::filesystem::path& base_dir
   }
   const std::filesystem::path file = base_dir / std::filesystem::path(base);
   try {
-    return load_layer(file, {}, depth + 1);
+    return load_layer(file, {}, depth + 1, ScenarioUse::analysed);
   } catch (const InputError& e) {
     // A base that cannot be read is an error of the file that names it.
     if (e.source() != file.string() || e.key() != "file") throw;
@@ -589,7 +616,7 @@ Scenario base_layer(std::string_view base, const std::filesystem::path& base_dir
 // The run's name: the file's `name` key, else the file's own name, else the
 // base's (a dict or the command line alone).
 Scenario parse_layer(std::string_view toml_text, std::string_view source, std::span<const Override> overrides,
-                     const std::filesystem::path& base_dir, int depth, std::string_view file_name) {
+                     const std::filesystem::path& base_dir, int depth, ScenarioUse use, std::string_view file_name) {
   toml::table table = parse_toml(toml_text, source);
   for (const std::string_view section : sweep_sections) {
     if (table.get(section)) {
@@ -631,15 +658,15 @@ Scenario parse_layer(std::string_view toml_text, std::string_view source, std::s
     origin[entry.key] = std::string(source);
   }
   apply_overrides(scenario, overrides, origin);
-  validate(scenario, origin, source, overrides);
+  validate(scenario, origin, source, overrides, use);
   return scenario;
 }
 
 }  // namespace
 
 Scenario parse_scenario(std::string_view toml_text, std::string_view source, std::span<const Override> overrides,
-                        const std::filesystem::path& base_dir) {
-  return parse_layer(toml_text, source, overrides, base_dir, 0);
+                        const std::filesystem::path& base_dir, ScenarioUse use) {
+  return parse_layer(toml_text, source, overrides, base_dir, 0, use);
 }
 
 Scenario base_scenario(std::string_view base, const std::filesystem::path& base_dir, std::string_view source) {
@@ -649,18 +676,19 @@ Scenario base_scenario(std::string_view base, const std::filesystem::path& base_
 Scenario paper_scenario() {
   // The embedded file spells out every key, so the defaults are only its canvas.
   Scenario s = parse_layer("base = \"defaults\"\n" + std::string(embedded_paper_toml), "<paper scenario>", {}, {},
-                           0);
+                           0, ScenarioUse::flown);
   s.name = "paper";
   return s;
 }
 
-Scenario load_scenario(const std::optional<std::filesystem::path>& file, std::span<const Override> overrides) {
+Scenario load_scenario(const std::optional<std::filesystem::path>& file, std::span<const Override> overrides,
+                       ScenarioUse use) {
   if (!file) {
-    Scenario s = parse_scenario("", "<paper scenario>", overrides);
+    Scenario s = parse_scenario("", "<paper scenario>", overrides, {}, use);
     s.name = "paper";
     return s;
   }
-  return load_layer(*file, overrides, 0);
+  return load_layer(*file, overrides, 0, use);
 }
 
 std::string to_toml(const Scenario& scenario) {

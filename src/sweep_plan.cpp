@@ -264,7 +264,7 @@ void validate_runs(const SweepPlan& plan) {
   const std::size_t total = run_count(plan);
   for (std::size_t i = 0; i < total; ++i) {
     const SweepRun run = sweep_run(plan, i);
-    if (auto problem = find_problem(run.scenario)) {
+    if (auto problem = find_problem(run.scenario, ScenarioUse::flown)) {
       std::string values;
       for (std::size_t k = 0; k < plan.parameter_keys.size(); ++k) {
         values += fmt::format("{}{} = {}", k ? ", " : "", plan.parameter_keys[k], csv_value(run.parameters[k]));

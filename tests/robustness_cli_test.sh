@@ -160,8 +160,18 @@ expect_refusal "huge mass" "--set: vehicle.m: 1e+308 makes the vehicle's linear 
   "$supercav" simulate --set vehicle.m=1e308
 expect_refusal "huge mass, analysed" "--set: vehicle.m: 1e+308 makes the vehicle's linear model not finite" \
   "$supercav" analyze --set vehicle.m=1e308
-expect_refusal "fins without effect" "vehicle.n: 1e-12 makes the decoupling matrix M^-1 B_wq singular" \
+expect_refusal "fins without effect" "--set: vehicle.n: 1e-12 makes the decoupling matrix M^-1 B_wq singular" \
   "$supercav" simulate --set vehicle.n=1e-12
+printf 'name = "fins"\n[vehicle]\nn = 1e-12\n' >fins.toml
+expect_refusal "fins without effect, from a named file" "fins.toml: vehicle.n: 1e-12 makes the decoupling matrix" \
+  "$supercav" simulate fins.toml --out fins_out
+[ ! -e fins_out ] || fail "the refused run left fins_out"
+# A sweep is refused before its folder exists, so the corrected file can run in it.
+printf '[grid]\n"vehicle.n" = [0.5, 1e-12]\n' >fins_sweep.toml
+expect_refusal "fins without effect in a sweep" \
+  "fins_sweep.toml: vehicle.n: 1e-12 makes the decoupling matrix M^-1 B_wq singular, so the inversion controller is undefined (run 1: vehicle.n = 1e-12)" \
+  "$supercav" sweep fins_sweep.toml --out fins_sweep_out
+[ ! -e fins_sweep_out ] || fail "the refused sweep left fins_sweep_out"
 expect_refusal "tiny speed" "--set: vehicle.V: conflicts with simulation.dt: gives inf steps of the cavity delay" \
   "$supercav" simulate --set vehicle.V=1e-308
 

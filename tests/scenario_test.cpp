@@ -409,9 +409,36 @@ TEST(BadInput, UndecoupledVehicleCannotBeFlown) {
     simulate(s);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(e.key(), "vehicle");
+    EXPECT_EQ(e.key(), "vehicle.m");
     EXPECT_EQ(e.reason(), "vehicle.m = 1e-300, vehicle.n = 1e-300 together make " + consequence);
   }
+}
+
+TEST(BadInput, UndecoupledVehicleIsRefusedWhereTheValueWasSetWhenItIsToBeFlown) {
+  const std::vector<Override> fins_without_effect = {parse_override("vehicle.n=1e-12")};
+  try {
+    parse_scenario("", "case.toml", fins_without_effect, {}, ScenarioUse::flown);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "--set");
+    EXPECT_EQ(e.key(), "vehicle.n");
+  }
+  try {
+    parse_scenario("[vehicle]\nn = 1e-12\n", "case.toml", {}, {}, ScenarioUse::flown);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "case.toml");
+    EXPECT_EQ(e.key(), "vehicle.n");
+  }
+  // The analysis describes such a vehicle, and a base may hold it for a layer above to mend.
+  EXPECT_EQ(parse_scenario("", "case.toml", fins_without_effect).vehicle.n, 1e-12);
+  const std::filesystem::path folder = std::filesystem::temp_directory_path() / "supercav_undecoupled_base";
+  std::filesystem::create_directories(folder);
+  std::ofstream(folder / "fins.toml") << "[vehicle]\nn = 1e-12\n";
+  EXPECT_EQ(parse_scenario("base = \"fins.toml\"\n[vehicle]\nn = 0.5\n", "case.toml", {}, folder, ScenarioUse::flown)
+                .vehicle.n,
+            0.5);
+  std::filesystem::remove_all(folder);
 }
 
 TEST(BadInput, AVehicleWhoseLinearModelOverflowsIsRefusedWhereTheValueWasSet) {

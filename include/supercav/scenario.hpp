@@ -217,21 +217,22 @@ void apply_overrides(Scenario& scenario, std::span<const Override> overrides, Ke
 /// Splits "key.path=value"; throws InputError("--set", text, ...) without '='.
 Override parse_override(std::string_view text);
 
-/// The first failing range check of `scenario`: each section's own validate(),
-/// then the checks that combine sections; nullopt when it is valid.
-std::optional<FieldProblem> find_problem(const Scenario& scenario);
-
-/// What breaks a property of the linear model that the defaults (the paper's
-/// vehicle) have: the vehicle key whose default alone restores it; failing
-/// that, "vehicle", with every vehicle key that differs from its default in
-/// `changed`. `cause` begins the sentence: "1e+308 makes" or
-/// "vehicle.m = 1e-300, vehicle.n = 1e-300 together make".
-struct VehicleBlame {
-  std::string key;
-  std::string cause;
-  std::vector<std::string> changed;
+/// What a scenario is read for, which decides the checks it must pass.
+enum class ScenarioUse {
+  analysed,  ///< described by the analysis, which reports a vehicle whose inputs do not decouple
+  flown,     ///< simulated: the inversion controller needs an invertible decoupling matrix too
 };
-VehicleBlame blame_vehicle_keys(const Scenario& scenario, bool (*holds)(const LinearModel&));
+
+/// The first failing range check of `scenario`: each section's own validate(),
+/// then the checks that combine sections, then for a flown `use` the
+/// decoupling matrix M^-1 B_wq; nullopt when it is valid. A vehicle property
+/// that fails names the vehicle key whose default alone restores it; failing
+/// that, the first of the vehicle keys that differ from their defaults, the
+/// others related.
+std::optional<FieldProblem> find_problem(const Scenario& scenario, ScenarioUse use = ScenarioUse::analysed);
+
+/// The check a flown use adds: the decoupling matrix; nullopt when it is invertible.
+std::optional<FieldProblem> flight_problem(const Scenario& scenario);
 
 /// Throws InputError for the first failing check, naming the key to change and
 /// where it was set. That is the checked key, unless a combined check fails and
@@ -239,7 +240,7 @@ VehicleBlame blame_vehicle_keys(const Scenario& scenario, bool (*holds)(const Li
 /// all): then the message names that key, e.g. "--set: vehicle.V: conflicts with
 /// simulation.dt: ...". Keys without an origin are blamed on `fallback`.
 void validate(const Scenario& scenario, const KeyOrigins& origins, std::string_view fallback,
-              std::span<const Override> overrides = {});
+              std::span<const Override> overrides = {}, ScenarioUse use = ScenarioUse::analysed);
 
 /// A name that can be an output folder's and that a file's first lines can
 /// hold: no separator, no control character (C0, DEL, C1), UTF-8 (a TOML file
@@ -251,20 +252,21 @@ inline constexpr std::string_view run_name_rule = "not empty, no '/' or control 
 Scenario paper_scenario();
 
 /// Reads a scenario: from `file` (or the embedded paper scenario without one),
-/// then the overrides in order, then validation. Errors name the file or
-/// "--set", the key and the reason. The name is the file's stem or "paper".
+/// then the overrides in order, then validation for `use`. Errors name the file
+/// or "--set", the key and the reason. The name is the file's stem or "paper".
 ///
 /// A file starts from its `base`: "paper" (the default: the embedded paper
 /// scenario), "defaults" (the model's defaults, `Scenario{}`) or another
 /// scenario file, relative to this one; then its own keys apply. A file with
 /// a sweep's [grid], [set] or [monte_carlo] is refused with a pointer to `sweep`.
 Scenario load_scenario(const std::optional<std::filesystem::path>& file,
-                       std::span<const Override> overrides = {});
+                       std::span<const Override> overrides = {}, ScenarioUse use = ScenarioUse::analysed);
 
 /// Parses TOML text as load_scenario does a file; `source` names it in errors
 /// and `base_dir` resolves a relative `base`.
 Scenario parse_scenario(std::string_view toml_text, std::string_view source,
-                        std::span<const Override> overrides = {}, const std::filesystem::path& base_dir = {});
+                        std::span<const Override> overrides = {}, const std::filesystem::path& base_dir = {},
+                        ScenarioUse use = ScenarioUse::analysed);
 
 /// The scenario a `base` names ("paper", "defaults" or a file relative to
 /// `base_dir`); `source` names the file that asked, in errors.

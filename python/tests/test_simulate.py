@@ -118,6 +118,8 @@ KEYWORD = "supercav.simulate keyword argument"
         ({"cavity": {"Rc": 0.05}}, f"{KEYWORD}: cavity.Rc: Rc = 0.05 m must exceed the body radius R = 0.0508 m"),
         ({"vehicle.V": 1e8}, f"{KEYWORD}: vehicle.V: "
          "conflicts with simulation.dt: must not exceed the cavity delay tau = L/V = 1.8e-08 s, got 0.0001"),
+        ({"vehicle.n": 1e-12}, f"{KEYWORD}: vehicle.n: 1e-12 makes the decoupling matrix M^-1 B_wq singular, so the "
+         "inversion controller is undefined"),
     ],
 )
 def test_bad_keyword_arguments_are_named_as_keyword_arguments(overrides, message):
