@@ -6,11 +6,14 @@
 #include "batch_internal.hpp"
 #include "sweep_internal.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <atomic>
 #include <exception>
 #include <limits>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <utility>
@@ -24,6 +27,10 @@ unsigned sweep_detail::thread_count(unsigned requested) {
 }
 
 std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::size_t count, unsigned threads) {
+  // sweep_run wraps an index past the end around the grid, which would make up runs.
+  if (const std::size_t total = run_count(plan); first > total || count > total - first) {
+    throw std::out_of_range(fmt::format("runs {} to {} of a sweep of {} runs", first, first + count, total));
+  }
   std::vector<SweepRow> rows(count);
   std::atomic<std::size_t> next{0};
   std::exception_ptr error;

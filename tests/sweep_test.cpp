@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -246,6 +247,15 @@ seed = 5
   EXPECT_EQ(csv_of(run_batch(plan, 0, n, 2)), one);
   EXPECT_EQ(csv_of(run_batch(plan, 0, n, 5)), one);
   EXPECT_EQ(csv_of(run_batch(plan, 0, 5, 2)) + csv_of(run_batch(plan, 5, n - 5, 3)), one);
+}
+
+TEST(RunBatch, RunsPastTheEndAreRefusedNotMadeUp) {
+  const SweepPlan plan = plan_of(std::string(short_runs) + "[grid]\n\"maneuver.amplitude\" = [15, 20]\n");
+  EXPECT_THROW(run_batch(plan, 1, 2, 1), std::out_of_range);
+  EXPECT_THROW(run_batch(plan, 3, 0, 1), std::out_of_range);
+  EXPECT_THROW(run_batch(plan, 1, std::numeric_limits<std::size_t>::max(), 1), std::out_of_range);
+  EXPECT_EQ(run_batch(plan, 2, 0, 1).size(), 0u);
+  EXPECT_EQ(run_batch(plan, 1, 1, 1).front().run, 1u);
 }
 
 TEST(RunBatch, RowsMatchAnIndependentSimulation) {

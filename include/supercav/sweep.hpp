@@ -115,6 +115,7 @@ struct SweepRow {
 
 /// Simulates runs [first, first + count) on `threads` threads (0: all cores) and
 /// returns their rows in run order. Diverged runs are rows, never errors.
+/// Throws std::out_of_range when the runs reach past run_count(plan).
 std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::size_t count,
                                 unsigned threads = 0);
 

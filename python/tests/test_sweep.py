@@ -41,6 +41,14 @@ def test_thread_count_does_not_change_the_rows(sweep_file):
     pd.testing.assert_frame_equal(supercav.sweep(sweep_file, jobs=1), supercav.sweep(sweep_file, jobs=2))
 
 
+def test_a_chunk_past_the_last_run_is_refused(sweep_file):
+    text = sweep_file.read_text()
+    last = supercav.sweeps.run_chunk(text, str(sweep_file), str(sweep_file.parent), [], 17, 1)
+    assert [row[0] for row in last] == [17]
+    with pytest.raises(IndexError, match=r"^runs 17 to 19 of a sweep of 18 runs$"):
+        supercav.sweeps.run_chunk(text, str(sweep_file), str(sweep_file.parent), [], 17, 2)
+
+
 def test_overrides_take_precedence_over_the_file(sweep_file):
     rows = supercav.sweep(sweep_file, **{"simulation.duration": 0.3})
     assert (rows["simulated_time"] <= 0.3 + 1e-12).all()
