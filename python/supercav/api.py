@@ -46,6 +46,13 @@ def _dotted_items(mapping: Mapping, source: str) -> list[tuple[str, Any]]:
     return items
 
 
+def toml_string(text: str) -> str:
+    """`text` as a TOML basic string. JSON's escapes are TOML's, but a character
+    beyond U+FFFF stays itself (JSON's ASCII form spells it as two surrogates,
+    which TOML refuses) and DEL is escaped (TOML refuses it bare)."""
+    return json.dumps(text, ensure_ascii=False).replace("\x7f", "\\u007f")
+
+
 def toml_literal(value: Any) -> str:
     """A Python scalar as a TOML value, for the engine's own type checks."""
     if isinstance(value, np.ndarray):
@@ -62,12 +69,12 @@ def toml_literal(value: Any) -> str:
             return "inf" if number > 0 else "-inf"
         return repr(number)
     if isinstance(value, str):
-        return json.dumps(value)  # a TOML basic string
+        return toml_string(value)
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(toml_literal(v) for v in value) + "]"
     if isinstance(value, Mapping):
-        return "{ " + ", ".join(f"{json.dumps(str(k))} = {toml_literal(v)}" for k, v in value.items()) + " }"
-    return json.dumps(str(value))
+        return "{ " + ", ".join(f"{toml_string(str(k))} = {toml_literal(v)}" for k, v in value.items()) + " }"
+    return toml_string(str(value))
 
 
 def toml_document(mapping: Mapping, source: str) -> str:
@@ -78,7 +85,7 @@ def toml_document(mapping: Mapping, source: str) -> str:
         if value is None:  # unset, as resolve_scenario gives it: the base's value
             continue
         section, _, leaf = key.rpartition(".")
-        line = f"{json.dumps(leaf)} = {toml_literal(value)}"
+        line = f"{toml_string(leaf)} = {toml_literal(value)}"
         (sections.setdefault(section, []) if section else top).append(line)
     parts = top + [f"\n[{section}]\n" + "\n".join(lines) for section, lines in sections.items()]
     return "\n".join(parts) + "\n"

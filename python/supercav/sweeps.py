@@ -7,7 +7,6 @@ same however the runs are split.
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Mapping
 from numbers import Integral
@@ -17,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from . import _supercav
-from .api import _overrides, _warn, toml_literal
+from .api import _overrides, _warn, toml_literal, toml_string
 
 
 def sweep_document(spec: Mapping) -> str:
@@ -31,7 +30,7 @@ def sweep_document(spec: Mapping) -> str:
     top = [f"{key} = {toml_literal(value)}" for key, value in spec.items()
            if value is not None and not isinstance(value, Mapping)]
     tables = [
-        f"\n[{name}]\n" + "\n".join(f"{json.dumps(str(k))} = {toml_literal(v)}" for k, v in table.items()
+        f"\n[{name}]\n" + "\n".join(f"{toml_string(str(k))} = {toml_literal(v)}" for k, v in table.items()
                                      if v is not None)
         for name, table in spec.items()
         if isinstance(table, Mapping)

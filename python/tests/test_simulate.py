@@ -52,6 +52,16 @@ def test_a_dict_names_its_run_with_the_name_key(tmp_path):
     assert supercav.simulate(saved).name == "fifteen"
 
 
+def test_a_dict_name_beyond_the_basic_plane_is_the_name_a_file_gives(tmp_path):
+    # An emoji: JSON's ASCII escapes spell it as two surrogates, which TOML refuses.
+    file = tmp_path / "emoji.toml"
+    file.write_text('name = "x\U0001F600"\n', encoding="utf-8")
+    assert supercav.simulate({"name": "x\U0001F600"}, **SHORT).name == supercav.simulate(file, **SHORT).name
+    # DEL is refused as a name's control character, not as TOML text.
+    with pytest.raises(ValueError, match=r"^supercav\.simulate scenario dict: name: expected the run's name"):
+        supercav.simulate({"name": "x\x7f"})
+
+
 def test_dotted_and_nested_overrides_are_the_same(source_dir):
     dotted = supercav.simulate(**SHORT, **{"maneuver.amplitude": 15, "cavity.noise.seed": 4})
     nested = supercav.simulate(simulation={"duration": 0.6}, maneuver={"amplitude": 15.0}, cavity={"noise": {"seed": 4}})
