@@ -110,6 +110,13 @@ Deflection Simulator::sample_controller(double t, const State& y) {
   return command;
 }
 
+[[gnu::always_inline]] inline Plant::State Simulator::record_step_start(double t, double gap) {
+  const PlaningContact contact = plant_.contact(y_, memory_.hermite(t - plant_.vehicle().delay), gap);
+  const State rates = plant_.rates(y_, contact.force, command_);
+  recorder_.record_step(step_index_, t, y_, rates, command_, reference_, contact, gap);
+  return rates;
+}
+
 bool Simulator::step() {
   if (done_) return false;
   const double dt = options_.dt;
@@ -121,6 +128,8 @@ bool Simulator::step() {
     try {
       command_ = sample_controller(t, y_);
     } catch (const ControllerFailure& failure) {
+      // The state the controller could not act on is part of the run.
+      record_step_start(t, gap);
       done_ = true;
       recorder_.finish(t, fmt::format("controller: {}", failure.what()));
       return false;
@@ -128,10 +137,8 @@ bool Simulator::step() {
   }
 
   // The first stage doubles as the stored derivative of the cavity memory.
-  const PlaningContact contact = plant_.contact(y_, memory_.hermite(t - delay), gap);
-  const State k1 = plant_.rates(y_, contact.force, command_);
+  const State k1 = record_step_start(t, gap);
   memory_.push(y_.head<4>(), k1.head<4>());
-  recorder_.record_step(step_index_, t, y_, k1, command_, reference_, contact, gap);
 
   if (step_index_ == total_steps_) {
     done_ = true;

@@ -151,25 +151,48 @@ TEST(Simulator, PerChannelSettingsOverrideTheSharedOnes) {
   EXPECT_LE(m.max_abs_delta_f_rate, 8.0);
 }
 
-// Fails from its third sample on, as an optimisation-based controller may.
+// Fails from sample `first_failure` on (0: the first), as an optimisation-based controller may.
 class FailingController final : public Controller {
  public:
+  explicit FailingController(int first_failure) : first_failure_(first_failure) {}
   Deflection compute(double, const Measurement& measured, const ReferencePoint&) override {
-    if (++calls > 2) throw ControllerFailure("no feasible plan");
+    if (calls_++ >= first_failure_) throw ControllerFailure("no feasible plan");
     return measured.delta;
   }
-  void reset() override { calls = 0; }
-  int calls = 0;
+  void reset() override { calls_ = 0; }
+
+ private:
+  int first_failure_;
+  int calls_ = 0;
 };
 
-TEST(Simulator, AControllerFailureEndsTheRunAsAResult) {
+SimulationResult run_failing_at_sample(int first_failure) {
   Scenario s = noise_free_paper();
   s.controller.sample_time = 1e-3;
-  ClosedLoop loop(s, [](const ControllerSetup&) { return std::make_unique<FailingController>(); });
-  const Metrics m = loop.simulator().run().metrics;
-  EXPECT_TRUE(m.diverged);
-  EXPECT_DOUBLE_EQ(m.diverged_at, 2e-3);
-  EXPECT_EQ(m.stop_reason, "controller: no feasible plan");
+  s.simulation.decimate = 1;
+  ClosedLoop loop(s, [&](const ControllerSetup&) { return std::make_unique<FailingController>(first_failure); });
+  return loop.simulator().run();
+}
+
+TEST(Simulator, AControllerFailureEndsTheRunAsAResult) {
+  const SimulationResult result = run_failing_at_sample(2);
+  EXPECT_TRUE(result.metrics.diverged);
+  EXPECT_DOUBLE_EQ(result.metrics.diverged_at, 2e-3);
+  EXPECT_EQ(result.metrics.stop_reason, "controller: no feasible plan");
+  // The step start whose sample failed is recorded, with the command held from before.
+  const Trajectory& tr = result.trajectory;
+  ASSERT_EQ(tr.rows(), 21u);
+  EXPECT_DOUBLE_EQ(tr.columns[0].back(), 2e-3);
+  EXPECT_EQ(tr.columns[7].back(), tr.columns[7][19]);
+}
+
+TEST(Simulator, AControllerThatFailsAtOnceLeavesTheInitialState) {
+  const SimulationResult result = run_failing_at_sample(0);
+  EXPECT_TRUE(result.metrics.diverged);
+  EXPECT_EQ(result.metrics.diverged_at, 0.0);
+  ASSERT_EQ(result.trajectory.rows(), 1u);
+  EXPECT_EQ(result.trajectory.columns[0][0], 0.0);
+  EXPECT_EQ(result.trajectory.columns[1][0], 0.0);  // z at rest
 }
 
 TEST(Simulator, RecordIsDecimatedAndEndsAtTheFinalTime) {

@@ -88,7 +88,8 @@ std::string divergence_reason(const Plant::State& y, double z_ref, double max_de
 ///
 /// Divergence (a non-finite state, |z - z_ref| > max_depth_error, |theta| > 1 rad)
 /// and a ControllerFailure end the run early with `Metrics::diverged` set and the
-/// reason in `Metrics::stop_reason`: a result, not an error.
+/// reason in `Metrics::stop_reason`: a result, not an error. The step start
+/// whose sample failed is recorded with the command held from before.
 class Simulator {
  public:
   /// Preconditions (checked by scenario validation): dt in (0, tau], sample_time
@@ -117,6 +118,8 @@ class Simulator {
  private:
   using State = Plant::State;
   Deflection sample_controller(double t, const State& y);
+  // Records the step start at t (wall contact, rates and the held command) and returns its rates.
+  State record_step_start(double t, double gap);
   void look_up_reference();
 
   const Plant& plant_;
