@@ -248,7 +248,8 @@ const QpSolution& QpSolver::solve(const QpProblem& p) {
     }
   }
   sol.status = QpStatus::optimal;
-  sol.objective = 0.5 * sol.x.dot(p.H * sol.x) + p.f.dot(sol.x);
+  step_.noalias() = p.H * sol.x;  // the step's workspace, free now, so that H x needs no heap temporary
+  sol.objective = 0.5 * sol.x.dot(step_) + p.f.dot(sol.x);
   write_multipliers();
   return sol;
 }

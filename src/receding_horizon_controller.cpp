@@ -317,7 +317,8 @@ void RecedingHorizonController::plan(double t, const Vector6& y0) {
     Vector6 y_ref;
     y_ref << ref.z, ref.theta, ref.z_dot + lm.V * ref.theta, ref.q, reference_feedforward(lm, ref);
     residual_.bottomRows<6>().noalias() = terminal_factor_ * sensitivity_.middleRows<6>(6 * N);
-    residual_offset_.tail<6>() = terminal_factor_ * (offset_of(N) - y_ref);
+    const Vector6 terminal_offset = offset_of(N) - y_ref;  // fixed-size, so the product needs no heap temporary
+    residual_offset_.tail<6>().noalias() = terminal_factor_ * terminal_offset;
   }
 
   QpProblem& p = problem_;

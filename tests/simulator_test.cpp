@@ -2,6 +2,7 @@
 
 #include "supercav/closed_loop.hpp"
 
+#include <Eigen/Core>
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -9,26 +10,42 @@
 #include <cstdlib>
 #include <new>
 
-// Counts heap allocations while `counting` is set, to check the step loop.
+// Counts heap allocations while `counting` is set, to check the step loop: at
+// malloc, which operator new and Eigen's dynamic matrices both reach. The
+// sanitizers own malloc, so their builds skip the count.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define SUPERCAV_SANITIZED 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define SUPERCAV_SANITIZED 1
+#endif
+
 namespace {
 std::atomic<bool> counting{false};
 std::atomic<long> allocations{0};
 }  // namespace
 
-void* operator new(std::size_t size) {
+#ifndef SUPERCAV_SANITIZED
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void* malloc(std::size_t size) {
   if (counting) ++allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
+  return __libc_malloc(size);
 }
-// The nothrow form too (std::stable_sort's buffer): otherwise its memory comes
-// from the library's (or the sanitizer's) allocator and reaches free() above.
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+void* calloc(std::size_t count, std::size_t size) {
   if (counting) ++allocations;
-  return std::malloc(size ? size : 1);
+  return __libc_calloc(count, size);
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void* realloc(void* p, std::size_t size) {
+  if (counting) ++allocations;
+  return __libc_realloc(p, size);
+}
+}
+#endif
 
 namespace {
 
@@ -252,21 +269,53 @@ TEST(Simulator, DelayNeedNotBeAMultipleOfTheStep) {
   EXPECT_NEAR(ra.trajectory.columns[1].back(), rb.trajectory.columns[1].back(), 1e-5);
 }
 
-TEST(Simulator, StepLoopDoesNotAllocate) {
-  ClosedLoop loop(paper_scenario());
+// Heap allocations of the steps of a run of `scenario`, after its reset().
+long allocations_of_a_run(const Scenario& scenario) {
+  ClosedLoop loop(scenario);
   Simulator& sim = loop.simulator();
   sim.reset();
-  counting = true;
-  ::operator delete(::operator new(8));  // the counter itself works
-  counting = false;
-  ASSERT_EQ(allocations.load(), 1);
   allocations = 0;
   counting = true;
-  int steps = 0;
-  while (sim.step()) ++steps;
+  while (sim.step()) {
+  }
   counting = false;
-  EXPECT_EQ(steps, 40000);
-  EXPECT_EQ(allocations.load(), 0);
+  EXPECT_FALSE(sim.metrics().diverged) << sim.metrics().stop_reason;
+  return allocations.load();
+}
+
+TEST(Simulator, AllocationsAreCounted) {
+#ifdef SUPERCAV_SANITIZED
+  GTEST_SKIP() << "the sanitizer owns malloc";
+#endif
+  allocations = 0;
+  counting = true;
+  const Eigen::VectorXd dynamic = Eigen::VectorXd::Ones(21);  // Eigen's own allocation, not operator new
+  ::operator delete(::operator new(8));
+  counting = false;
+  EXPECT_EQ(dynamic.sum(), 21.0);
+  EXPECT_EQ(allocations.load(), 2);
+}
+
+TEST(Simulator, StepLoopDoesNotAllocate) {
+#ifdef SUPERCAV_SANITIZED
+  GTEST_SKIP() << "the sanitizer owns malloc";
+#endif
+  Scenario s = paper_scenario();
+  ClosedLoop loop(s);
+  EXPECT_EQ(loop.simulator().total_steps(), 40000u);
+  EXPECT_EQ(allocations_of_a_run(s), 0);
+}
+
+TEST(Simulator, StepLoopOfTheRecedingHorizonLawDoesNotAllocate) {
+#ifdef SUPERCAV_SANITIZED
+  GTEST_SKIP() << "the sanitizer owns malloc";
+#endif
+  Scenario s = paper_scenario();
+  s.controller.type = "receding_horizon";
+  s.actuator.max_deflection = 0.3;
+  s.actuator.max_rate = 10.0;
+  s.simulation.duration = 0.2;
+  EXPECT_EQ(allocations_of_a_run(s), 0);
 }
 
 }  // namespace
