@@ -81,7 +81,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
   add_set_option(command, args->sets, "override a key of the base scenario, e.g. --set cavity.noise.amplitude=0.2");
   command->add_option("--jobs,-j", args->jobs, "parallel runs (0 or default: all cores)")
       ->check(count_in_range(0, max_jobs));
-  command->add_option("--out", args->out, "output folder (default: out/<sweep file stem>)");
+  command->add_option("--out", args->out, "output folder (default: out/<sweep name>, its name key or else the file stem)");
   command->add_flag("--resume", args->resume, "finish the interrupted sweep in the output folder");
   command->add_option("--format", args->format, "csv (results.csv) or hdf5 (also results.h5, typed columns)")
       ->type_name("csv|hdf5");
