@@ -110,36 +110,36 @@ Deflection Simulator::sample_controller(double t, const State& y) {
   return command;
 }
 
-[[gnu::always_inline]] inline Plant::State Simulator::record_step_start(double t, double gap) {
-  const PlaningContact contact = plant_.contact(y_, memory_.hermite(t - plant_.vehicle().delay), gap);
-  const State rates = plant_.rates(y_, contact.force, command_);
-  recorder_.record_step(step_index_, t, y_, rates, command_, reference_, contact, gap);
-  return rates;
-}
-
 bool Simulator::step() {
   if (done_) return false;
   const double dt = options_.dt;
   const double t = time();
   const double delay = plant_.vehicle().delay;
   const double gap = plant_.vehicle().cavity.nominal_gap * (1.0 + noise_.advance());
+  // A sample that fails still records its step start (with the command held
+  // from before): the state the controller could not act on is part of the run.
+  bool controller_failed = false;
   if (step_index_ == next_sample_step_) {
     next_sample_step_ += steps_per_sample_;
     try {
       command_ = sample_controller(t, y_);
     } catch (const ControllerFailure& failure) {
-      // The state the controller could not act on is part of the run.
-      record_step_start(t, gap);
-      done_ = true;
-      recorder_.finish(t, fmt::format("controller: {}", failure.what()));
-      return false;
+      controller_failure_ = fmt::format("controller: {}", failure.what());
+      controller_failed = true;
     }
   }
 
   // The first stage doubles as the stored derivative of the cavity memory.
-  const State k1 = record_step_start(t, gap);
+  const PlaningContact contact = plant_.contact(y_, memory_.hermite(t - delay), gap);
+  const State k1 = plant_.rates(y_, contact.force, command_);
   memory_.push(y_.head<4>(), k1.head<4>());
+  recorder_.record_step(step_index_, t, y_, k1, command_, reference_, contact, gap);
 
+  if (controller_failed) {
+    done_ = true;
+    recorder_.finish(t, std::move(controller_failure_));
+    return false;
+  }
   if (step_index_ == total_steps_) {
     done_ = true;
     recorder_.finish(t);
