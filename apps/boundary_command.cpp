@@ -20,12 +20,22 @@ namespace {
 // Each value's runs are held in memory at once: a million is some hundreds of megabytes.
 constexpr std::uint64_t max_seeds = 1'000'000;
 
+// An end of the bracket, read as --set reads a value of `key`, so that "40Hz"
+// gets the unit hint of that key.
+double bracket_end(const std::string& text, std::string_view option, const std::string& key) {
+  const FieldValue value = parse_value(text, option, key);
+  if (const auto* number = std::get_if<double>(&value)) return *number;
+  if (const auto* whole = std::get_if<std::int64_t>(&value)) return static_cast<double>(*whole);
+  throw InputError(std::string(option), key, not_a_number_reason(value, key));
+}
+
 }  // namespace
 
 void add_boundary_command(CLI::App& app, Action& action) {
   struct Args {
     ScenarioArgs scenario;
     BoundarySearch search;
+    std::string from, to;
     std::optional<double> tolerance;
     bool json = false;
   };
@@ -35,8 +45,8 @@ void add_boundary_command(CLI::App& app, Action& action) {
   add_scenario_options(command, args->scenario);
   command->add_option("--key", args->search.key, "real-valued scenario key to search, e.g. actuator.bandwidth")
       ->required();
-  command->add_option("--from", args->search.from, "one end of the bracket")->required();
-  command->add_option("--to", args->search.to, "the other end; exactly one end must track")->required();
+  command->add_option("--from", args->from, "one end of the bracket")->required();
+  command->add_option("--to", args->to, "the other end; exactly one end must track")->required();
   command->add_option("--tol", args->tolerance, "stop when the bracket is this narrow (default: |to - from| / 1000)");
   CLI::Option* seeds =
       command->add_option("--seeds", args->search.seeds, "evaluate every value on N noise seeds (default: one run)")
@@ -60,6 +70,8 @@ void add_boundary_command(CLI::App& app, Action& action) {
           throw InputError("--set", args->search.key, "is searched by --key; it cannot also be set");
         }
       }
+      args->search.from = bracket_end(args->from, "--from", args->search.key);
+      args->search.to = bracket_end(args->to, "--to", args->search.key);
       const Scenario scenario = load_scenario(args->scenario, ScenarioUse::flown);
       print_warnings(boundary_warnings(scenario, args->search));
       const std::string source = args->scenario.file.value_or("<paper scenario>");

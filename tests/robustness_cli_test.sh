@@ -162,6 +162,11 @@ expect_refusal "huge mass, analysed" "--set: vehicle.m: 1e+308 makes the vehicle
   "$supercav" analyze --set vehicle.m=1e308
 expect_refusal "fins without effect" "--set: vehicle.n: 1e-12 makes the decoupling matrix M^-1 B_wq singular" \
   "$supercav" simulate --set vehicle.n=1e-12
+expect_refusal "a bracket end with a unit" \
+  "--from: actuator.bandwidth: '40Hz' is not a number, boolean or name: give the number alone, in rad/s (40Hz would be 251.3)" \
+  "$supercav" boundary --key actuator.bandwidth --from 40Hz --to 400
+expect_refusal "a bracket end that is a word" '--to: actuator.bandwidth: expected a number, got "fast"' \
+  "$supercav" boundary --key actuator.bandwidth --from 40 --to fast
 printf 'name = "fins"\n[vehicle]\nn = 1e-12\n' >fins.toml
 expect_refusal "fins without effect, from a named file" "fins.toml: vehicle.n: 1e-12 makes the decoupling matrix" \
   "$supercav" simulate fins.toml --out fins_out
