@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
@@ -46,11 +47,21 @@ def _dotted_items(mapping: Mapping, source: str) -> list[tuple[str, Any]]:
     return items
 
 
+# DEL and lone surrogates, which JSON leaves bare when it keeps characters as themselves.
+_UNSPELLED = re.compile("[\x7f\ud800-\udfff]")
+
+
 def toml_string(text: str) -> str:
     """`text` as a TOML basic string. JSON's escapes are TOML's, but a character
     beyond U+FFFF stays itself (JSON's ASCII form spells it as two surrogates,
-    which TOML refuses) and DEL is escaped (TOML refuses it bare)."""
-    return json.dumps(text, ensure_ascii=False).replace("\x7f", "\\u007f")
+    which TOML refuses); DEL and a lone surrogate are escaped, so that the
+    engine refuses them with a message instead of the text failing to reach it."""
+    return _UNSPELLED.sub(lambda m: f"\\u{ord(m.group()):04x}", json.dumps(text, ensure_ascii=False))
+
+
+def toml_key(dotted: str) -> str:
+    """A dotted key path as TOML, each part quoted."""
+    return ".".join(toml_string(part) for part in dotted.split("."))
 
 
 def toml_literal(value: Any) -> str:
@@ -87,7 +98,7 @@ def toml_document(mapping: Mapping, source: str) -> str:
         section, _, leaf = key.rpartition(".")
         line = f"{toml_string(leaf)} = {toml_literal(value)}"
         (sections.setdefault(section, []) if section else top).append(line)
-    parts = top + [f"\n[{section}]\n" + "\n".join(lines) for section, lines in sections.items()]
+    parts = top + [f"\n[{toml_key(section)}]\n" + "\n".join(lines) for section, lines in sections.items()]
     return "\n".join(parts) + "\n"
 
 

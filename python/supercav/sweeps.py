@@ -27,10 +27,10 @@ def sweep_document(spec: Mapping) -> str:
     so dotted scenario keys stay whole. ``None`` leaves a key out, as in a
     scenario dict (the base's value stands).
     """
-    top = [f"{key} = {toml_literal(value)}" for key, value in spec.items()
+    top = [f"{toml_string(str(key))} = {toml_literal(value)}" for key, value in spec.items()
            if value is not None and not isinstance(value, Mapping)]
     tables = [
-        f"\n[{name}]\n" + "\n".join(f"{toml_string(str(k))} = {toml_literal(v)}" for k, v in table.items()
+        f"\n[{toml_string(str(name))}]\n" + "\n".join(f"{toml_string(str(k))} = {toml_literal(v)}" for k, v in table.items()
                                      if v is not None)
         for name, table in spec.items()
         if isinstance(table, Mapping)

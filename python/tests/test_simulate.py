@@ -60,6 +60,16 @@ def test_a_dict_name_beyond_the_basic_plane_is_the_name_a_file_gives(tmp_path):
     # DEL is refused as a name's control character, not as TOML text.
     with pytest.raises(ValueError, match=r"^supercav\.simulate scenario dict: name: expected the run's name"):
         supercav.simulate({"name": "x\x7f"})
+    # A lone surrogate reaches the engine escaped, which refuses it.
+    with pytest.raises(supercav.InputError, match=r"unicode surrogates"):
+        supercav.simulate({"name": "x\ud800"})
+
+
+def test_a_dict_key_that_is_not_a_bare_toml_key_is_named_as_the_user_wrote_it():
+    with pytest.raises(supercav.InputError, match=r"^supercav\.simulate scenario dict: veh icle\.m: unknown key"):
+        supercav.simulate({"veh icle": {"m": 1.0}})
+    with pytest.raises(supercav.InputError, match=r"^supercav\.sweep spec dict: my set: unknown key"):
+        supercav.sweep({"my set": {"vehicle.m": 1.0}})
 
 
 def test_dotted_and_nested_overrides_are_the_same(source_dir):

@@ -45,7 +45,7 @@ def test_a_chunk_past_the_last_run_is_refused(sweep_file):
     text = sweep_file.read_text()
     last = supercav.sweeps.run_chunk(text, str(sweep_file), str(sweep_file.parent), [], 17, 1)
     assert [row[0] for row in last] == [17]
-    with pytest.raises(IndexError, match=r"^runs 17 to 19 of a sweep of 18 runs$"):
+    with pytest.raises(IndexError, match=r"^run_batch: 2 runs from run 17 reach past the sweep's 18 runs$"):
         supercav.sweeps.run_chunk(text, str(sweep_file), str(sweep_file.parent), [], 17, 2)
 
 
