@@ -259,8 +259,9 @@ void parse_monte_carlo(const toml::table& table, SweepPlan& plan) {
   if (!has_runs) fail(plan.source, "monte_carlo.runs", "missing (how many runs per grid point)");
 }
 
-// Rejects a sweep whose runs would not all be valid scenarios, before anything runs.
-void validate_runs(const SweepPlan& plan) {
+// Rejects a sweep whose runs would not all be valid scenarios, before anything
+// runs; a key the runs share is named where it was set (`origins`).
+void validate_runs(const SweepPlan& plan, const KeyOrigins& origins) {
   const std::size_t total = run_count(plan);
   for (std::size_t i = 0; i < total; ++i) {
     const SweepRun run = sweep_run(plan, i);
@@ -269,7 +270,9 @@ void validate_runs(const SweepPlan& plan) {
       for (std::size_t k = 0; k < plan.parameter_keys.size(); ++k) {
         values += fmt::format("{}{} = {}", k ? ", " : "", plan.parameter_keys[k], csv_value(run.parameters[k]));
       }
-      fail(plan.source, problem->key, fmt::format("{} (run {}: {})", problem->reason, i, values));
+      const auto origin = origins.find(problem->key);
+      fail(origin == origins.end() ? plan.source : origin->second, problem->key,
+           fmt::format("{} (run {}: {})", problem->reason, i, values));
     }
   }
 }
@@ -351,7 +354,7 @@ SweepPlan parse_sweep(std::string_view toml_text, std::string_view source, const
   if (runs > static_cast<double>(max_runs)) {
     fail(plan.source, "grid", fmt::format("the sweep has {:.3g} runs; at most {} are allowed", runs, max_runs));
   }
-  validate_runs(plan);
+  validate_runs(plan, origin);
   return plan;
 }
 

@@ -29,7 +29,8 @@ unsigned sweep_detail::thread_count(unsigned requested) {
 std::vector<SweepRow> run_batch(const SweepPlan& plan, std::size_t first, std::size_t count, unsigned threads) {
   // sweep_run wraps an index past the end around the grid, which would make up runs.
   if (const std::size_t total = run_count(plan); first > total || count > total - first) {
-    throw std::out_of_range(fmt::format("runs {} to {} of a sweep of {} runs", first, first + count, total));
+    throw std::out_of_range(
+        fmt::format("run_batch: {} runs from run {} reach past the sweep's {} runs", count, first, total));
   }
   std::vector<SweepRow> rows(count);
   std::atomic<std::size_t> next{0};

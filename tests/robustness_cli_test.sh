@@ -177,6 +177,11 @@ expect_refusal "fins without effect in a sweep" \
   "fins_sweep.toml: vehicle.n: 1e-12 makes the decoupling matrix M^-1 B_wq singular, so the inversion controller is undefined (run 1: vehicle.n = 1e-12)" \
   "$supercav" sweep fins_sweep.toml --out fins_sweep_out
 [ ! -e fins_sweep_out ] || fail "the refused sweep left fins_sweep_out"
+printf '[grid]\n"controller.delay_error" = [0.0, 0.1]\n' >delay_sweep.toml
+expect_refusal "fins without effect set for a sweep" \
+  "--set: vehicle.n: 1e-12 makes the decoupling matrix M^-1 B_wq singular, so the inversion controller is undefined (run 0: controller.delay_error = 0)" \
+  "$supercav" sweep delay_sweep.toml --set vehicle.n=1e-12 --out fins_sweep_out
+[ ! -e fins_sweep_out ] || fail "the refused sweep left fins_sweep_out"
 expect_refusal "tiny speed" "--set: vehicle.V: conflicts with simulation.dt: gives inf steps of the cavity delay" \
   "$supercav" simulate --set vehicle.V=1e-308
 

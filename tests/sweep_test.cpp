@@ -175,14 +175,10 @@ TEST(LoadSweep, ResolvesBaseRelativeToTheSweepFile) {
   fs::remove_all(dir);
 }
 
-TEST(LoadSweep, EveryRunOfEveryStudyIsValid) {
-  // The memory and history limits of the scenario checks leave the shipped studies alone.
+TEST(LoadSweep, EveryStudyLoads) {
+  // load_sweep checks every run (memory and history limits included) before anything runs.
   for (const auto& entry : fs::directory_iterator(fs::path(SUPERCAV_SOURCE_DIR) / "studies")) {
-    const SweepPlan plan = load_sweep(entry.path());
-    for (std::size_t i = 0; i < run_count(plan); ++i) {
-      const std::optional<FieldProblem> problem = find_problem(sweep_run(plan, i).scenario);
-      EXPECT_FALSE(problem) << entry.path() << " run " << i << ": " << problem->key << ": " << problem->reason;
-    }
+    EXPECT_NO_THROW(load_sweep(entry.path())) << entry.path();
   }
 }
 
