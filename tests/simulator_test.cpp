@@ -6,13 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <new>
 
 // Counts heap allocations while `counting` is set, to check the step loop: at
-// malloc, which operator new and Eigen's dynamic matrices both reach. The
-// sanitizers own malloc, so their builds skip the count.
+// glibc's allocation functions, which operator new (aligned or not) and Eigen's
+// dynamic matrices all reach. The sanitizers own malloc, so their builds (and
+// other C libraries) skip the count.
 #if defined(__has_feature)
 #if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
 #define SUPERCAV_SANITIZED 1
@@ -21,17 +23,21 @@
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define SUPERCAV_SANITIZED 1
 #endif
+#if defined(__GLIBC__) && !defined(SUPERCAV_SANITIZED)
+#define SUPERCAV_COUNTS_ALLOCATIONS 1
+#endif
 
 namespace {
 std::atomic<bool> counting{false};
 std::atomic<long> allocations{0};
 }  // namespace
 
-#ifndef SUPERCAV_SANITIZED
+#ifdef SUPERCAV_COUNTS_ALLOCATIONS
 extern "C" {
 void* __libc_malloc(std::size_t size);
 void* __libc_calloc(std::size_t count, std::size_t size);
 void* __libc_realloc(void* p, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
 void* malloc(std::size_t size) {
   if (counting) ++allocations;
   return __libc_malloc(size);
@@ -43,6 +49,17 @@ void* calloc(std::size_t count, std::size_t size) {
 void* realloc(void* p, std::size_t size) {
   if (counting) ++allocations;
   return __libc_realloc(p, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) {
+  if (counting) ++allocations;
+  return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) { return memalign(alignment, size); }
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  void* p = memalign(alignment, size);
+  if (!p) return ENOMEM;
+  *out = p;
+  return 0;
 }
 }
 #endif
@@ -284,21 +301,22 @@ long allocations_of_a_run(const Scenario& scenario) {
 }
 
 TEST(Simulator, AllocationsAreCounted) {
-#ifdef SUPERCAV_SANITIZED
-  GTEST_SKIP() << "the sanitizer owns malloc";
+#ifndef SUPERCAV_COUNTS_ALLOCATIONS
+  GTEST_SKIP() << "allocations are counted only with glibc's allocator";
 #endif
   allocations = 0;
   counting = true;
   const Eigen::VectorXd dynamic = Eigen::VectorXd::Ones(21);  // Eigen's own allocation, not operator new
   ::operator delete(::operator new(8));
+  ::operator delete(::operator new(8, std::align_val_t{64}), std::align_val_t{64});
   counting = false;
   EXPECT_EQ(dynamic.sum(), 21.0);
-  EXPECT_EQ(allocations.load(), 2);
+  EXPECT_EQ(allocations.load(), 3);
 }
 
 TEST(Simulator, StepLoopDoesNotAllocate) {
-#ifdef SUPERCAV_SANITIZED
-  GTEST_SKIP() << "the sanitizer owns malloc";
+#ifndef SUPERCAV_COUNTS_ALLOCATIONS
+  GTEST_SKIP() << "allocations are counted only with glibc's allocator";
 #endif
   Scenario s = paper_scenario();
   ClosedLoop loop(s);
@@ -307,8 +325,8 @@ TEST(Simulator, StepLoopDoesNotAllocate) {
 }
 
 TEST(Simulator, StepLoopOfTheRecedingHorizonLawDoesNotAllocate) {
-#ifdef SUPERCAV_SANITIZED
-  GTEST_SKIP() << "the sanitizer owns malloc";
+#ifndef SUPERCAV_COUNTS_ALLOCATIONS
+  GTEST_SKIP() << "allocations are counted only with glibc's allocator";
 #endif
   Scenario s = paper_scenario();
   s.controller.type = "receding_horizon";

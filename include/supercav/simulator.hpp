@@ -89,7 +89,6 @@ std::string divergence_reason(const Plant::State& y, double z_ref, double max_de
 /// Divergence (a non-finite state, |z - z_ref| > max_depth_error, |theta| > 1 rad)
 /// and a ControllerFailure end the run early with `Metrics::diverged` set and the
 /// reason in `Metrics::stop_reason`: a result, not an error. The step start
-/// whose sample failed is recorded with the command held from before. The step start
 /// whose sample failed is recorded with the command held from before.
 class Simulator {
  public:
@@ -119,8 +118,6 @@ class Simulator {
  private:
   using State = Plant::State;
   Deflection sample_controller(double t, const State& y);
-  // Records the step start at t (wall contact, rates and the held command) and returns its rates.
-  State record_step_start(double t, double gap);
   void look_up_reference();
 
   const Plant& plant_;
@@ -142,7 +139,9 @@ class Simulator {
   std::size_t step_index_ = 0;
   std::size_t next_sample_step_ = 0;  // a counter, not step_index_ % steps_per_sample_: no division per step
   bool done_ = false;
-  std::string controller_failure_;  // why the last sample failed, until the run finishes with it
+  // Why the latest sample failed, kept until the one recording path has recorded
+  // its step start: a second copy of that path made g++ stop inlining the step.
+  std::string controller_failure_;
 };
 
 }  // namespace supercav
